@@ -1,0 +1,4 @@
+"""Pure numpy/scipy core of MTM Workbench. Never imports FreeCAD.
+
+All lengths are millimetres. Arrays in, arrays out.
+"""

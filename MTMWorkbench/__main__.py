@@ -1,0 +1,5 @@
+import sys
+
+from MTMWorkbench.cli import main
+
+sys.exit(main())

@@ -1,0 +1,137 @@
+"""Body measurements from the torso sections, as a tape measure reads them.
+
+Definitions (the same as the shared bodies' ground truth, so that they can be checked):
+
+* girth at a level: perimeter of the convex hull of the torso section there (arms excluded);
+* bust: the level of greatest girth between armpit - 0.3 (armpit - crotch) and armpit - 3 mm
+  (armpit: the lower of the two armpit heights);
+* waist: the natural waist, the level of least girth between crotch + 0.3 (bust - crotch)
+  and bust - 0.1 (bust - crotch);
+* hip: the level of greatest buttock prominence (least y, the back being -Y) between
+  crotch + 15 mm and waist - 30 mm, girth measured there (ISO 8559-1 style);
+* neck girth: the horizontal girth of the neck at the side neck points' height (neck base);
+* shoulder width: the straight distance between the two shoulder points (biacromial);
+* stature: the top of the body above the floor (lowest body point).
+"""
+
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+from MTMWorkbench.core.sections import hull_perimeter, process_section, torso_slab
+from MTMWorkbench.errors import GeometryError
+
+
+@dataclass
+class Measurements:
+    """Body measurements, mm."""
+
+    stature: float
+    bust_girth: float
+    bust_height: float
+    waist_girth: float
+    waist_height: float
+    hip_girth: float
+    hip_height: float
+    neck_girth: float
+    neck_height: float
+    shoulder_width: float
+    crotch_height: float
+    armpit_height: float
+
+    def to_dict(self):
+        return {k: round(float(v), 2) for k, v in asdict(self).items()}
+
+
+class SectionProbe:
+    """Girth and back prominence of the torso section at any level (cached)."""
+
+    def __init__(self, body):
+        self.body = body
+        self._cache = {}
+
+    def curve(self, height):
+        key = round(float(height), 3)
+        if key not in self._cache:
+            slab = torso_slab(self.body.slicer, self.body.levels, height)
+            try:
+                # The symmetrised curve: the same one the section stack is built from.
+                _, _, curve = process_section(slab[:, :2], m=64, convex_hull=False)
+            except GeometryError:
+                curve = None
+            self._cache[key] = curve
+        return self._cache[key]
+
+    def girth(self, height):
+        curve = self.curve(height)
+        return np.nan if curve is None else hull_perimeter(curve)
+
+    def back(self, height):
+        curve = self.curve(height)
+        return np.nan if curve is None else float(curve[:, 1].min())
+
+
+def _extremum(function, low, high, largest, coarse=4.0, fine=1.0, flat=False):
+    """Level in [low, high] where ``function`` is greatest (or least): coarse then fine scan."""
+    if high <= low:
+        raise GeometryError("measurements", f"empty search window [{low:.0f}, {high:.0f}] mm")
+    sign = -1.0 if largest else 1.0
+
+    def best(levels):
+        values = np.array([sign * function(h) for h in levels])
+        if np.isnan(values).all():
+            raise GeometryError("measurements", f"no torso section between {low:.0f} and {high:.0f} mm")
+        return float(levels[int(np.nanargmin(values))])
+
+    first = best(np.append(np.arange(low, high, coarse), high))
+    levels = np.arange(max(low, first - coarse), min(high, first + coarse) + 1e-9, fine)
+    found = best(levels)
+    if not flat:
+        return found
+    # A flat extremum (the buttocks' prominence spans centimetres) is located by the
+    # vertex of a parabola fitted over +-25 mm, far steadier than the noisy sample minimum.
+    levels = np.arange(max(low, found - 25.0), min(high, found + 25.0) + 1e-9, 2.0)
+    values = np.array([function(h) for h in levels])
+    usable = np.isfinite(values)
+    if usable.sum() >= 5:
+        a, b, _ = np.polyfit(levels[usable] - found, values[usable], 2)
+        if sign * a > 0:
+            vertex = found - b / (2.0 * a)
+            if levels[0] <= vertex <= levels[-1]:
+                return float(vertex)
+    return found
+
+
+def measure(body):
+    """Measurements of a prepared body.
+
+    Parameters
+    ----------
+    body : MTMWorkbench.core.body.ScanPoints
+
+    Returns
+    -------
+    Measurements
+    """
+    levels = body.levels
+    probe = SectionProbe(body)
+    crotch, armpit = levels.crotch_z, levels.armpit_z
+    bust = _extremum(probe.girth, armpit - 0.3 * (armpit - crotch), armpit - 3.0, largest=True)
+    waist = _extremum(probe.girth, crotch + 0.3 * (bust - crotch), bust - 0.1 * (bust - crotch), largest=False)
+    hip = _extremum(probe.back, crotch + 15.0, waist - 30.0, largest=False, flat=True)
+    neck = float(np.mean([p[2] for p in levels.side_neck.values()]))
+    shoulder = float(np.linalg.norm(levels.shoulder["right"] - levels.shoulder["left"]))
+    return Measurements(
+        stature=levels.stature,
+        bust_girth=probe.girth(bust),
+        bust_height=bust,
+        waist_girth=probe.girth(waist),
+        waist_height=waist,
+        hip_girth=probe.girth(hip),
+        hip_height=hip,
+        neck_girth=probe.girth(neck),
+        neck_height=neck,
+        shoulder_width=shoulder,
+        crotch_height=crotch,
+        armpit_height=armpit,
+    )

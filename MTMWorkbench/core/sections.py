@@ -1,0 +1,362 @@
+"""Torso cross-sections: the method's preprocessing steps 1-6.
+
+For each horizontal level the torso points of a thin slab are
+
+1. sorted (binned by angle about the slab's centre, one robust radius per bin),
+2. fitted with a periodic smoothing B-spline (scipy.interpolate.splprep), whose
+   bounding-rectangle centre O is taken,
+3. re-sampled at M uniform angles about O, the first sample at the back centre,
+4. symmetrised about the sagittal plane (x = 0 in the body frame): rho_k = rho_(M-k),
+5. fitted again and re-sampled about the new centre O,
+6. replaced by their convex hull (scipy.spatial.ConvexHull), re-sampled at the same
+   angles: a tape-measure body.
+
+The result is a :class:`SectionStack`, the second type of the pipeline.
+"""
+
+import json
+from dataclasses import dataclass, field
+from typing import Optional
+
+import numpy as np
+from scipy.interpolate import splev, splprep
+from scipy.spatial import ConvexHull
+
+from MTMWorkbench.core.atomic import atomic_write
+from MTMWorkbench.core.frame import BodyFrame
+from MTMWorkbench.core.torso import ARM_GAP_MM, SIDES, BodyLevels, BodySlicer, lateral_gap
+from MTMWorkbench.errors import GeometryError, MTMError
+
+#: Angular bins used to sort and de-noise a slab (2 degrees each).
+SORT_BINS = 180
+
+#: Fewest filled angular bins for a slab to count as a section.
+MIN_FILLED_BINS = 60
+
+#: Dense samples of a fitted section curve used for O, rays and the hull.
+DENSE_SAMPLES = 720
+
+FORMAT_VERSION = 1
+
+
+def _angles(m):
+    """M uniform angles starting at the back centre (-Y), counter-clockwise seen from above."""
+    return -np.pi / 2.0 + 2.0 * np.pi * np.arange(m) / m
+
+
+def torso_slab(slicer, levels, height, half=None):
+    """The torso's points in the slab at ``height``: arms and hands removed, shape (k, 3).
+
+    Below each armpit everything lateral of the first gap in lateral coverage is an arm or
+    a hand. Above it the armscye plane through the armpit and the shoulder point (which
+    contains the anterior direction) cuts the arm off. In the last few millimetres below
+    the armpit, where the gap is narrower than a scan can show, the vertical through the
+    armpit point stands in for it.
+    """
+    slab = slicer.slab(height) if half is None else slicer.slab(height, half)
+    keep = np.ones(len(slab), dtype=bool)
+    for side, sign in SIDES.items():
+        lateral = slab[:, 0] * sign
+        armpit = levels.armpit[side]
+        shoulder = levels.shoulder[side]
+        if height >= armpit[2]:
+            # Plane through armpit and shoulder point containing +Y: in the coronal (x, z)
+            # plane it is the line A-S; points beyond it, laterally, are arm.
+            ax, az = armpit[0] * sign, armpit[2]
+            sx, sz = shoulder[0] * sign, shoulder[2]
+            normal = np.array([sz - az, -(sx - ax)])  # points laterally (outwards)
+            if normal[0] < 0:
+                normal = -normal
+            side_of = (lateral - ax) * normal[0] + (slab[:, 2] - az) * normal[1]
+            keep &= ~((side_of > 0) & (lateral > 0))
+        else:
+            gap = lateral_gap(slab[keep], side)
+            if gap is None and height > armpit[2] - 4.0 * ARM_GAP_MM:
+                gap = armpit[0] * sign
+            if gap is not None:
+                keep &= lateral < gap
+    return slab[keep]
+
+
+def _bin_by_angle(points_xy, centre, bins=SORT_BINS):
+    """Step 1: order slab points by angle, one median radius per angular bin.
+
+    Returns the ordered 2-D points of the filled bins, shape (k, 2).
+    """
+    offset = points_xy - centre
+    angle = np.arctan2(offset[:, 1], offset[:, 0])
+    radius = np.hypot(offset[:, 0], offset[:, 1])
+    index = np.minimum(((angle + np.pi) / (2.0 * np.pi) * bins).astype(int), bins - 1)
+    order = np.lexsort((radius, index))
+    index, radius = index[order], radius[order]
+    starts = np.searchsorted(index, np.arange(bins))
+    counts = np.searchsorted(index, np.arange(bins), side="right") - starts
+    filled = counts > 0
+    low = starts[filled] + (counts[filled] - 1) // 2
+    high = starts[filled] + counts[filled] // 2
+    r = 0.5 * (radius[low] + radius[high])  # radii are sorted within each bin
+    a = -np.pi + (np.flatnonzero(filled) + 0.5) * 2.0 * np.pi / bins
+    return centre + np.stack([r * np.cos(a), r * np.sin(a)], axis=1)
+
+
+def _fit_closed_curve(ordered_xy, smoothing_mm):
+    """Step 2: periodic cubic smoothing B-spline through ordered points; dense samples (D, 2)."""
+    closed = np.vstack([ordered_xy, ordered_xy[:1]])
+    tck, _ = splprep(closed.T, s=len(ordered_xy) * smoothing_mm**2, per=1, quiet=2)
+    u = np.linspace(0.0, 1.0, DENSE_SAMPLES, endpoint=False)
+    return np.stack(splev(u, tck), axis=1)
+
+
+def _bounding_centre(curve_xy):
+    return 0.5 * (curve_xy.min(axis=0) + curve_xy.max(axis=0))
+
+
+def _ray_radii(polygon_xy, centre, angles):
+    """Distance from ``centre`` to a closed polygon along each ray (the farthest crossing)."""
+    a = polygon_xy - centre
+    b = np.roll(a, -1, axis=0)
+    directions = np.stack([np.cos(angles), np.sin(angles)], axis=1)  # (M, 2)
+    # Solve centre + t*d = a + s*(b - a) for every ray/segment pair.
+    edge = b - a  # (S, 2)
+    denom = directions[:, None, 0] * edge[None, :, 1] - directions[:, None, 1] * edge[None, :, 0]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = (a[None, :, 0] * edge[None, :, 1] - a[None, :, 1] * edge[None, :, 0]) / denom
+        s = (a[None, :, 0] * directions[:, None, 1] - a[None, :, 1] * directions[:, None, 0]) / denom
+    hit = (np.abs(denom) > 1e-12) & (s >= 0.0) & (s <= 1.0) & (t > 0.0)
+    radii = np.where(hit, t, -np.inf).max(axis=1)
+    if not np.isfinite(radii).all():
+        raise GeometryError("sections", "a section curve does not surround its centre")
+    return radii
+
+
+def _resample(curve_xy, centre, m):
+    angles = _angles(m)
+    radii = _ray_radii(curve_xy, centre, angles)
+    return radii, angles
+
+
+def _polar(centre, radii, angles):
+    return centre + np.stack([radii * np.cos(angles), radii * np.sin(angles)], axis=1)
+
+
+def process_section(points_xy, m=128, symmetrise=True, convex_hull=True, smoothing_mm=0.5):
+    """Steps 1-6 for one slab.
+
+    Parameters
+    ----------
+    points_xy : ndarray, shape (k, 2)
+        Torso points of the slab projected on the horizontal plane, body frame, mm.
+    m : int
+        Samples per section (even, so that the back and front centre are samples).
+    symmetrise, convex_hull : bool
+        Apply step 4 and step 6.
+    smoothing_mm : float
+        Expected radial scatter of the scan; the B-spline may deviate by about this much.
+
+    Returns
+    -------
+    samples : ndarray, shape (m, 2)
+        The section at uniform angles about its centre, sample 0 at the back centre.
+    centre : ndarray, shape (2,)
+        Centre O of the final section's bounding rectangle.
+    curve : ndarray, shape (D, 2)
+        Dense fitted curve before the hull (for girths and plots).
+    """
+    if m % 2 or m < 8:
+        raise GeometryError("sections", f"samples per section must be even and at least 8, not {m}")
+    rough_centre = _bounding_centre(points_xy)
+    ordered = _bin_by_angle(points_xy, rough_centre)
+    if len(ordered) < MIN_FILLED_BINS:
+        raise GeometryError("sections", f"too few points to close a section ({len(ordered)} of {SORT_BINS} directions seen)")
+    curve = _fit_closed_curve(ordered, smoothing_mm)
+    centre = _bounding_centre(curve)
+    if symmetrise:
+        centre = np.array([0.0, centre[1]])  # rays from the sagittal plane pair up k and M-k
+        radii, angles = _resample(curve, centre, m)
+        mirrored = np.roll(radii[::-1], 1)  # index k -> M - k
+        radii = 0.5 * (radii + mirrored)
+        samples = _polar(centre, radii, angles)
+        samples[:, 0] = 0.5 * (samples[:, 0] - np.roll(samples[::-1, 0], 1))  # exact mirror pairs
+        samples[0, 0] = samples[m // 2, 0] = 0.0
+        curve = _fit_closed_curve(samples, 0.0)
+        centre = np.array([0.0, _bounding_centre(curve)[1]])
+    radii, angles = _resample(curve, centre, m)
+    if convex_hull:
+        hull = ConvexHull(curve)
+        radii, angles = _resample(curve[hull.vertices], centre, m)
+    samples = _polar(centre, radii, angles)
+    if symmetrise:
+        samples[:, 0] = 0.5 * (samples[:, 0] - np.roll(samples[::-1, 0], 1))
+        samples[0, 0] = samples[m // 2, 0] = 0.0
+    return samples, centre, curve
+
+
+def hull_perimeter(curve_xy):
+    """Tape-measure girth: perimeter of the convex hull of a closed curve, mm."""
+    hull = curve_xy[ConvexHull(curve_xy).vertices]
+    return float(np.linalg.norm(hull - np.roll(hull, -1, axis=0), axis=1).sum())
+
+
+@dataclass
+class SectionStack:
+    """Horizontal torso sections, the input of the torso surface.
+
+    Attributes
+    ----------
+    heights : ndarray, shape (N,)
+        Section levels in the body frame, mm, increasing.
+    points : ndarray, shape (N, M, 3)
+        Section samples, body frame, mm; sample 0 of each section at the back centre,
+        counter-clockwise seen from above (so sample M/2 is the front centre and samples
+        1..M/2-1 are on the subject's right, +X).
+    centres : ndarray, shape (N, 3)
+        Centre O of each section's bounding rectangle.
+    frame : BodyFrame
+        Body frame of the scan (back to the file's coordinates).
+    levels : BodyLevels
+        Crotch, armpits, shoulder and side neck points used to cut the torso.
+    symmetrised, convex_hull : bool
+    spacing : float
+        Requested spacing, mm.
+    source : str
+        The scan file.
+    """
+
+    heights: np.ndarray
+    points: np.ndarray
+    centres: np.ndarray
+    frame: BodyFrame
+    levels: BodyLevels
+    symmetrised: bool = True
+    convex_hull: bool = True
+    spacing: float = 10.0
+    source: str = ""
+    girths: Optional[np.ndarray] = field(default=None, repr=False)
+
+    @property
+    def n_sections(self):
+        return int(self.points.shape[0])
+
+    @property
+    def samples_per_section(self):
+        return int(self.points.shape[1])
+
+    @property
+    def symmetry_plane(self):
+        """The sagittal plane (point, unit normal) in the body frame: x = 0."""
+        return np.zeros(3), np.array([1.0, 0.0, 0.0])
+
+    def perimeters(self):
+        """Perimeter of each section polygon, shape (N,), mm."""
+        closed = np.concatenate([self.points, self.points[:, :1]], axis=1)
+        return np.linalg.norm(np.diff(closed, axis=1), axis=2).sum(axis=1)
+
+    def to_dict(self):
+        return {
+            "format": "MTMWorkbench.SectionStack",
+            "version": FORMAT_VERSION,
+            "source": self.source,
+            "spacing_mm": self.spacing,
+            "symmetrised": self.symmetrised,
+            "convex_hull": self.convex_hull,
+            "heights_mm": self.heights.tolist(),
+            "centres_mm": self.centres.tolist(),
+            "points_mm": self.points.tolist(),
+            "symmetry_plane": {"point": [0.0, 0.0, 0.0], "normal": [1.0, 0.0, 0.0], "frame": "body"},
+            "symmetry_plane_file": dict(
+                zip(("point", "normal"), (v.tolist() for v in self.frame.sagittal_plane_in_file()))
+            ),
+            "frame": self.frame.to_dict(),
+            "levels": self.levels.to_dict(),
+        }
+
+    @classmethod
+    def from_dict(cls, data, source="section stack"):
+        if data.get("format") != "MTMWorkbench.SectionStack":
+            raise MTMError(source, "not an MTM Workbench section stack file")
+        points = np.asarray(data["points_mm"], dtype=float)
+        if points.ndim != 3 or points.shape[2] != 3 or not np.isfinite(points).all():
+            raise MTMError(source, "section points must be a finite N x M x 3 array")
+        return cls(
+            heights=np.asarray(data["heights_mm"], dtype=float),
+            points=points,
+            centres=np.asarray(data["centres_mm"], dtype=float),
+            frame=BodyFrame.from_dict(data["frame"]),
+            levels=BodyLevels.from_dict(data["levels"]),
+            symmetrised=bool(data["symmetrised"]),
+            convex_hull=bool(data["convex_hull"]),
+            spacing=float(data["spacing_mm"]),
+            source=data.get("source", ""),
+        )
+
+    def save(self, path):
+        with atomic_write(path, "w") as handle:
+            json.dump(self.to_dict(), handle)
+
+    @classmethod
+    def load(cls, path):
+        try:
+            with open(path) as handle:
+                data = json.load(handle)
+        except (OSError, ValueError) as exc:
+            raise MTMError(path, f"cannot read section stack: {exc}") from None
+        try:
+            return cls.from_dict(data, source=str(path))
+        except (KeyError, TypeError, ValueError) as exc:
+            raise MTMError(path, f"broken section stack: {exc}") from None
+
+
+def section_heights(bottom, top, spacing):
+    """Levels from ``bottom`` to ``top`` inclusive, as close to ``spacing`` apart as fits."""
+    if not spacing > 0:
+        raise GeometryError("sections", f"section spacing must be positive, not {spacing}")
+    if top <= bottom:
+        raise GeometryError("sections", f"no torso between {bottom:.0f} and {top:.0f} mm")
+    count = max(2, int(round((top - bottom) / spacing)) + 1)
+    return np.linspace(bottom, top, count)
+
+
+def build_sections(slicer, levels, frame, bottom, top, spacing=10.0, samples=128,
+                   symmetrise=True, convex_hull=True, source=""):
+    """Section stack of the torso between two levels.
+
+    Parameters
+    ----------
+    slicer : BodySlicer
+        Cleaned body-frame scan points.
+    levels : BodyLevels
+    frame : BodyFrame
+    bottom, top : float
+        Lowest and highest section level, mm.
+    spacing : float
+        Distance between sections, mm.
+    samples : int
+        Samples per section (M), even.
+
+    Returns
+    -------
+    SectionStack
+    """
+    heights = section_heights(bottom, top, spacing)
+    points = np.empty((len(heights), samples, 3))
+    centres = np.empty((len(heights), 3))
+    for i, h in enumerate(heights):
+        slab = torso_slab(slicer, levels, h)
+        try:
+            xy, centre, _ = process_section(slab[:, :2], samples, symmetrise, convex_hull)
+        except GeometryError as exc:
+            raise GeometryError(source or "sections", f"section at {h:.0f} mm: {exc.problem}") from None
+        points[i, :, :2] = xy
+        points[i, :, 2] = h
+        centres[i] = (centre[0], centre[1], h)
+    return SectionStack(
+        heights=heights,
+        points=points,
+        centres=centres,
+        frame=frame,
+        levels=levels,
+        symmetrised=symmetrise,
+        convex_hull=convex_hull,
+        spacing=float(spacing),
+        source=source,
+    )

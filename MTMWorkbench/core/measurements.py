@@ -113,6 +113,9 @@ def measure(body):
     -------
     Measurements
     """
+    cached = getattr(body, "_measurements", None)
+    if cached is not None:
+        return cached
     levels = body.levels
     probe = SectionProbe(body)
     crotch, armpit = levels.crotch_z, levels.armpit_z
@@ -121,7 +124,7 @@ def measure(body):
     hip = _extremum(probe.back, crotch + 15.0, waist - 30.0, largest=False, flat=True)
     neck = float(np.mean([p[2] for p in levels.side_neck.values()]))
     shoulder = float(np.linalg.norm(levels.shoulder["right"] - levels.shoulder["left"]))
-    return Measurements(
+    result = Measurements(
         stature=levels.stature,
         bust_girth=probe.girth(bust),
         bust_height=bust,
@@ -135,3 +138,5 @@ def measure(body):
         crotch_height=crotch,
         armpit_height=armpit,
     )
+    body._measurements = result  # a body's measurements never change: compute them once
+    return result

@@ -360,3 +360,35 @@ def build_sections(slicer, levels, frame, bottom, top, spacing=10.0, samples=128
         spacing=float(spacing),
         source=source,
     )
+
+
+def torso_sections(body, spacing=10.0, samples=128, symmetrise=True, convex_hull=True, bottom=None, top=None):
+    """Section stack of a prepared body, from the hip level to the neck base.
+
+    Parameters
+    ----------
+    body : MTMWorkbench.core.body.ScanPoints
+    spacing : float
+        Distance between sections, mm (default 10).
+    samples : int
+        Samples per section, even (default 128).
+    symmetrise, convex_hull : bool
+        The method's steps 4 and 6.
+    bottom, top : float, optional
+        Lowest and highest level, mm; default the hip level and the neck column just above
+        the side neck points.
+
+    Returns
+    -------
+    SectionStack
+    """
+    from MTMWorkbench.core.measurements import measure
+
+    if bottom is None:
+        bottom = measure(body).hip_height
+    if top is None:
+        top = body.levels.neck_top_z
+    return build_sections(
+        body.slicer, body.levels, body.frame, bottom, top, spacing=spacing, samples=samples,
+        symmetrise=symmetrise, convex_hull=convex_hull, source=body.source,
+    )

@@ -1,0 +1,46 @@
+"""Import a body scan into a FreeCAD document: the function behind the GUI command."""
+
+from MTMWorkbench.cad.scan_points import make_scan_points
+from MTMWorkbench.cad.torso_sections import make_torso_sections
+from MTMWorkbench.core.body import load_body
+from MTMWorkbench.errors import MTMError
+
+
+def import_scan(path, doc=None, unit=None, up=None, front=None, spacing=10.0, samples=128,
+                symmetrise=True, convex_hull=True):
+    """Read a scan, add its Scan points and a parametric Torso sections object to ``doc``.
+
+    Everything that can fail on bad input (reading, cleaning, finding the torso) happens
+    before the document is touched; if adding the objects fails anyway they are removed,
+    so the document is left as it was.
+
+    Parameters
+    ----------
+    path : str
+        Scan file (VRML97, PLY, OBJ, STL, XYZ/ASC/TXT).
+    doc : FreeCAD.Document, optional
+        Target document; a new one if None.
+
+    Returns
+    -------
+    (scan_points_obj, torso_sections_obj)
+    """
+    import FreeCAD
+
+    body = load_body(path, unit=unit, up=up, front=front)
+    if doc is None:
+        doc = FreeCAD.newDocument("BodyScan")
+    before = {o.Name for o in doc.Objects}
+    try:
+        points = make_scan_points(doc, body)
+        points.Label = "Scan points"
+        sections = make_torso_sections(doc, points, spacing=spacing, samples=samples,
+                                       symmetrise=symmetrise, convex_hull=convex_hull)
+        if "Invalid" in sections.State:
+            raise MTMError(path, "the torso sections could not be computed")
+    except BaseException:
+        for obj in list(doc.Objects):
+            if obj.Name not in before:
+                doc.removeObject(obj.Name)
+        raise
+    return points, sections

@@ -1,0 +1,133 @@
+"""The parametric "Torso sections" document object.
+
+Properties a user edits (spacing, samples per section, the symmetrise and convex-hull
+switches, the lowest and highest level) drive :func:`MTMWorkbench.core.sections.build_sections`;
+recompute redraws the sections as closed B-spline wires and refreshes the measurements.
+"""
+
+import json
+
+import numpy as np
+
+from MTMWorkbench.cad.scan_points import body_of
+from MTMWorkbench.cad.view_providers import attach_icon
+from MTMWorkbench.core.measurements import measure
+from MTMWorkbench.core.sections import SectionStack, build_sections
+
+MEASUREMENT_PROPERTIES = (
+    ("BustGirth", "bust_girth"),
+    ("WaistGirth", "waist_girth"),
+    ("HipGirth", "hip_girth"),
+    ("NeckGirth", "neck_girth"),
+    ("BustHeight", "bust_height"),
+    ("WaistHeight", "waist_height"),
+    ("HipHeight", "hip_height"),
+    ("Stature", "stature"),
+)
+
+
+def section_wires(stack):
+    """Closed periodic B-spline wires through each section's samples, as a Part compound."""
+    import FreeCAD
+    import Part
+
+    samples = stack.samples_per_section
+    parameters = [i / samples for i in range(samples + 1)]  # shared: fast, exact lofting later
+    wires = []
+    for section in stack.points:
+        curve = Part.BSplineCurve()
+        curve.interpolate(Points=[FreeCAD.Vector(*p) for p in section.tolist()], PeriodicFlag=True,
+                          Parameters=parameters)
+        wires.append(Part.Wire([curve.toShape()]))
+    return Part.makeCompound(wires)
+
+
+class TorsoSections:
+    """Proxy of the Part::FeaturePython "Torso sections"."""
+
+    def __init__(self, obj):
+        obj.Proxy = self
+        self.setup_properties(obj)
+
+    @staticmethod
+    def setup_properties(obj):
+        existing = set(obj.PropertiesList)
+
+        def add(kind, name, group, doc, value=None, read_only=False):
+            if name not in existing:
+                obj.addProperty(kind, name, group, doc)
+                if value is not None:
+                    setattr(obj, name, value)
+            if read_only:
+                obj.setEditorMode(name, 1)
+
+        add("App::PropertyLink", "Scan", "Sections", "Scan points object the sections are cut from")
+        add("App::PropertyLength", "Spacing", "Sections", "Distance between sections", 10.0)
+        add("App::PropertyIntegerConstraint", "Samples", "Sections", "Samples per section (even)", (128, 8, 1024, 2))
+        add("App::PropertyBool", "Symmetrise", "Sections", "Mirror-average each section about the sagittal plane", True)
+        add("App::PropertyBool", "ConvexHull", "Sections", "Replace each section by its convex hull (tape measure)", True)
+        add("App::PropertyLength", "Bottom", "Sections", "Lowest section level (0: the hip level)", 0.0)
+        add("App::PropertyLength", "Top", "Sections", "Highest section level (0: the neck base)", 0.0)
+        add("App::PropertyInteger", "SectionCount", "Result", "Sections in the stack", 0, read_only=True)
+        add("App::PropertyString", "StackJson", "Result", "The section stack (MTMWorkbench.SectionStack JSON)", read_only=True)
+        for name, _ in MEASUREMENT_PROPERTIES:
+            add("App::PropertyLength", name, "Measurements", f"{name} of the scanned body", read_only=True)
+        obj.setEditorMode("StackJson", 2)  # hidden: large, for scripts
+
+    def execute(self, obj):
+        if obj.Scan is None:
+            raise ValueError("Torso sections: no Scan points object linked")
+        body = body_of(obj.Scan)
+        measured = measure(body)
+        bottom = float(obj.Bottom) or measured.hip_height
+        top = float(obj.Top) or body.levels.neck_top_z
+        stack = build_sections(body.slicer, body.levels, body.frame, bottom, top, spacing=float(obj.Spacing),
+                               samples=int(obj.Samples), symmetrise=bool(obj.Symmetrise),
+                               convex_hull=bool(obj.ConvexHull), source=body.source)
+        obj.Shape = section_wires(stack)
+        obj.SectionCount = stack.n_sections
+        obj.StackJson = json.dumps(stack.to_dict())
+        for name, key in MEASUREMENT_PROPERTIES:
+            setattr(obj, name, float(getattr(measured, key)))
+
+    def onDocumentRestored(self, obj):
+        self.setup_properties(obj)  # objects saved by older versions gain new properties
+
+    # Python 3.11 + FreeCAD 0.20 save proxies through all four of these.
+    def dumps(self):
+        return None
+
+    def loads(self, state):
+        return None
+
+    def __getstate__(self):
+        return None
+
+    def __setstate__(self, state):
+        return None
+
+
+def stack_of(obj):
+    """The :class:`SectionStack` last computed by a Torso sections object."""
+    return SectionStack.from_dict(json.loads(obj.StackJson), source=obj.Label)
+
+
+def make_torso_sections(doc, scan_obj, spacing=10.0, samples=128, symmetrise=True, convex_hull=True,
+                        name="TorsoSections"):
+    """Add a parametric Torso sections object cut from a Scan points object, and compute it."""
+    obj = doc.addObject("Part::FeaturePython", name)
+    TorsoSections(obj)
+    obj.Label = "Torso sections"
+    obj.Scan = scan_obj
+    obj.Spacing = spacing
+    obj.Samples = samples
+    obj.Symmetrise = symmetrise
+    obj.ConvexHull = convex_hull
+    attach_icon(obj, "TorsoSections.svg")
+    doc.recompute()
+    return obj
+
+
+def torso_girth_check(obj):
+    """Perimeters of the drawn wires, shape (N,), mm: what a user can measure in FreeCAD."""
+    return np.array([w.Length for w in obj.Shape.Wires])

@@ -1,0 +1,48 @@
+"""View providers of MTM Workbench objects: icons only; drawing is Part's default.
+
+Pure Python with no FreeCADGui import, so documents restore the same in FreeCADCmd.
+"""
+
+import os
+
+ICONS = os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))), "icons")
+
+
+def icon(name):
+    return os.path.join(ICONS, name)
+
+
+class IconViewProvider:
+    """Gives an object its icon; every other view behaviour stays FreeCAD's default."""
+
+    def __init__(self, view_object, icon_name):
+        self.icon_name = icon_name
+        view_object.Proxy = self
+
+    def getIcon(self):
+        return icon(self.icon_name)
+
+    def attach(self, view_object):
+        self.Object = view_object.Object
+
+    # Python 3.11 + FreeCAD 0.20 save proxies through all four of these.
+    def dumps(self):
+        return {"icon": self.icon_name}
+
+    def loads(self, state):
+        if isinstance(state, dict):
+            self.icon_name = state.get("icon", "")
+
+    def __getstate__(self):
+        return self.dumps()
+
+    def __setstate__(self, state):
+        self.loads(state)
+
+
+def attach_icon(obj, icon_name):
+    """Give a new object its view provider when a GUI is up; nothing headless."""
+    import FreeCAD
+
+    if FreeCAD.GuiUp and getattr(obj, "ViewObject", None) is not None:
+        IconViewProvider(obj.ViewObject, icon_name)

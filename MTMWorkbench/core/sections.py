@@ -55,6 +55,7 @@ def torso_slab(slicer, levels, height, half=None):
     """
     slab = slicer.slab(height) if half is None else slicer.slab(height, half)
     keep = np.ones(len(slab), dtype=bool)
+    cut_walls = []
     for side, sign in SIDES.items():
         lateral = slab[:, 0] * sign
         armpit = levels.armpit[side]
@@ -68,14 +69,24 @@ def torso_slab(slicer, levels, height, half=None):
             if normal[0] < 0:
                 normal = -normal
             side_of = (lateral - ax) * normal[0] + (slab[:, 2] - az) * normal[1]
-            keep &= ~((side_of > 0) & (lateral > 0))
+            arm = (side_of > 0) & (lateral > 0)
+            if arm.any():
+                # Close the section along the cut, as the plane does: a straight wall at
+                # the plane's x between the front and back ends of the torso contour.
+                cut_x = ax - (height - az) * normal[1] / normal[0]
+                rim = slab[keep & ~arm & (lateral > cut_x - 12.0)]
+                if len(rim) >= 2:
+                    wall_y = np.arange(rim[:, 1].min(), rim[:, 1].max(), 2.0)
+                    cut_walls.append(np.stack([np.full(len(wall_y), sign * cut_x), wall_y,
+                                               np.full(len(wall_y), height)], axis=1))
+            keep &= ~arm
         else:
             gap = lateral_gap(slab[keep], side)
             if gap is None and height > armpit[2] - 4.0 * ARM_GAP_MM:
                 gap = armpit[0] * sign
             if gap is not None:
                 keep &= lateral < gap
-    return slab[keep]
+    return np.vstack([slab[keep]] + cut_walls)
 
 
 def _bin_by_angle(points_xy, centre, bins=SORT_BINS):

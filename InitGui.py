@@ -1,0 +1,26 @@
+# MTM Workbench: GUI registration. FreeCAD exec's this file, so __file__ is undefined here.
+import FreeCADGui as Gui
+
+
+class MTMWorkbenchGui(Gui.Workbench):
+    MenuText = "MTM"
+    ToolTip = "Made-to-measure garment prototype patterns from 3D body scans"
+
+    def __init__(self):
+        import os
+        import MTMWorkbench
+
+        self.__class__.Icon = os.path.join(os.path.dirname(os.path.dirname(MTMWorkbench.__file__)), "icons", "MTMWorkbench.svg")
+
+    def Initialize(self):
+        import commands  # noqa: F401  registers the commands
+
+        names = commands.COMMAND_NAMES
+        self.appendToolbar("MTM", names)
+        self.appendMenu("&MTM", names)
+
+    def GetClassName(self):
+        return "Gui::PythonWorkbench"
+
+
+Gui.addWorkbench(MTMWorkbenchGui())

@@ -1,0 +1,49 @@
+# MTM Workbench. Every target runs on Debian's /usr/bin/python3, the interpreter FreeCAD
+# is built against (another python3 on PATH may crash FreeCAD's C++ modules).
+PYTHON := /usr/bin/python3
+SAMPLE := samples/f01_avg_young_female_scan_points.wrl.gz
+OUT    := out
+
+# Debian packages the project needs; `make deps` installs whichever are missing.
+DEBS := freecad-python3 python3-numpy python3-scipy python3-pytest python3-hypothesis \
+        python3-ezdxf python3-matplotlib python3-shapely xvfb xauth
+
+MOD_DIR := $(HOME)/.local/share/FreeCAD/Mod
+
+.PHONY: deps demo test test-fast bench install uninstall clean
+
+deps:
+	@missing=$$(for p in $(DEBS); do dpkg-query -W -f='$${Status}\n' $$p 2>/dev/null | grep -q '^install ok installed' || echo $$p; done); \
+	if [ -n "$$missing" ]; then \
+	  echo "installing Debian packages:" $$missing; \
+	  SUDO=$$( [ "$$(id -u)" = 0 ] || echo sudo ); \
+	  $$SUDO apt-get update -qq && DEBIAN_FRONTEND=noninteractive $$SUDO apt-get install -y -qq --no-install-recommends $$missing; \
+	fi
+
+demo: deps
+	@mkdir -p $(OUT)
+	$(PYTHON) -m MTMWorkbench info $(SAMPLE)
+	$(PYTHON) -m MTMWorkbench measure $(SAMPLE)
+	$(PYTHON) -m MTMWorkbench measure $(SAMPLE) --json > $(OUT)/measurements.json
+	$(PYTHON) -m MTMWorkbench sections $(SAMPLE) --out $(OUT)/sections.json
+	@echo "wrote $(OUT)/measurements.json and $(OUT)/sections.json"
+
+test: deps
+	$(PYTHON) -m pytest -q
+
+test-fast: deps
+	$(PYTHON) -m pytest -q -m "not gui and not slow"
+
+bench: deps
+	$(PYTHON) bench/ingest.py
+
+install:
+	@mkdir -p $(MOD_DIR)
+	ln -sfn $(CURDIR) $(MOD_DIR)/MTMWorkbench
+	@echo "linked $(MOD_DIR)/MTMWorkbench -> $(CURDIR); restart FreeCAD"
+
+uninstall:
+	rm -f $(MOD_DIR)/MTMWorkbench
+
+clean:
+	rm -rf $(OUT) .pytest_cache

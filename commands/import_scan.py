@@ -1,0 +1,50 @@
+"""Command "Import body scan": file dialog, then Scan points + Torso sections objects."""
+
+import os
+
+import FreeCAD
+import FreeCADGui as Gui
+
+from commands.common import Progress, run_in_transaction
+from MTMWorkbench.cad.view_providers import icon
+
+SCAN_FILTER = "Body scans (*.wrl *.wrl.gz *.vrml *.ply *.obj *.stl *.xyz *.asc *.txt);;All files (*)"
+
+
+def import_scan_into_active_document(path):
+    """What the command does once a file is chosen; returns the two new objects or None."""
+    from MTMWorkbench.cad.import_scan import import_scan
+
+    doc = FreeCAD.ActiveDocument or FreeCAD.newDocument("BodyScan")
+    with Progress(f"Importing {os.path.basename(path)}", 2):
+        result = run_in_transaction(doc, "Import body scan", lambda: import_scan(path, doc=doc))
+    if result is not None:
+        points, sections = result
+        FreeCAD.Console.PrintMessage(
+            f"Imported {path}: {len(points.Points.Points)} points, {sections.SectionCount} sections, "
+            f"bust {sections.BustGirth.Value:.1f} mm, waist {sections.WaistGirth.Value:.1f} mm, "
+            f"hip {sections.HipGirth.Value:.1f} mm\n"
+        )
+        if Gui.ActiveDocument is not None:
+            Gui.ActiveDocument.ActiveView.viewIsometric()
+            Gui.SendMsgToActiveView("ViewFit")
+    return result
+
+
+class ImportScanCommand:
+    def GetResources(self):
+        return {
+            "Pixmap": icon("ImportScan.svg"),
+            "MenuText": "Import body scan",
+            "ToolTip": "Read a body scan (VRML, PLY, OBJ, STL, XYZ) and cut its torso sections",
+        }
+
+    def IsActive(self):
+        return True
+
+    def Activated(self):
+        from PySide import QtGui
+
+        path, _ = QtGui.QFileDialog.getOpenFileName(Gui.getMainWindow(), "Import body scan", "", SCAN_FILTER)
+        if path:
+            import_scan_into_active_document(path)

@@ -1,0 +1,71 @@
+"""Shared test set-up: FreeCAD on sys.path, the bundled sample and the shared bodies."""
+
+import json
+import os
+import pathlib
+import subprocess
+import sys
+
+import pytest
+
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+SHARED = pathlib.Path(os.environ.get("MTM_SHARED", ROOT.parent / "shared"))
+BODIES_DIR = SHARED / "bodies"
+SAMPLE = ROOT / "samples" / "f01_avg_young_female_scan_points.wrl.gz"
+SAMPLE_META = ROOT / "samples" / "f01_avg_young_female_meta.json"
+PYTHON = "/usr/bin/python3"
+
+BODY_IDS = sorted(p.name for p in BODIES_DIR.iterdir() if p.is_dir()) if BODIES_DIR.is_dir() else []
+
+_BODY_CACHE = {}
+
+
+def body_scan_path(body_id):
+    return BODIES_DIR / body_id / f"{body_id}_scan_points.wrl"
+
+
+def body_meta(body_id):
+    return json.loads((BODIES_DIR / body_id / f"{body_id}_meta.json").read_text())
+
+
+def prepared_body(path):
+    """Read and prepare a scan once per test session (it is the slow part of most tests)."""
+    from MTMWorkbench.core.body import load_body
+
+    key = str(path)
+    if key not in _BODY_CACHE:
+        _BODY_CACHE[key] = load_body(path)
+    return _BODY_CACHE[key]
+
+
+def run_cli(*args, cwd=None):
+    """Run ``python3 -m MTMWorkbench ARGS`` as a user would; returns CompletedProcess."""
+    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    return subprocess.run([PYTHON, "-m", "MTMWorkbench", *map(str, args)], capture_output=True, text=True,
+                          cwd=cwd or ROOT, env=env, timeout=300)
+
+
+@pytest.fixture(scope="session")
+def sample_body():
+    return prepared_body(SAMPLE)
+
+
+def pytest_collection_modifyitems(config, items):
+    if not BODY_IDS:
+        skip = pytest.mark.skip(reason=f"shared bodies not found in {BODIES_DIR}")
+        for item in items:
+            if "shared_body" in item.fixturenames or "body_id" in item.fixturenames:
+                item.add_marker(skip)
+
+
+def freecad_available():
+    try:
+        from MTMWorkbench.cad.freecad_env import ensure_freecad
+
+        ensure_freecad()
+        return True
+    except ImportError:
+        return False
+
+
+sys.path.insert(0, str(ROOT))

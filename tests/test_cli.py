@@ -1,0 +1,117 @@
+"""The command line as a user runs it: outputs, JSON keys, and one-line errors on bad input."""
+
+import gzip
+import json
+
+import numpy as np
+import pytest
+
+from conftest import SAMPLE, SAMPLE_META, prepared_body, run_cli
+
+
+def assert_clean_failure(result, *words):
+    assert result.returncode == 2, result.stderr
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1, result.stderr
+    assert "Traceback" not in result.stderr
+    for word in words:
+        assert word in lines[0], lines[0]
+
+
+def test_info_json():
+    result = run_cli("info", SAMPLE, "--json")
+    assert result.returncode == 0, result.stderr
+    info = json.loads(result.stdout)
+    meta = json.loads(SAMPLE_META.read_text())
+    assert info["format"] == "vrml"
+    assert info["points"] == meta["files"]["scan_points_wrl"]["points"]
+    assert info["faces"] == 0
+    assert info["unit_detected"] == "mm" and info["up_axis_detected"] == "+Z" and info["front_axis_detected"] == "+Y"
+    assert isinstance(info["warnings"], list)
+    assert len(info["bbox_min"]) == 3
+
+
+def test_measure_json_keys_and_values():
+    result = run_cli("measure", SAMPLE, "--json")
+    assert result.returncode == 0, result.stderr
+    m = json.loads(result.stdout)
+    for key in ("stature", "bust_girth", "waist_girth", "hip_girth", "bust_height", "waist_height",
+                "hip_height", "neck_girth", "unit_detected", "up_axis_detected"):
+        assert key in m
+    truth = json.loads(SAMPLE_META.read_text())["ground_truth"]["measurements"]
+    assert abs(m["bust_girth"] - truth["bust"]["girth_mm"]) <= 9.0
+
+
+def test_measure_text():
+    result = run_cli("measure", SAMPLE)
+    assert result.returncode == 0, result.stderr
+    assert "bust girth" in result.stdout and "mm" in result.stdout
+
+
+def test_sections_writes_a_stack(tmp_path):
+    out = tmp_path / "stack.json"
+    result = run_cli("sections", SAMPLE, "--out", out, "--spacing", "20", "--samples", "64")
+    assert result.returncode == 0, result.stderr
+    stack = json.loads(out.read_text())
+    points = np.array(stack["points_mm"])
+    assert points.shape[1:] == (64, 3)
+    assert np.allclose(np.diff(stack["heights_mm"]), 20.0, atol=1.0)
+
+
+@pytest.fixture(scope="module")
+def sample_points():
+    return prepared_body(SAMPLE).points
+
+
+def write_xyz(path, points):
+    np.savetxt(path, points, fmt="%.3f")
+    return path
+
+
+def test_truncated_vrml(tmp_path):
+    text = gzip.open(SAMPLE, "rt").read()
+    broken = tmp_path / "truncated.wrl"
+    broken.write_text(text[: len(text) // 2])
+    assert_clean_failure(run_cli("measure", broken), "truncated.wrl")
+
+
+def test_empty_point_list(tmp_path):
+    empty = tmp_path / "empty.wrl"
+    empty.write_text("#VRML V2.0 utf8\nShape { geometry PointSet { coord Coordinate { point [ ] } } }\n")
+    assert_clean_failure(run_cli("info", empty), "empty.wrl")
+
+
+def test_binary_garbage(tmp_path):
+    garbage = tmp_path / "garbage.ply"
+    garbage.write_bytes(np.random.default_rng(3).integers(0, 256, 5000, dtype=np.uint8).tobytes())
+    assert_clean_failure(run_cli("measure", garbage), "garbage.ply")
+
+
+def test_scan_without_torso(tmp_path, sample_points):
+    head = write_xyz(tmp_path / "head.xyz", sample_points[sample_points[:, 2] > 1450.0])
+    assert_clean_failure(run_cli("measure", head), "head.xyz")
+
+
+def test_unreadable_unit(tmp_path, sample_points):
+    giant = write_xyz(tmp_path / "giant.xyz", sample_points[::5] * 20.0)
+    assert_clean_failure(run_cli("measure", giant), "giant.xyz", "unit")
+
+
+def test_nan_points_are_dropped_with_a_warning(tmp_path, sample_points):
+    points = sample_points[::2].copy()
+    points[::1000] = np.nan
+    path = tmp_path / "nans.xyz"
+    np.savetxt(path, points, fmt="%.3f")
+    result = run_cli("info", path, "--json")
+    assert result.returncode == 0, result.stderr
+    info = json.loads(result.stdout)
+    assert info["points"] == len(points) - len(points[::1000])
+    assert any("non-finite" in w for w in info["warnings"])
+
+
+def test_failed_run_leaves_no_output(tmp_path, sample_points):
+    head = write_xyz(tmp_path / "head.xyz", sample_points[sample_points[:, 2] > 1450.0])
+    out = tmp_path / "stack.json"
+    assert_clean_failure(run_cli("sections", head, "--out", out), "head.xyz")
+    assert not out.exists()
+    assert not list(tmp_path.glob(".tmp-*"))

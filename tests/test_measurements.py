@@ -1,0 +1,40 @@
+"""Measurements of every shared body against its ground truth (ISO 20685-1 bounds)."""
+
+import numpy as np
+import pytest
+
+from MTMWorkbench.core.measurements import measure
+
+from conftest import BODY_IDS, body_meta, body_scan_path, prepared_body
+
+#: ISO 20685-1 maximum allowable error for large girths, mm.
+LARGE_GIRTH_MM = 9.0
+
+
+@pytest.fixture(scope="module", params=BODY_IDS)
+def body_id(request):
+    return request.param
+
+
+
+@pytest.mark.parametrize("girth", ["bust", "waist", "hip"])
+def test_girths_within_iso_20685(body_id, girth):
+    body = prepared_body(body_scan_path(body_id))
+    truth = body_meta(body_id)["ground_truth"]["measurements"][girth]["girth_mm"]
+    measured = getattr(measure(body), f"{girth}_girth")
+    assert abs(measured - truth) <= LARGE_GIRTH_MM, f"{body_id} {girth}: {measured:.1f} vs {truth:.1f} mm"
+
+
+def test_stature_and_levels(body_id):
+    body = prepared_body(body_scan_path(body_id))
+    truth = body_meta(body_id)["ground_truth"]["measurements"]
+    m = measure(body)
+    assert abs(m.stature - truth["stature"]["value_mm"]) < 10.0
+    assert abs(m.crotch_height - truth["crotch_height"]["value_mm"]) < 20.0
+    assert abs(m.armpit_height - truth["armpit_height_right"]["value_mm"]) < 15.0
+    # Levels in anatomical order.
+    assert m.crotch_height < m.hip_height < m.waist_height < m.bust_height < m.armpit_height < m.neck_height < m.stature
+    shoulder = body.levels.shoulder
+    assert m.armpit_height < shoulder["right"][2] < m.neck_height
+    assert shoulder["right"][0] > 0 > shoulder["left"][0]  # +X is the subject's right
+    assert 250.0 < m.neck_girth < 500.0 and 300.0 < m.shoulder_width < 500.0

@@ -1,0 +1,124 @@
+"""Section preprocessing on exact shapes, and the section stack of the sample."""
+
+import numpy as np
+import pytest
+
+from MTMWorkbench.core.sections import SectionStack, hull_perimeter, process_section, section_heights
+from MTMWorkbench.errors import GeometryError
+
+from conftest import SAMPLE, prepared_body
+
+
+def ellipse_perimeter(a, b, n=200000):
+    t = np.linspace(0.0, 2.0 * np.pi, n, endpoint=False)
+    p = np.stack([a * np.cos(t), b * np.sin(t)], axis=1)
+    return np.linalg.norm(p - np.roll(p, -1, axis=0), axis=1).sum()
+
+
+def noisy_ring(radius_of, n=3000, noise=0.5, centre=(0.0, 0.0), seed=1):
+    rng = np.random.default_rng(seed)
+    t = rng.uniform(-np.pi, np.pi, n)
+    r = radius_of(t) + rng.normal(0.0, noise, n)
+    return np.stack([centre[0] + r * np.cos(t), centre[1] + r * np.sin(t)], axis=1)
+
+
+def ellipse_radius(a, b):
+    return lambda t: a * b / np.sqrt((b * np.cos(t)) ** 2 + (a * np.sin(t)) ** 2)
+
+
+def test_ellipse_girth_is_kept_through_noise():
+    points = noisy_ring(ellipse_radius(160.0, 110.0), noise=0.7, centre=(0.0, 20.0))
+    samples, centre, curve = process_section(points, m=128)
+    assert hull_perimeter(curve) == pytest.approx(ellipse_perimeter(160.0, 110.0), abs=2.0)
+    assert centre == pytest.approx([0.0, 20.0], abs=0.5)
+    radii = np.linalg.norm(samples - centre, axis=1)
+    assert np.abs(radii - ellipse_radius(160.0, 110.0)(np.arctan2(*(samples - centre).T[::-1]))).max() < 1.5
+
+
+def test_samples_start_at_the_back_centre_at_uniform_angles():
+    points = noisy_ring(ellipse_radius(150.0, 100.0), centre=(0.0, -5.0))
+    samples, centre, _ = process_section(points, m=64)
+    assert samples.shape == (64, 2)
+    offsets = samples - centre
+    angles = np.unwrap(np.arctan2(offsets[:, 1], offsets[:, 0]))
+    assert angles[0] == pytest.approx(-np.pi / 2.0)
+    assert np.allclose(np.diff(angles), 2.0 * np.pi / 64.0, atol=1e-9)
+    assert samples[0, 0] == 0.0 and samples[32, 0] == 0.0  # back and front centre on the plane
+    assert samples[0, 1] < centre[1] < samples[32, 1]
+
+
+def test_symmetrised_section_mirrors_exactly():
+    lopsided = lambda t: 120.0 + 25.0 * np.cos(t) + 10.0 * np.sin(2.0 * t)  # noqa: E731
+    points = noisy_ring(lopsided, centre=(12.0, 0.0))
+    samples, _, _ = process_section(points, m=128)
+    mirrored = np.roll(samples[::-1], 1, axis=0) * np.array([-1.0, 1.0])  # sample k <-> M - k
+    assert np.allclose(samples, mirrored, atol=1e-9)
+
+
+def test_convex_hull_bridges_a_hollow_like_a_tape_measure():
+    # A section with two bumps in front (a bust) and a hollow between them.
+    bust = lambda t: 130.0 + 30.0 * np.exp(-((t - 1.2) ** 2) / 0.08) + 30.0 * np.exp(-((t - 1.94) ** 2) / 0.08)  # noqa: E731
+    points = noisy_ring(bust, noise=0.3)
+    hulled, centre, curve = process_section(points, m=180, symmetrise=False)
+    raw, _, _ = process_section(points, m=180, symmetrise=False, convex_hull=False)
+    radial_hull = np.linalg.norm(hulled - centre, axis=1)
+    radial_raw = np.linalg.norm(raw - centre, axis=1)
+    assert (radial_hull >= radial_raw - 1e-6).all()
+    assert radial_hull.max() - radial_raw.max() < 0.5  # the bumps themselves stay
+    polygon = np.vstack([hulled, hulled[:1]])
+    cross = np.cross(np.diff(polygon, axis=0)[:-1], np.diff(polygon, axis=0)[1:])
+    assert (cross > -1e-6).all()  # convex, counter-clockwise
+
+
+def test_too_few_points_is_an_error():
+    with pytest.raises(GeometryError, match="too few points"):
+        process_section(np.random.default_rng(0).normal(size=(10, 2)))
+
+
+def test_heights_include_both_ends():
+    heights = section_heights(800.0, 1400.0, 10.0)
+    assert heights[0] == 800.0 and heights[-1] == 1400.0
+    assert np.allclose(np.diff(heights), 10.0)
+    assert np.diff(section_heights(800.0, 1403.0, 10.0)).max() < 10.1
+
+
+@pytest.fixture(scope="module")
+def stack():
+    from MTMWorkbench.core.sections import torso_sections
+
+    return torso_sections(prepared_body(SAMPLE), spacing=10.0, samples=128)
+
+
+def test_sample_stack_spans_hip_to_neck(stack):
+    body = prepared_body(SAMPLE)
+    from MTMWorkbench.core.measurements import measure
+
+    assert stack.points.shape == (stack.n_sections, 128, 3)
+    assert stack.heights[0] == pytest.approx(measure(body).hip_height)
+    assert stack.heights[-1] == pytest.approx(body.levels.neck_top_z)
+    assert stack.heights[-1] > max(p[2] for p in body.levels.side_neck.values())
+    assert np.allclose(np.diff(stack.heights), 10.0, atol=0.5)
+    assert np.isfinite(stack.points).all()
+    # Every section is symmetric about x = 0 and convex.
+    mirrored = np.roll(stack.points[:, ::-1], 1, axis=1) * np.array([-1.0, 1.0, 1.0])
+    assert np.allclose(stack.points, mirrored, atol=1e-9)
+
+
+def test_arms_are_cut_off_the_shoulder_sections(stack):
+    body = prepared_body(SAMPLE)
+    half_width = np.abs(stack.points[:, :, 0]).max(axis=1)
+    shoulder_x = max(abs(p[0]) for p in body.levels.shoulder.values())
+    assert half_width.max() < shoulder_x + 5.0
+    # Above the armpits the width shrinks towards the neck: the shoulder slope.
+    above = stack.heights > body.levels.shoulder["right"][2]
+    assert np.all(np.diff(half_width[above]) < 1.0)
+
+
+def test_stack_json_round_trip(stack, tmp_path):
+    path = tmp_path / "stack.json"
+    stack.save(path)
+    again = SectionStack.load(path)
+    assert np.array_equal(again.points, stack.points)
+    assert np.array_equal(again.heights, stack.heights)
+    assert np.allclose(again.frame.to_body, stack.frame.to_body)
+    assert again.levels.armpit["left"] == pytest.approx(stack.levels.armpit["left"])

@@ -90,6 +90,8 @@ class MetricField:
     ----------
     scale : ndarray, shape (2,)
         Working coordinates are ``(uv - uv_min) * scale``.
+    extent : ndarray, shape (2,)
+        The box in working coordinates is [0, extent[0]] x [0, extent[1]].
     cell : float
         A length (working units) about the smallest target size: the grid-hash cell.
     """
@@ -111,6 +113,7 @@ class MetricField:
         n = np.maximum(2, np.ceil(extent / spacing).astype(int) + 1)
         self.shape = (int(n[0]), int(n[1]))
         self.step = extent / (n - 1)
+        self.extent = extent
         self.cell = smallest
         gx, gy = np.meshgrid(np.arange(n[0]) * self.step[0], np.arange(n[1]) * self.step[1],
                              indexing="ij")
@@ -205,6 +208,9 @@ def advance_front(xy, segments, metric_field, max_stalls=None):
     field_at = metric_field.at
     inv_cell = 1.0 / metric_field.cell
     sqrt = math.sqrt
+    # a new node outside the boundary's box is outside the piece (and a front escaping
+    # through crossing loops would otherwise never close)
+    x_max, y_max = (float(v) * (1 + 1e-9) for v in metric_field.extent)
     heappush, heappop = heapq.heappush, heapq.heappop
     KEY = _EDGE_KEY
     CKEY = _CELL_KEY
@@ -321,6 +327,7 @@ def advance_front(xy, segments, metric_field, max_stalls=None):
         add_edge(a, b, sqrt(E * dx * dx + 2 * F * dx * dy + G * dy * dy))
 
     stalls = 0
+    postpone_budget = 20 * len(X) + 1000  # a front that keeps cycling will not close
     while heap:
         length, e = heappop(heap)
         if e not in front:
@@ -368,7 +375,7 @@ def advance_front(xy, segments, metric_field, max_stalls=None):
             if existing_ok(a, b, n, edges, nodes):
                 chosen = n
                 break
-        if chosen is None and not blocked:
+        if chosen is None and not blocked and 0.0 <= px <= x_max and 0.0 <= py <= y_max:
             chosen = -1
             clear_e2 = (_EDGE_CLEARANCE * d) ** 2
             for f in edges:
@@ -403,7 +410,8 @@ def advance_front(xy, segments, metric_field, max_stalls=None):
         if chosen is None:
             counters["postponed"] += 1
             stalls += 1
-            if stalls > (max_stalls if max_stalls is not None else 2 * len(front) + 10):
+            if (stalls > (max_stalls if max_stalls is not None else 2 * len(front) + 10)
+                    or counters["postponed"] > postpone_budget):
                 raise GeometryError("mesh", f"the advancing front got stuck with {len(front)} "
                                     "front edges left (do trim loops cross, or is the surface "
                                     "degenerate?)")

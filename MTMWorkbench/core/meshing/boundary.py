@@ -14,6 +14,8 @@ meshes conform along the seam.
 """
 
 from dataclasses import dataclass, field
+
+from scipy.spatial import cKDTree
 from typing import Callable, Dict, List, Sequence, Union
 
 import numpy as np
@@ -263,6 +265,7 @@ def discretise_boundary(surface, loops, h=10.0, book=None, piece="piece", corner
     boundary = Boundary(uv=np.concatenate(uv_parts), xyz=np.concatenate(xyz_parts),
                         loops=loop_indices, edge_nodes=edge_nodes)
     _check_orientation(piece, boundary)
+    _check_no_crossings(piece, boundary)
     return boundary
 
 
@@ -282,3 +285,35 @@ def _check_orientation(piece, boundary):
             raise GeometryError(piece, "the outer trim loop must run counterclockwise in (u, v)")
         if loop_number > 0 and area >= 0:
             raise GeometryError(piece, f"hole {loop_number} must run clockwise in (u, v)")
+
+
+def _check_no_crossings(piece, boundary):
+    """Raise if any two boundary segments cross or touch (other than neighbours at a node)."""
+    segments = boundary.segments()
+    start, end = boundary.uv[segments[:, 0]], boundary.uv[segments[:, 1]]
+    lengths = np.linalg.norm(end - start, axis=1)
+    # segments that meet are within a segment length of each other's midpoints
+    pairs = cKDTree(0.5 * (start + end)).query_pairs(float(lengths.max()), output_type="ndarray")
+    i, j = pairs[:, 0], pairs[:, 1]
+    shared = ((segments[i, :, None] == segments[j, None, :]).any(axis=(1, 2)))
+    i, j = i[~shared], j[~shared]
+    a, b, c, d = start[i], end[i], start[j], end[j]
+
+    def orient(p, q, r):
+        return (q[:, 0] - p[:, 0]) * (r[:, 1] - p[:, 1]) - (q[:, 1] - p[:, 1]) * (r[:, 0] - p[:, 0])
+
+    def on_segment(p, q, r):
+        """r lies on segment pq (within a relative tolerance)."""
+        pq, pr = q - p, r - p
+        squared = np.einsum("ij,ij->i", pq, pq)
+        t = np.einsum("ij,ij->i", pr, pq) / squared
+        return (np.abs(orient(p, q, r)) <= 1e-9 * squared) & (t >= 0) & (t <= 1)
+
+    d1, d2, d3, d4 = orient(c, d, a), orient(c, d, b), orient(a, b, c), orient(a, b, d)
+    crossing = ((d1 * d2 < 0) & (d3 * d4 < 0)) | on_segment(a, b, c) | on_segment(a, b, d) \
+        | on_segment(c, d, a) | on_segment(c, d, b)
+    if np.any(crossing):
+        k = int(np.flatnonzero(crossing)[0])
+        where = 0.5 * (a[k] + b[k])
+        raise GeometryError(piece, f"trim loops cross or touch near uv ({where[0]:.6g}, "
+                            f"{where[1]:.6g})")

@@ -6,6 +6,9 @@ import FreeCAD
 
 from MTMWorkbench.errors import MTMError
 
+#: The last failure a command reported, for macros and tests (None after a success).
+last_error = None
+
 
 def run_in_transaction(doc, title, work):
     """Run ``work()`` as one undoable step of ``doc``; on failure undo it and report.
@@ -14,18 +17,22 @@ def run_in_transaction(doc, title, work):
     (:class:`MTMError`) print one line in FreeCAD's report view; anything else prints its
     traceback there too, since it is a bug.
     """
+    global last_error
     doc.openTransaction(title)
     try:
         result = work()
     except MTMError as exc:
         doc.abortTransaction()
-        FreeCAD.Console.PrintError(f"{title}: {exc}\n")
+        last_error = f"{title}: {exc}"
+        FreeCAD.Console.PrintError(last_error + "\n")
         return None
-    except Exception as exc:  # a bug: keep the document, show everything
+    except Exception as exc:  # a bug: undo, and show everything
         doc.abortTransaction()
-        FreeCAD.Console.PrintError(f"{title} failed: {exc}\n{traceback.format_exc()}")
+        last_error = f"{title} failed: {exc}\n{traceback.format_exc()}"
+        FreeCAD.Console.PrintError(last_error)
         return None
     doc.commitTransaction()
+    last_error = None
     return result
 
 

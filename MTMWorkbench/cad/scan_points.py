@@ -42,7 +42,7 @@ def make_scan_points(doc, body, name="ScanPoints"):
     obj.Warnings = list(body.warnings)
     for prop in ("FrameJson", "RawPoints", "OutliersRemoved", "Warnings"):
         obj.setEditorMode(prop, 1)  # read-only
-    attach_icon(obj, "ScanPoints.svg")
+    attach_icon(obj, "ScanPoints.svg", PointSize=1.0, ShapeColor=(0.75, 0.75, 0.78), Transparency=60)
     _BODY_CACHE[_key(obj)] = body
     return obj
 

@@ -123,7 +123,7 @@ def make_torso_sections(doc, scan_obj, spacing=10.0, samples=128, symmetrise=Tru
     obj.Samples = samples
     obj.Symmetrise = symmetrise
     obj.ConvexHull = convex_hull
-    attach_icon(obj, "TorsoSections.svg")
+    attach_icon(obj, "TorsoSections.svg", LineColor=(0.1, 0.35, 0.8), LineWidth=2.0)
     doc.recompute()
     return obj
 

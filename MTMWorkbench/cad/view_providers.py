@@ -40,9 +40,18 @@ class IconViewProvider:
         self.loads(state)
 
 
-def attach_icon(obj, icon_name):
-    """Give a new object its view provider when a GUI is up; nothing headless."""
+def attach_icon(obj, icon_name, **style):
+    """Give a new object its view provider and style when a GUI is up; nothing headless.
+
+    ``style`` sets view properties that exist (e.g. ``LineColor=(0.1, 0.4, 0.8)``).
+    """
     import FreeCAD
 
-    if FreeCAD.GuiUp and getattr(obj, "ViewObject", None) is not None:
-        IconViewProvider(obj.ViewObject, icon_name)
+    view = getattr(obj, "ViewObject", None) if FreeCAD.GuiUp else None
+    if view is None:
+        return
+    if "Proxy" in view.PropertiesList:  # C++ view providers keep theirs
+        IconViewProvider(view, icon_name)
+    for name, value in style.items():
+        if name in view.PropertiesList:
+            setattr(view, name, value)

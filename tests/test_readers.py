@@ -95,9 +95,11 @@ Transform { translation 10 0 0 children [
   Shape { geometry IndexedFaceSet { coord USE C coordIndex [ 2 1 0 -1 ] } } ] }
 Shape { geometry PointSet { coord USE C } }
 Transform { translation 0 0 5 children USE S }
+Group { children [ USE S USE S ] }
 """
     scan = check_scan(read_scan(write(tmp_path, "defuse.wrl", text)), "vrml")
-    # the PointSet reuses the untransformed copy; each distinct transform adds a copy
+    # the PointSet and the Group's USEs reuse the untransformed copy (and its faces);
+    # each distinct transform adds a copy
     np.testing.assert_array_equal(scan.points, [[0, 0, 0], [1, 0, 0], [0, 1, 0],
                                                 [10, 0, 0], [11, 0, 0], [10, 1, 0],
                                                 [0, 0, 5], [1, 0, 5], [0, 1, 5]])
@@ -150,6 +152,7 @@ Viewpoint { position 0 0 10 orientation 0 1 0 0 description "front {" }
 Background { skyColor [ 0 0 0, 0.1 0.1 0.1 ] skyAngle [ 1.2 ] }
 DEF Script1 Script { url [ "javascript: function f() { return [1]; }" ] field SFNode n NULL }
 Fancy { size 2 2 2 }
+Unknown { some DEF Colours Color { color [ 1 0 0 ] } }
 Collision { collide FALSE proxy Shape { geometry Box { } } children [
   Shape {
     appearance Appearance { material DEF M Material { diffuseColor 1 0 0 } texture ImageTexture { url "a.png" } }
@@ -165,16 +168,20 @@ Collision { collide FALSE proxy Shape { geometry Box { } } children [
   Shape { appearance Appearance { material USE M } geometry IndexedLineSet {
     coord Coordinate { point [ 5 5 5, 6 6 6 ] } coordIndex [ 0 1 -1 ] } }
   Shape { geometry Sphere { radius 3 } }
+  Shape { geometry PointSet { coord USE Nowhere } }
+  Shape { geometry PointSet { coord Coordinate { point [ 0 2 0 ] } color USE Colours } }
 ] }
 ROUTE Script1.n TO M.diffuseColor
 """
     scan = check_scan(read_scan(write(tmp_path, "busy.wrl", text)), "vrml")
-    np.testing.assert_array_equal(scan.points, [[0, 0, 0], [2, 0, 0], [0, 2, 0]])
+    np.testing.assert_array_equal(scan.points, [[0, 0, 0], [2, 0, 0], [0, 2, 0], [0, 2, 0]])
     np.testing.assert_array_equal(scan.faces, [[0, 1, 2]])
     joined = " | ".join(scan.warnings)
     assert "ignored VRML geometry: IndexedLineSet, Sphere" in joined
     assert "ignored VRML Color, Normal, TextureCoordinate data" in joined
     assert "ignored PROTO definition(s) and their instances: Fancy, Far" in joined
+    assert "ignored USE of undefined name(s): Nowhere" in joined
+    assert "ignored VRML PointSet without a Coordinate node" in joined
 
 
 def test_vrml_gzip_by_extension_and_by_magic(tmp_path):
@@ -396,6 +403,20 @@ l 1 2
     for expected in ("1 face(s) with vertex indices out of range", "vertex normals (vn)",
                      "texture coordinates (vt)", "vertex colours", "line and point elements"):
         assert expected in joined
+
+
+def test_obj_interleaved_statements_read_the_same_either_way(tmp_path, monkeypatch):
+    text = "".join(f"v {i} {i * 2} -{i}\nvn 0 0 1\nf -1 -1 -1\nf 1 {i + 1} {max(i, 1)}\n" for i in range(1, 40))
+    path = write(tmp_path, "mixed.obj", text)
+    by_runs = read_scan(path)
+    monkeypatch.setattr("MTMWorkbench.core.readers.obj.MAX_RUNS", 0)
+    by_bytes = read_scan(path)
+    expected = np.array([[i, i * 2, -i] for i in range(1, 40)], dtype=float)
+    for scan in (by_runs, by_bytes):
+        np.testing.assert_array_equal(scan.points, expected)
+        # "f 1 i+1 i" -> (0, i, i-1); "f -1 -1 -1" and "f 1 2 1" are degenerate, and the
+        # last line's i+1 = 40 is out of range
+        np.testing.assert_array_equal(scan.faces, [[0, i, i - 1] for i in range(2, 39)])
 
 
 @pytest.mark.parametrize("content, problem", [

@@ -157,10 +157,20 @@ def parse_rows(buf, dtype, source, what):
         Numbers on each line (0 for blank lines); ``counts.sum() == k``.
     """
     starts = token_starts(buf)
-    newlines = np.flatnonzero(np.frombuffer(buf, dtype=np.uint8) == 10)
-    counts = np.bincount(np.searchsorted(newlines, starts), minlength=len(newlines) + 1)
     values = parse_numbers(buf, dtype, source, what, n_tokens=len(starts))
-    return values, counts.astype(np.int64)
+    return values, row_counts(buf, starts)
+
+
+def row_counts(buf, starts):
+    """Tokens on each ``b"\\n"``-separated line of ``buf``, given the token ``starts``.
+
+    Returns
+    -------
+    ndarray, shape (number of newlines + 1,), int64
+    """
+    newlines = np.flatnonzero(np.frombuffer(buf, dtype=np.uint8) == 10)
+    tokens_before = np.searchsorted(starts, newlines)  # fewer newlines than tokens: search those
+    return np.diff(np.concatenate([[0], tokens_before, [len(starts)]])).astype(np.int64)
 
 
 def first_columns(values, counts, n_columns):

@@ -451,6 +451,7 @@ class _Collector:
         self.visits = 0
         self.local_matrices = {}  # id(Transform) -> its matrix (None: identity)
         self.triangles = {}  # id(IndexedFaceSet) -> its triangles, indexing its own points
+        self.emitted = set()  # (IndexedFaceSet, placement) whose triangles are out
 
     def visit(self, node, matrix, transforms):
         self.visits += 1
@@ -527,6 +528,9 @@ class _Collector:
         if len(points):
             self.applied.update(transforms)
         if node.kind == "IndexedFaceSet":
+            if (id(node), key) in self.emitted:  # the same faces again, in the same place
+                return
+            self.emitted.add((id(node), key))
             index = node.fields.get("coordIndex")
             if index is None or not len(index):
                 if len(points):

@@ -31,7 +31,8 @@ def test_import_command_in_the_gui(tmp_path):
     state = json.loads(result.read_text())
     assert "error" not in state, state["error"]
     assert state["workbench"] == "MTMWorkbenchGui"
-    assert state["steps"] == ["file dialog answered"]
+    assert state["steps"] == ["event loop running", "file dialog answered"]
+    assert state["command_error"] is None
     assert {"ScanPoints", "TorsoSections"} <= set(state["objects"])
     assert state["sections"] > 40
     assert state["undo"] == ["Import body scan"]  # one undoable transaction

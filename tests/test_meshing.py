@@ -329,6 +329,19 @@ def test_size_function_refines_where_asked():
     assert np.all(steps[bottom[1:, 0] < 90.0] < 4.5) and np.all(steps[bottom[:-1, 0] > 110.0] > 10.0)
 
 
+@pytest.mark.parametrize("seam_h, inside_h", [(20.0, 5.0), (3.0, 12.0)])
+def test_boundary_coarser_or_finer_than_inside_blends_in(seam_h, inside_h):
+    book = EdgeBook(h=seam_h)
+    mesh = mesh_piece(Plane(), [rectangle(0.0, 0.0, 300.0, 200.0)], h=inside_h, book=book)
+    assert_valid(mesh, Plane())
+    steps = np.diff(mesh.vertices[mesh.boundary_nodes["bottom"]][:, 0])
+    assert np.allclose(steps, 300.0 / round(300.0 / seam_h))  # the seam keeps its nodes
+    centre = np.linalg.norm(mesh.vertices[mesh.triangles].mean(axis=1)[:, :2] - (150.0, 100.0),
+                            axis=1) < 30.0
+    lengths = np.linalg.norm(np.diff(mesh.vertices[mesh.triangles[centre]], axis=1), axis=-1)
+    assert np.median(lengths) == pytest.approx(inside_h, rel=0.2)
+
+
 # --- quality tools -----------------------------------------------------------------------------
 
 def test_checker_finds_broken_meshes():

@@ -26,6 +26,7 @@ from dataclasses import dataclass, field
 from typing import Dict, List
 
 import numpy as np
+from scipy.spatial import cKDTree
 
 from MTMWorkbench.errors import GeometryError
 from MTMWorkbench.core.meshing.boundary import discretise_boundary, target_size
@@ -85,6 +86,16 @@ class MetricField:
         Target edge length, mm (see :func:`~MTMWorkbench.core.meshing.boundary.target_size`).
     max_samples : int
         Most grid samples per axis.
+    boundary_xyz : ndarray, shape (k, 3), optional
+        Boundary nodes (mm). With ``boundary_spacing``, the target size is graded away from
+        them: within distance r of a node of spacing b it is kept in [b - g r, b + g r]
+        (g = ``grading``), so a boundary finer or coarser than h blends into the interior
+        instead of forcing badly shaped triangles.
+    boundary_spacing : ndarray, shape (k,), optional
+        Mean length (mm) of the boundary segments at each node.
+    grading : float
+        Largest change of target size per mm of distance; a size function changing faster
+        (a jump from fine to coarse) is made finer next to its fine part.
 
     Attributes
     ----------
@@ -96,7 +107,8 @@ class MetricField:
         A length (working units) about the smallest target size: the grid-hash cell.
     """
 
-    def __init__(self, surface, uv_min, uv_max, h, max_samples=160):
+    def __init__(self, surface, uv_min, uv_max, h, max_samples=160, boundary_xyz=None,
+                 boundary_spacing=None, grading=0.4):
         self.uv_min = np.asarray(uv_min, dtype=np.float64)
         uv_max = np.asarray(uv_max, dtype=np.float64)
         span = np.maximum(uv_max - self.uv_min, 1e-12)
@@ -109,6 +121,8 @@ class MetricField:
         self.scale = np.sqrt([np.median(e), np.median(g)])
         extent = span * self.scale
         smallest = float(target_size(h, xyz).min())
+        if boundary_spacing is not None:
+            smallest = min(smallest, float(np.min(boundary_spacing)))
         spacing = max(smallest, float(extent.max()) / (max_samples - 1))
         n = np.maximum(2, np.ceil(extent / spacing).astype(int) + 1)
         self.shape = (int(n[0]), int(n[1]))
@@ -126,7 +140,14 @@ class MetricField:
         if not np.all(np.isfinite(det)):
             raise GeometryError("mesh", "the surface gives non-finite derivatives over the piece")
         self._e, self._f, self._g = e.tolist(), f.tolist(), g.tolist()
-        self._h = target_size(h, xyz).tolist()
+        sizes = target_size(h, xyz)
+        if boundary_xyz is not None and boundary_spacing is not None:
+            distance, nearest = cKDTree(boundary_xyz).query(xyz)
+            spacing_near = np.asarray(boundary_spacing, dtype=np.float64)[nearest]
+            sizes = np.clip(sizes, spacing_near - grading * distance,
+                            spacing_near + grading * distance)
+        sizes = _limit_gradient(sizes.reshape(self.shape), xyz.reshape(self.shape + (3,)), grading)
+        self._h = sizes.ravel().tolist()
         self._inv_step = (1.0 / self.step).tolist()
 
     def to_xy(self, uv):
@@ -161,6 +182,29 @@ class MetricField:
                 w00 * f[k] + w01 * f[k + 1] + w10 * f[k1] + w11 * f[k1 + 1],
                 w00 * g[k] + w01 * g[k + 1] + w10 * g[k1] + w11 * g[k1 + 1],
                 w00 * h[k] + w01 * h[k + 1] + w10 * h[k1] + w11 * h[k1 + 1])
+
+
+def _limit_gradient(sizes, xyz, grading, max_passes=500):
+    """Lower grid sizes until neighbours differ by at most ``grading`` times their distance.
+
+    Parameters
+    ----------
+    sizes : ndarray, shape (nx, ny)
+    xyz : ndarray, shape (nx, ny, 3)
+        The grid's 3D points (distances between neighbours, mm).
+    """
+    sizes = sizes.copy()
+    limit_x = grading * np.linalg.norm(np.diff(xyz, axis=0), axis=-1)
+    limit_y = grading * np.linalg.norm(np.diff(xyz, axis=1), axis=-1)
+    for _ in range(max_passes):
+        before = sizes.copy()
+        np.minimum(sizes[1:], sizes[:-1] + limit_x, out=sizes[1:])
+        np.minimum(sizes[:-1], sizes[1:] + limit_x, out=sizes[:-1])
+        np.minimum(sizes[:, 1:], sizes[:, :-1] + limit_y, out=sizes[:, 1:])
+        np.minimum(sizes[:, :-1], sizes[:, 1:] + limit_y, out=sizes[:, :-1])
+        if np.array_equal(before, sizes):
+            break
+    return sizes
 
 
 def _segments_cross(ax, ay, bx, by, cx, cy, dx, dy):
@@ -470,7 +514,13 @@ def mesh_boundary(surface, boundary, h=10.0, improve=True):
     """
     started = time.perf_counter()
     uv_min, uv_max = boundary.uv.min(axis=0), boundary.uv.max(axis=0)
-    metric_field = MetricField(surface, uv_min, uv_max, h)
+    lengths = [np.linalg.norm(boundary.xyz[loop] - boundary.xyz[np.roll(loop, -1)], axis=1)
+               for loop in boundary.loops]
+    spacing = np.empty(len(boundary.uv))
+    for loop, length in zip(boundary.loops, lengths):
+        spacing[loop] = 0.5 * (length + np.roll(length, 1))  # mean of the two segments
+    metric_field = MetricField(surface, uv_min, uv_max, h, boundary_xyz=boundary.xyz,
+                               boundary_spacing=spacing)
     xy, triangles, counters = advance_front(metric_field.to_xy(boundary.uv), boundary.segments(),
                                             metric_field)
     uv = metric_field.to_uv(xy)

@@ -217,6 +217,8 @@ def _sagittal_refinement(points_mm, stature, iterations=12):
     trunk = points_mm[(z > 0.30 * stature) & (z < 0.80 * stature)]
     if len(trunk) < 100:
         return 0.0, float(np.median(points_mm[:, 0]))
+    # A few tens of thousands of points pin the plane to well under 0.1 mm; more only cost.
+    trunk = trunk[:: max(1, len(trunk) // 60000)]
     tree = cKDTree(trunk[:, :3])
     sample = trunk[:: max(1, len(trunk) // 5000)]
     normal = np.array([1.0, 0.0])

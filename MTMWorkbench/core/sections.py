@@ -124,6 +124,33 @@ def _bounding_centre(curve_xy):
 
 def _ray_radii(polygon_xy, centre, angles):
     """Distance from ``centre`` to a closed polygon along each ray (the farthest crossing)."""
+    offset = polygon_xy - centre
+    polar = np.unwrap(np.arctan2(offset[:, 1], offset[:, 0]))
+    steps = np.diff(np.append(polar, polar[0] + np.copysign(2.0 * np.pi, polar[-1] - polar[0])))
+    if (steps > 0).all() or (steps < 0).all():
+        # Star-shaped about the centre (almost every torso section): each ray crosses once,
+        # so the crossing is found by interpolating along the angle, O(D + M).
+        if steps[0] < 0:
+            offset, polar = offset[::-1], polar[::-1]
+        start = polar[0]
+        turn = np.mod(polar - start, 2.0 * np.pi)
+        turn[0] = 0.0
+        closed_turn = np.append(turn, 2.0 * np.pi)
+        closed = np.vstack([offset, offset[:1]])
+        wanted = np.mod(angles - start, 2.0 * np.pi)
+        index = np.clip(np.searchsorted(closed_turn, wanted, side="right") - 1, 0, len(offset) - 1)
+        p, q = closed[index], closed[index + 1]
+        direction = np.stack([np.cos(angles), np.sin(angles)], axis=1)
+        edge = q - p
+        denom = direction[:, 0] * edge[:, 1] - direction[:, 1] * edge[:, 0]
+        good = np.abs(denom) > 1e-12
+        if good.all():
+            return (p[:, 0] * edge[:, 1] - p[:, 1] * edge[:, 0]) / denom
+    return _ray_radii_general(polygon_xy, centre, angles)
+
+
+def _ray_radii_general(polygon_xy, centre, angles):
+    """Ray-polygon crossings for any closed polygon: every ray against every segment."""
     a = polygon_xy - centre
     b = np.roll(a, -1, axis=0)
     directions = np.stack([np.cos(angles), np.sin(angles)], axis=1)  # (M, 2)

@@ -335,8 +335,11 @@ def detect_frame(points, source="scan", unit=None, up=None, front=None):
     # Origin: on the floor, in the sagittal plane, below the middle of the trunk's depth.
     trunk_y = np.median(turned[(height > 0.45 * stature) & (height < 0.75 * stature), 1])
     translation = np.array([-offset, -trunk_y, -floor])
+    normal_file = rotation.T @ np.array([1.0, 0.0, 0.0])
+    normal_file /= np.linalg.norm(normal_file)
     notes.append(
-        f"sagittal plane {np.degrees(yaw + fine_yaw):.1f} deg yaw, {offset:.1f} mm off the file's origin"
+        f"sagittal plane normal {np.round(normal_file, 4).tolist()} (file axes), "
+        f"{offset:.1f} mm off the file's origin"
     )
 
     to_body = np.eye(4)

@@ -113,3 +113,33 @@ def test_saved_document_reopens_and_recomputes_in_a_fresh_freecadcmd(imported, t
     assert result["count_saved"] == sections.SectionCount
     assert "Invalid" not in result["state"] and "Touched" not in result["state"]
     assert result["wires"] == result["count_after"] != result["count_saved"]
+
+
+SCRIPT_IMPORT = textwrap.dedent(
+    """
+    import json, FreeCAD
+    from MTMWorkbench.cad.import_scan import import_scan
+    doc = FreeCAD.newDocument("Scripted")
+    points, sections = import_scan({scan!r}, doc=doc, spacing=12.0, samples=64)
+    doc.saveAs({path!r})
+    with open({out!r}, "w") as f:
+        json.dump({{"sections": sections.SectionCount, "bust": sections.BustGirth.Value,
+                   "state": list(sections.State)}}, f)
+    """
+)
+
+
+def test_freecadcmd_script_imports_a_scan(tmp_path):
+    script = tmp_path / "import.py"
+    out = tmp_path / "import.json"
+    path = tmp_path / "scripted.FCStd"
+    script.write_text(SCRIPT_IMPORT.format(scan=str(SAMPLE), path=str(path), out=str(out)))
+    env = dict(os.environ, HOME=str(tmp_path))
+    run = subprocess.run(["freecadcmd", str(script), "-M", str(ROOT)], capture_output=True, text=True,
+                         timeout=300, env=env)
+    assert out.exists(), run.stdout + run.stderr
+    result = json.loads(out.read_text())
+    truth = json.loads(SAMPLE_META.read_text())["ground_truth"]["measurements"]
+    assert result["sections"] > 30 and "Invalid" not in result["state"]
+    assert abs(result["bust"] - truth["bust"]["girth_mm"]) <= 9.0
+    assert path.stat().st_size > 100000

@@ -1,6 +1,7 @@
 """Benchmark of the advancing-front mesher on analytic, piece-sized surfaces.
 
-Prints, per surface and target size h: wall time (best and median of --repeat runs, of
+Prints, per surface and target size h (and a row "curv": a curvature size function of at
+most 10 mm bounding the interior chordal area deficit, see sizing.py): wall time (best and median of --repeat runs, of
 which the front itself), triangle count, minimum angle, share of triangles with a minimum
 angle of 30 degrees or more, the minimum-angle histogram, and the mesh's (flat triangles')
 area error against the surface's exact area.
@@ -20,8 +21,9 @@ import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
-from MTMWorkbench.core.meshing import TrimEdge, mesh_piece  # noqa: E402
+from MTMWorkbench.core.meshing import TrimEdge, discretise_boundary, mesh_piece  # noqa: E402
 from MTMWorkbench.core.meshing.quality import ANGLE_BINS, check_triangulation  # noqa: E402
+from MTMWorkbench.core.meshing.sizing import curvature_size  # noqa: E402
 from MTMWorkbench.core.meshing.surfaces import Cylinder, Plane, Sphere, Torus  # noqa: E402
 
 
@@ -73,12 +75,17 @@ def main(argv=None):
     parser.add_argument("--repeat", type=int, default=3, help="runs per case (timing)")
     parser.add_argument("--h", type=float, nargs="+", default=[10.0, 5.0, 3.7],
                         help="target edge lengths, mm")
+    parser.add_argument("--area-error", type=float, default=3e-4,
+                        help="interior chordal bound of the extra curvature-size row ('curv')")
     args = parser.parse_args(argv)
     bins = "/".join(f"{a}-{b}" for a, b in zip(ANGLE_BINS[:-1], ANGLE_BINS[1:]))
     print(f"{'surface':26s} {'h':>5s} {'tris':>6s} {'best s':>7s} {'median':>7s} {'front':>6s} "
           f"{'min deg':>7s} {'>=30':>7s} {'area err %':>10s}  histogram {bins} deg")
     for label, surface, loops, exact in cases():
-        for h in args.h:
+        box = discretise_boundary(surface, loops, h=10.0).uv
+        curvature = curvature_size(surface, box.min(axis=0), box.max(axis=0), h=10.0,
+                                   max_area_error=args.area_error)
+        for h in args.h + [curvature]:
             times, mesh = [], None
             for _ in range(args.repeat):
                 started = time.perf_counter()
@@ -88,7 +95,8 @@ def main(argv=None):
             segments = np.concatenate([np.column_stack([loop, np.roll(loop, -1)])
                                        for loop in mesh.boundary_loops])
             problems = check_triangulation(mesh.uv, mesh.triangles, segments)
-            print(f"{label:26s} {h:5.1f} {stats['n_triangles']:6d} {min(times):7.3f} "
+            h_text = "curv" if callable(h) else f"{h:5.1f}"
+            print(f"{label:26s} {h_text:>5s} {stats['n_triangles']:6d} {min(times):7.3f} "
                   f"{statistics.median(times):7.3f} {stats['seconds_front']:6.3f} "
                   f"{stats['min_angle']:7.1f} {100 * stats['fraction_min_angle_30']:6.2f}% "
                   f"{100 * (stats['area'] - exact) / exact:+10.4f}  "

@@ -6,6 +6,7 @@ from hypothesis import given, settings, strategies as st
 
 from MTMWorkbench.core.meshing import EdgeBook, TrimEdge, discretise_boundary, mesh_piece
 from MTMWorkbench.core.meshing import quality
+from MTMWorkbench.core.meshing.sizing import curvature_size, curvatures
 from MTMWorkbench.core.meshing.surfaces import (CallableSurface, Cylinder, Plane, Sphere, Torus,
                                                 polygon_area)
 from MTMWorkbench.errors import GeometryError
@@ -170,17 +171,21 @@ def test_cylinder_patch_area_converges_and_meets_the_bound_at_10mm():
     assert np.all((errors[:-1] / errors[1:] > 3.0) & (errors[:-1] / errors[1:] < 5.5))
 
 
+def mean_squared_edges(mesh):
+    """Mean squared edge length of each triangle, mm^2, shape (m,)."""
+    p = mesh.vertices[mesh.triangles]
+    return sum(np.einsum("ij,ij->i", d, d) for d in
+               (p[:, 1] - p[:, 0], p[:, 2] - p[:, 1], p[:, 0] - p[:, 2])) / 3.0
+
+
 def predicted_cap_deficit(mesh, sphere, angle):
     """Chordal theory: the rim's segments, L h^2 kappa_g / 12, and 5 a^2 / (24 R^2) per triangle."""
     rim = mesh.vertices[mesh.boundary_loops[0]]
     chords = np.linalg.norm(rim - np.roll(rim, -1, axis=0), axis=1)
     geodesic_curvature = 1.0 / (sphere.radius * np.tan(angle))
     boundary = np.sum(chords ** 3) * geodesic_curvature / 12.0
-    p = mesh.vertices[mesh.triangles]
-    squared = sum(np.einsum("ij,ij->i", d, d) for d in
-                  (p[:, 1] - p[:, 0], p[:, 2] - p[:, 1], p[:, 0] - p[:, 2])) / 3.0
     areas = quality.triangle_areas(mesh.vertices, mesh.triangles)
-    interior = np.sum(areas * 5.0 * squared / (24.0 * sphere.radius ** 2))
+    interior = np.sum(areas * 5.0 * mean_squared_edges(mesh) / (24.0 * sphere.radius ** 2))
     return boundary + interior
 
 
@@ -203,6 +208,51 @@ def test_sphere_cap_area_converges_as_chordal_theory_predicts():
     # the mesh covers the uv polygon exactly: the quadrature of the curved patches agrees
     assert quality.surface_area(sphere, mesh.uv, mesh.triangles) == pytest.approx(
         sphere.area_inside(mesh.uv[mesh.boundary_loops[0]]), rel=1e-9)
+
+
+def test_cylinder_deficit_is_a_squared_over_32_r_squared():
+    # the rectangle's sides are geodesics (rulings and circles): no boundary term
+    cylinder = Cylinder(100.0)
+    mesh = mesh_piece(cylinder, [rectangle(-1.0, 0.0, 1.0, 200.0)], h=8.0)
+    areas = quality.triangle_areas(mesh.vertices, mesh.triangles)
+    predicted = np.sum(areas * mean_squared_edges(mesh)) / (32.0 * 100.0 ** 2)
+    assert 40000.0 - mesh.stats["area"] == pytest.approx(predicted, rel=0.05)
+
+
+def test_curvatures_of_analytic_surfaces():
+    u, v = np.linspace(-0.5, 0.5, 41), np.linspace(-0.8, 0.8, 61)
+    _, mean, gaussian = curvatures(Sphere(100.0), u, v)
+    assert np.allclose(mean, -0.01, rtol=1e-3) and np.allclose(gaussian, 1e-4, rtol=1e-3)
+    _, mean, gaussian = curvatures(Cylinder(150.0), u, v)
+    assert np.allclose(mean, -1 / 300.0, rtol=1e-3) and np.allclose(gaussian, 0.0, atol=1e-12)
+    big, r = 400.0, 150.0
+    _, mean, gaussian = curvatures(Torus(big, r), u, v)
+    cos_v = np.cos(v)[None, :]
+    assert np.allclose(gaussian, cos_v / (r * (big + r * cos_v)), rtol=2e-3)
+    assert np.allclose(mean, -(big + 2 * r * cos_v) / (2 * r * (big + r * cos_v)), rtol=2e-3)
+    _, mean, gaussian = curvatures(Plane(), u, v)
+    assert np.allclose(mean, 0.0) and np.allclose(gaussian, 0.0)
+
+
+def test_curvature_size_meets_the_area_bound_where_uniform_h_does_not():
+    sphere = Sphere(100.0)
+    angle = 1.2
+    loops = [[TrimEdge("rim", sphere.cap_boundary((1.0, 0.0, 0.0), angle))]]
+    exact = sphere.cap_area(angle)
+    uniform = mesh_piece(sphere, loops, h=10.0)
+    assert (exact - uniform.stats["area"]) / exact > 2e-3  # 5 h^2 / (24 R^2) = 0.21 %
+    boundary = discretise_boundary(sphere, loops, h=10.0)
+    size = curvature_size(sphere, boundary.uv.min(axis=0), boundary.uv.max(axis=0), h=10.0,
+                          max_area_error=3.5e-4)
+    expected = np.sqrt(3.5e-4 * 24 / 5) * 100.0  # 4.1 mm
+    assert np.allclose(size(boundary.xyz), expected, rtol=2e-3)
+    assert np.allclose(size(np.array([[0.0, 0.0, 0.0]])), expected, rtol=2e-3)  # nearest sample
+    fine = mesh_piece(sphere, loops, h=size)
+    assert_valid(fine, sphere)
+    assert 0 < (exact - fine.stats["area"]) / exact < 5e-4
+    # a flat piece gets the largest size everywhere
+    flat = curvature_size(Plane(), (0.0, 0.0), (100.0, 100.0), h=10.0)
+    assert np.all(flat(np.random.default_rng(3).uniform(0, 100, (20, 3))) == 10.0)
 
 
 def test_torus_patch_with_hole_is_valid():

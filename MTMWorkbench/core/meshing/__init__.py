@@ -6,11 +6,13 @@
   :class:`~.boundary.EdgeBook` discretises each seam once so neighbouring pieces conform.
 - :mod:`.advancing_front`: the mesher, :func:`~.advancing_front.mesh_piece`.
 - :mod:`.quality`: angles, areas, validity checks, edge swaps and smoothing.
+- :mod:`.sizing`: curvature and a size function bounding flat triangles' area deficit.
 """
 
 from MTMWorkbench.core.meshing.advancing_front import PieceMesh, mesh_boundary, mesh_piece
 from MTMWorkbench.core.meshing.boundary import (Boundary, EdgeBook, TrimEdge,
                                                 discretise_boundary)
+from MTMWorkbench.core.meshing.sizing import curvature_size
 
 __all__ = ["PieceMesh", "mesh_piece", "mesh_boundary", "TrimEdge", "EdgeBook", "Boundary",
-           "discretise_boundary"]
+           "discretise_boundary", "curvature_size"]

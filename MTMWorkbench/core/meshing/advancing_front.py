@@ -104,7 +104,8 @@ class MetricField:
     extent : ndarray, shape (2,)
         The box in working coordinates is [0, extent[0]] x [0, extent[1]].
     cell : float
-        A length (working units) about the smallest target size: the grid-hash cell.
+        The grid-hash cell (working units): about the smallest target size, at least a
+        tenth of the median one.
     """
 
     def __init__(self, surface, uv_min, uv_max, h, max_samples=160, boundary_xyz=None,
@@ -120,15 +121,11 @@ class MetricField:
             raise GeometryError("mesh", "the surface is degenerate over the piece (du or dv is 0)")
         self.scale = np.sqrt([np.median(e), np.median(g)])
         extent = span * self.scale
-        smallest = float(target_size(h, xyz).min())
-        if boundary_spacing is not None:
-            smallest = min(smallest, float(np.min(boundary_spacing)))
-        spacing = max(smallest, float(extent.max()) / (max_samples - 1))
-        n = np.maximum(2, np.ceil(extent / spacing).astype(int) + 1)
+        # full resolution whatever h: a size function may have features between coarse samples
+        n = np.maximum(2, np.ceil(extent / (float(extent.max()) / (max_samples - 1))).astype(int) + 1)
         self.shape = (int(n[0]), int(n[1]))
         self.step = extent / (n - 1)
         self.extent = extent
-        self.cell = smallest
         gx, gy = np.meshgrid(np.arange(n[0]) * self.step[0], np.arange(n[1]) * self.step[1],
                              indexing="ij")
         grid_uv = self.to_uv(np.column_stack([gx.ravel(), gy.ravel()]))
@@ -149,6 +146,12 @@ class MetricField:
         sizes = _limit_gradient(sizes.reshape(self.shape), xyz.reshape(self.shape + (3,)), grading)
         self._h = sizes.ravel().tolist()
         self._inv_step = (1.0 / self.step).tolist()
+        # hash cells about the smallest size in working units (a size s in mm spans at least
+        # s / sqrt(largest eigenvalue of the metric) units), but not so small that coarse
+        # parts of a piece with one tiny fine spot visit hundreds of cells per step
+        largest = 0.5 * (e + g) + np.sqrt(0.25 * (e - g) ** 2 + f * f)
+        units = sizes.ravel() / np.sqrt(np.maximum(largest, 1e-300))
+        self.cell = max(float(units.min()), float(np.median(units)) / 10.0)
 
     def to_xy(self, uv):
         """Working coordinates (k, 2) of parameters (k, 2)."""

@@ -108,3 +108,25 @@ def triangle_areas(vertices, triangles):
     """Areas of the triangles, shape (m,)."""
     p = vertices[triangles]
     return 0.5 * np.linalg.norm(np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0]), axis=1)
+
+
+def subdivide_midpoint(vertices, triangles):
+    """Split every triangle into four at its edge midpoints (no smoothing, no projection).
+
+    Returns ``(vertices (n + k, 3), triangles (4 m, 3))``; the original vertices keep
+    their indices and each edge's midpoint is shared by its triangles.
+    """
+    vertices = np.asarray(vertices, dtype=np.float64)
+    triangles = np.asarray(triangles, dtype=np.int64)
+    n = len(vertices)
+    sides = triangles[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2)
+    keys = sides.min(axis=1) * n + sides.max(axis=1)
+    unique_keys, inverse = np.unique(keys, return_inverse=True)
+    a, b = unique_keys // n, unique_keys % n
+    midpoints = 0.5 * (vertices[a] + vertices[b])
+    mid = (n + inverse).reshape(-1, 3)  # midpoint of side s: corners s, s+1
+    c0, c1, c2 = triangles.T
+    m01, m12, m20 = mid.T
+    new = np.concatenate([np.stack([c0, m01, m20], 1), np.stack([m01, c1, m12], 1),
+                          np.stack([m20, m12, c2], 1), np.stack([m01, m12, m20], 1)])
+    return np.concatenate([vertices, midpoints]), new

@@ -26,7 +26,7 @@ STAGE = "flatten"
 METHODS = ("newton", "relax")
 
 DEFAULT_AREA_TOLERANCE = 1e-3
-DEFAULT_TOL = 1e-3
+DEFAULT_TOL = 3e-3
 STALL_WINDOW = 10
 DEFAULT_MAX_ITERATIONS = {"newton": 500, "relax": 300}
 LBFGS_MEMORY = 8
@@ -525,13 +525,14 @@ def _area_gradient(uv, boundary, n):
     return grad
 
 
-def _max_step_without_flips(side1, side2, direction1, direction2, fraction=0.8):
-    """Largest t in (0, 1] (times ``fraction``) keeping every positive triangle positive.
+def _flip_roots(side1, side2, direction1, direction2):
+    """Step t at which each triangle would first collapse, (m,) (inf: never, or already
+    collapsed).
 
     ``side1``, ``side2`` (m, 2) are the sides corner0->1 and corner0->2 of every
     triangle, ``direction1``, ``direction2`` their change per unit step. The doubled
-    signed area along the step is c0 + c1 t + c2 t^2; its first positive root bounds
-    the step (Smith & Schaefer 2015).
+    signed area along the step is c0 + c1 t + c2 t^2; the first positive root is the
+    bound (Smith & Schaefer 2015).
     """
     def cross(x, y):
         return x[:, 0] * y[:, 1] - x[:, 1] * y[:, 0]
@@ -539,8 +540,6 @@ def _max_step_without_flips(side1, side2, direction1, direction2, fraction=0.8):
     c0 = cross(side1, side2)
     c1 = cross(side1, direction2) + cross(direction1, side2)
     c2 = cross(direction1, direction2)
-    ok = c0 > 0
-    c0, c1, c2 = c0[ok], c1[ok], c2[ok]
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         linear = np.abs(c2) <= 1e-12 * (np.abs(c0) + np.abs(c1))
         lin_root = np.where(c1 < 0, -c0 / c1, np.inf)
@@ -551,8 +550,7 @@ def _max_step_without_flips(side1, side2, direction1, direction2, fraction=0.8):
         r2 = np.where(c0 / q > 0, c0 / q, np.inf)
         quad_root = np.where(disc >= 0, np.minimum(r1, r2), np.inf)
         roots = np.where(linear, lin_root, quad_root)
-    t_max = float(np.min(roots)) if len(roots) else np.inf
-    return min(1.0, fraction * t_max)
+    return np.where(c0 > 0, roots, np.inf)
 
 
 # --------------------------------------------------------------------- solvers
@@ -659,10 +657,12 @@ class _Objective:
                 grad[:, 1] -= np.bincount(corners[:, slot], 0.5 * coef * diff[:, 0], self.n)
         return grad
 
-    def max_step(self, cache, direction):
-        side1, side2 = cache[4], cache[5]
-        return _max_step_without_flips(side1, side2, self.side1 @ direction,
-                                       self.side2 @ direction)
+    def roots(self, cache, direction):
+        return _flip_roots(cache[4], cache[5], self.side1 @ direction, self.side2 @ direction)
+
+    def max_step(self, cache, direction, fraction=0.8):
+        """Largest step in (0, 1] along ``direction`` (times ``fraction``) with no flip."""
+        return min(1.0, fraction * float(self.roots(cache, direction).min()))
 
 
 def _triangle_edge_index(triangles, i, j):
@@ -730,7 +730,7 @@ def _solve_global(uv, objective, precondition, boundary, band, max_iterations, t
     edge = edge_to_hold(x, grad, area, None)
     gtilde = held_gradient(x, grad, area, edge)
     history = []
-    energy_floor = 1e-24 * float(np.sum(springs.k * springs.rest))
+    energy_floor = 1e-20 * float(np.sum(springs.k * springs.rest))
     converged = False
     iteration = 0
     recent = [energy]
@@ -996,7 +996,7 @@ def _relax_nodes(uv, springs, triangles, boundary, band, max_sweeps, tol, move_b
         sweep += 1
         energy = springs.energy(uv)
         recent.append(energy)
-        if energy <= 1e-24 * float(np.sum(springs.k * springs.rest)):
+        if energy <= 1e-20 * float(np.sum(springs.k * springs.rest)):
             converged = True
             break
         if len(recent) > STALL_WINDOW and recent[-1 - STALL_WINDOW] - energy <= tol * energy:

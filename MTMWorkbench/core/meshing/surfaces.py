@@ -8,6 +8,19 @@ filling three arrays. The analytic surfaces below carry exact areas for tests an
 plane bounded by a polygon (straight segments in (u, v)), found with Green's theorem.
 
 All lengths are millimetres; angles are radians.
+
+Adapting an OCC face (in ``MTMWorkbench/cad``, not here) takes three small pieces:
+
+- ``evaluate``: for each (u, v), ``surface.value(u, v)`` and the first derivatives
+  (``surface.getDN(u, v, 1, 0)`` and ``getDN(u, v, 0, 1)``), filled into three arrays.
+- Trim edges: for each edge of ``face.OuterWire.OrderedEdges`` (then the inner wires),
+  ``curve2d, first, last = face.curveOnSurface(edge)`` and
+  ``TrimEdge(name, lambda t: [[p.x, p.y] for p in (curve2d.value(first + s * (last - first))
+  for s in t)], reversed=edge.Orientation == "Reversed")``; name the edge after the seam
+  it is so that both pieces find it in the shared ``EdgeBook``.
+- Orientation: the mesher wants the outer loop counterclockwise in (u, v). A face with
+  ``Orientation == "Reversed"`` has its wires the other way round: reverse the loops (edge
+  order and each edge's ``reversed``) and flip the output triangles for the face's normal.
 """
 
 from typing import Protocol

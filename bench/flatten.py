@@ -145,8 +145,11 @@ def report(name, vertices, triangles, flatmesh, repeat, with_relax):
               f"{m['area']:>+10.4f}{m['flips']:>7d}{str(iterations):>6}")
     if "FreeCAD flatmesh" in rows:
         ours, theirs = rows["this, newton"], rows["FreeCAD flatmesh"]
-        w_ratio = ours[1]["W"] / theirs[1]["W"] if theirs[1]["W"] > 0 else float("nan")
-        print(f"  ours / flatmesh: time {ours[0] / theirs[0]:.2f}, W {w_ratio:.3g}")
+        if max(ours[1]["max"], theirs[1]["max"]) < 1e-4:
+            w_text = "both keep every edge (W zero to rounding)"
+        else:
+            w_text = f"W {ours[1]['W'] / theirs[1]['W']:.3g}"
+        print(f"  ours / flatmesh: time {ours[0] / theirs[0]:.2f}, {w_text}")
 
 
 def main():

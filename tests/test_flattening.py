@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 
 from MTMWorkbench.cli import main
-from MTMWorkbench.core.flattening import (_AreaBand, _relax_nodes, _Springs, _topology,
-                                          flatten, mesh_edges)
+from MTMWorkbench.core.flattening import (_AreaBand, _Objective, _relax_nodes, _Springs,
+                                          _topology, flatten, mesh_edges)
 from MTMWorkbench.core.readers import read_scan, write_obj
 from MTMWorkbench.errors import GeometryError
 
@@ -293,3 +293,37 @@ def test_cli_bad_mesh_exits_2_with_one_line(tmp_path, capsys, content):
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and err.startswith(f"error: {source}: ")
     assert not output.exists()
+
+
+def test_objective_gradient_matches_finite_differences_with_the_barrier_acting():
+    vertices, triangles = sphere_cap(n_rings=4)
+    start = flatten(vertices, triangles, max_iterations=0)
+    springs = _Springs(start.edges, start.rest_lengths, start.stiffness, len(vertices))
+    _, triangle_edges = mesh_edges(start.triangles)
+    objective = _Objective(springs, start.triangles, triangle_edges,
+                           triangle_areas(vertices, start.triangles), threshold=0.999)
+    # Squeeze the map a little so that the barrier holds part of the triangles.
+    x = start.uv * np.array([1.0, 0.97])
+    energy, cache = objective.value(x)
+    assert 0 < len(cache[6]) < len(triangles)
+    grad = objective.gradient(cache)
+    rng = np.random.default_rng(1)
+    for _ in range(5):
+        direction = rng.normal(size=x.shape)
+        h = 1e-6
+        numeric = (objective.value(x + h * direction)[0]
+                   - objective.value(x - h * direction)[0]) / (2 * h)
+        assert np.vdot(grad, direction) == pytest.approx(numeric, rel=1e-6)
+
+
+def test_seed_triangle_and_move_bound_options():
+    vertices, triangles = cone_patch(n_around=20, n_along=10)
+    for seed in (0, len(triangles) - 1):
+        piece = flatten(vertices, triangles, seed_triangle=seed, move_bound=0.5)
+        assert np.abs(piece.edge_strain).max() < 1e-6 and piece.flips == 0
+    with pytest.raises(GeometryError, match="seed triangle"):
+        flatten(vertices, triangles, seed_triangle=len(triangles))
+    cap_vertices, cap_triangles = sphere_cap(n_rings=8)
+    bounded = flatten(cap_vertices, cap_triangles, move_bound=0.05, max_iterations=400)
+    free = flatten(cap_vertices, cap_triangles)
+    assert bounded.flips == 0 and bounded.energy == pytest.approx(free.energy, rel=1e-2)

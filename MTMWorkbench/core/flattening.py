@@ -433,8 +433,8 @@ def _rotation_field_flattening(vertices, topo, level_order, level_start, solve_l
 
 
 class _LaplacianSolver:
-    """Factorised spring Laplacian (plus a tiny shift), solving for a (n, 2) right side
-    with the mean of the solution removed (translations cost nothing)."""
+    """Factorised spring Laplacian, solving for a (n, 2) right side with the mean of the
+    solution removed (translations cost nothing)."""
 
     def __init__(self, laplacian):
         self.lu = _factor_pinned(laplacian)
@@ -460,7 +460,7 @@ def _solve_pinned(lu, rhs):
 
 
 class _Springs:
-    """Spring energy of eq. 1 over the mesh edges, with gradient."""
+    """The struts of eq. 1: edges, rest lengths l3d and stiffness EA."""
 
     def __init__(self, edges, rest_lengths, stiffness, n):
         self.i, self.j = edges[:, 0], edges[:, 1]
@@ -477,17 +477,6 @@ class _Springs:
         stretch = self.lengths(uv)[1] - self.rest
         return 0.5 * float(np.dot(self.k_over_rest, stretch * stretch))
 
-    def energy_gradient(self, uv):
-        d, length = self.lengths(uv)
-        stretch = length - self.rest
-        energy = 0.5 * float(np.dot(self.k_over_rest, stretch * stretch))
-        force = (self.k_over_rest * stretch / np.maximum(length, 1e-300))[:, None] * d
-        grad = np.empty((self.n, 2))
-        for axis in (0, 1):
-            grad[:, axis] = (np.bincount(self.j, force[:, axis], self.n)
-                             - np.bincount(self.i, force[:, axis], self.n))
-        return energy, grad
-
     def laplacian(self):
         """Weighted graph Laplacian sum k/l (e_i - e_j)(e_i - e_j)^T, shape (n, n).
 
@@ -498,10 +487,6 @@ class _Springs:
         return sp.coo_matrix((np.concatenate([w, w, -w, -w]),
                               (np.concatenate([i, j, i, j]), np.concatenate([i, j, j, i]))),
                              shape=(self.n, self.n)).tocsc()
-
-
-def _per_triangle_mean(edge_values, triangle_edges):
-    return edge_values[triangle_edges].mean(axis=1)
 
 
 def _signed_double_areas(uv, triangles):
@@ -606,7 +591,7 @@ class _Objective:
     and keeps every triangle open; elsewhere it leaves the minimiser alone.
     """
 
-    def __init__(self, springs, triangles, areas_3d, threshold=0.25):
+    def __init__(self, springs, triangles, triangle_edges, areas_3d, threshold=0.25):
         n = springs.n
         self.n = n
         self.springs = springs
@@ -617,9 +602,7 @@ class _Objective:
         self.triangles = triangles
         self.area_3d = areas_3d
         # Barrier weight: the triangle's mean edge stiffness k/l times its area.
-        stiffness = _per_triangle_mean(springs.k_over_rest, _triangle_edge_index(
-            triangles, springs.i, springs.j))
-        self.weight = stiffness * areas_3d
+        self.weight = springs.k_over_rest[triangle_edges].mean(axis=1) * areas_3d
         self.threshold = threshold
 
     def value(self, x):
@@ -663,15 +646,6 @@ class _Objective:
     def max_step(self, cache, direction, fraction=0.8):
         """Largest step in (0, 1] along ``direction`` (times ``fraction``) with no flip."""
         return min(1.0, fraction * float(self.roots(cache, direction).min()))
-
-
-def _triangle_edge_index(triangles, i, j):
-    """Edge index (into sorted unique edges i < j) of every triangle side, (m, 3)."""
-    n = int(max(i.max(), j.max())) + 1
-    keys = i * n + j
-    sides = triangles[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2)
-    side_keys = sides.min(axis=1) * n + sides.max(axis=1)
-    return np.searchsorted(keys, side_keys).reshape(-1, 3)
 
 
 def _solve_global(uv, objective, precondition, boundary, band, max_iterations, tol,
@@ -1151,7 +1125,7 @@ def flatten(vertices, triangles, *, edge_stiffness=None, grain=None, warp_weft=(
     if max_iterations is None:
         max_iterations = DEFAULT_MAX_ITERATIONS[method]
     if method == "newton":
-        objective = _Objective(springs, topo.triangles, triangle_areas)
+        objective = _Objective(springs, topo.triangles, topo.triangle_edges, triangle_areas)
         uv, iterations, converged = _solve_global(uv, objective, solve_laplacian,
                                                   topo.boundary_halfedges, band,
                                                   max_iterations, tol, move_bound)

@@ -7,8 +7,9 @@ import numpy as np
 import pytest
 
 from MTMWorkbench.cli import main
-from MTMWorkbench.core.flattening import (_AreaBand, _Objective, _relax_nodes, _Springs,
-                                          _topology, flatten, mesh_edges)
+from MTMWorkbench.core.flattening import (_AreaBand, _LaplacianSolver, _Objective,
+                                          _relax_nodes, _Springs, _topology, _untangle,
+                                          flatten, mesh_edges)
 from MTMWorkbench.core.readers import read_scan, write_obj
 from MTMWorkbench.errors import GeometryError
 
@@ -24,10 +25,14 @@ def flat_lengths(piece):
     return np.linalg.norm(piece.uv[piece.edges[:, 1]] - piece.uv[piece.edges[:, 0]], axis=1)
 
 
-def flat_areas(piece):
-    p = piece.uv[piece.triangles]
+def flat_areas_of(uv, triangles):
+    p = uv[triangles]
     e1, e2 = p[:, 1] - p[:, 0], p[:, 2] - p[:, 0]
     return 0.5 * (e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0])
+
+
+def flat_areas(piece):
+    return flat_areas_of(piece.uv, piece.triangles)
 
 
 @pytest.mark.parametrize("make", [cylinder_patch, cone_patch], ids=["cylinder", "cone"])
@@ -327,3 +332,20 @@ def test_seed_triangle_and_move_bound_options():
     bounded = flatten(cap_vertices, cap_triangles, move_bound=0.05, max_iterations=400)
     free = flatten(cap_vertices, cap_triangles)
     assert bounded.flips == 0 and bounded.energy == pytest.approx(free.energy, rel=1e-2)
+
+
+def test_untangling_opens_triangles_folded_in_a_start():
+    vertices, triangles = sphere_cap(n_rings=8)
+    start = flatten(vertices, triangles, max_iterations=0)
+    topo = _topology(vertices, start.triangles, triangle_areas(vertices, start.triangles),
+                     None)[0]
+    springs = _Springs(start.edges, start.rest_lengths, start.stiffness, len(vertices))
+    uv = start.uv.copy()
+    # Throw vertex 1 (first ring) across the apex: its fan folds over.
+    uv[1] = 2 * uv[0] - uv[1]
+    assert np.sum(flat_areas_of(uv, start.triangles) <= 0) >= 2
+    solver = _LaplacianSolver(springs.laplacian())
+    band = _AreaBand(start.area_3d, 1e-3)
+    opened, ok = _untangle(uv, springs, topo, triangle_areas(vertices, start.triangles),
+                           solver, band)
+    assert ok and np.all(flat_areas_of(opened, start.triangles) > 0)

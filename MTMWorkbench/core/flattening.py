@@ -591,7 +591,8 @@ class _Objective:
     and keeps every triangle open; elsewhere it leaves the minimiser alone.
     """
 
-    def __init__(self, springs, triangles, triangle_edges, areas_3d, threshold=0.25):
+    def __init__(self, springs, triangles, triangle_edges, areas_3d, threshold=0.25,
+                 untangle=0.0):
         n = springs.n
         self.n = n
         self.springs = springs
@@ -604,6 +605,9 @@ class _Objective:
         # Barrier weight: the triangle's mean edge stiffness k/l times its area.
         self.weight = springs.k_over_rest[triangle_edges].mean(axis=1) * areas_3d
         self.threshold = threshold
+        # Untangling (a folded start): instead of the barrier, a finite penalty
+        # untangle * w (threshold - ratio)^2 that pulls folded triangles open.
+        self.untangle = untangle
 
     def value(self, x):
         """Objective at x (n, 2) and a cache for :meth:`gradient` and step bounds."""
@@ -614,24 +618,27 @@ class _Objective:
         side1, side2 = self.side1 @ x, self.side2 @ x
         ratio = 0.5 * (side1[:, 0] * side2[:, 1] - side1[:, 1] * side2[:, 0]) / self.area_3d
         near = np.flatnonzero(ratio < self.threshold)
-        if len(near):
-            if np.any(ratio[near] <= 0):
+        squeeze = ratio[near] / self.threshold
+        if self.untangle:
+            energy += self.untangle * float(np.sum(self.weight[near] * (1.0 - squeeze) ** 2))
+        elif len(near):
+            if np.any(squeeze <= 0):
                 return np.inf, None
-            squeeze = ratio[near] / self.threshold
             energy += float(np.sum(self.weight[near] * (squeeze - 1.0 - np.log(squeeze))))
-        else:
-            squeeze = None
-        return energy, (x, d, length, stretch, side1, side2, near, squeeze)
+        return energy, (x, d, length, stretch, side1, side2, near, squeeze, ratio)
 
     def gradient(self, cache):
-        x, d, length, stretch, _, _, near, squeeze = cache
+        x, d, length, stretch, _, _, near, squeeze, _ = cache
         force = (self.springs.k_over_rest * stretch / np.maximum(length, 1e-300))[:, None] * d
         grad = self.edge_diff_t @ force
         if len(near):
-            # d/d(area) of w (x - 1 - log x), then d(area)/d(corner) = 1/2 R(next - prev)
-            # with R(x, y) = (y, -x).
-            coef = (self.weight[near] * (1.0 - 1.0 / squeeze)
-                    / (self.threshold * self.area_3d[near]))
+            # d/d(area) of the barrier w (x - 1 - log x) (or of the penalty), then
+            # d(area)/d(corner) = 1/2 R(next - prev) with R(x, y) = (y, -x).
+            if self.untangle:
+                slope = -2.0 * self.untangle * (1.0 - squeeze)
+            else:
+                slope = 1.0 - 1.0 / squeeze
+            coef = self.weight[near] * slope / (self.threshold * self.area_3d[near])
             corners = self.triangles[near]
             p = x[corners]
             for slot in range(3):
@@ -644,21 +651,29 @@ class _Objective:
         return _flip_roots(cache[4], cache[5], self.side1 @ direction, self.side2 @ direction)
 
     def max_step(self, cache, direction, fraction=0.8):
-        """Largest step in (0, 1] along ``direction`` (times ``fraction``) with no flip."""
+        """Largest step in (0, 1] along ``direction`` (times ``fraction``) with no new
+        flip (any step while untangling)."""
+        if self.untangle:
+            return 1.0
         return min(1.0, fraction * float(self.roots(cache, direction).min()))
+
+    def folded(self, cache):
+        """Triangles collapsed or reversed, at the point ``cache`` was made for."""
+        return int(np.sum(cache[8] <= 0))
 
 
 def _solve_global(uv, objective, precondition, boundary, band, max_iterations, tol,
-                  move_bound):
+                  move_bound, stop_when=None):
     """Minimise the spring energy with the area inside ``band`` and no flipped triangle.
 
     L-BFGS preconditioned by the factorised spring Laplacian (an upper bound of the
-    spring Hessian), on springs plus :class:`_FlipBarrier`. The area bound is an active
+    spring Hessian), on springs plus the flip barrier of :class:`_Objective`. The area bound is an active
     set: while the energy pulls the area out of the band, the piece is parametrised as
     ``s(y) y`` with s scaling it exactly onto the band edge (area is homogeneous of degree
     2) and the step keeps the area to first order; the bound is released when the
     multiplier changes sign. No step goes past the first triangle flip (exact root of each
-    triangle's area along the step). Returns uv, iterations, converged.
+    triangle's area along the step). ``stop_when(objective, cache)`` may end the run early
+    (counted as converged). Returns uv, iterations, converged.
     """
     n = len(uv)
     springs = objective.springs
@@ -699,6 +714,8 @@ def _solve_global(uv, objective, precondition, boundary, band, max_iterations, t
     energy, cache, area = evaluate(uv, None)
     if not np.isfinite(energy):
         raise GeometryError(STAGE, "the initial flattening has folded triangles")
+    if stop_when is not None and stop_when(objective, cache):
+        return cache[0], 0, True
     x = cache[0]
     grad = objective.gradient(cache)
     edge = edge_to_hold(x, grad, area, None)
@@ -763,6 +780,9 @@ def _solve_global(uv, objective, precondition, boundary, band, max_iterations, t
         energy, cache, x, area, gtilde, edge = (new_energy, new_cache, new_x, new_area,
                                                 new_gtilde, new_edge)
         recent.append(energy)
+        if stop_when is not None and stop_when(objective, cache):
+            converged = True
+            break
     return x, iteration, converged
 
 
@@ -979,6 +999,22 @@ def _relax_nodes(uv, springs, triangles, boundary, band, max_sweeps, tol, move_b
     return uv, sweep, converged
 
 
+def _untangle(uv, springs, topo, triangle_areas, precondition, band,
+              strengths=(10.0, 100.0, 1000.0), steps=40):
+    """Open the triangles a start has folded: minimise springs plus a finite penalty on
+    squeezed or reversed triangles (no flip guard) until none is reversed, with a
+    stronger penalty each round. Returns uv, success."""
+    for strength in strengths:
+        objective = _Objective(springs, topo.triangles, topo.triangle_edges, triangle_areas,
+                               untangle=strength)
+        uv, _, unfolded = _solve_global(uv, objective, precondition, topo.boundary_halfedges,
+                                        band, steps, 0.0, None,
+                                        stop_when=lambda o, c: o.folded(c) == 0)
+        if unfolded:
+            return uv, True
+    return uv, False
+
+
 # ---------------------------------------------------------------------- output
 
 
@@ -1124,6 +1160,13 @@ def flatten(vertices, triangles, *, edge_stiffness=None, grain=None, warp_weft=(
                                         solve_laplacian, springs.k_over_rest)
     if max_iterations is None:
         max_iterations = DEFAULT_MAX_ITERATIONS[method]
+    folded = int(np.sum(_signed_double_areas(uv, topo.triangles) <= 0))
+    if folded:
+        uv, untangled = _untangle(uv, springs, topo, triangle_areas, solve_laplacian, band)
+        if not untangled:
+            raise GeometryError(STAGE, f"could not unfold {folded} triangles of the initial "
+                                "flattening (a fold or pleat in the piece?)")
+        warnings.append(f"unfolded {folded} triangles of the initial flattening")
     if method == "newton":
         objective = _Objective(springs, topo.triangles, topo.triangle_edges, triangle_areas)
         uv, iterations, converged = _solve_global(uv, objective, solve_laplacian,

@@ -1,14 +1,27 @@
 """Energy-model flattening of a triangle mesh piece into the plane.
 
 Implements section "Surface mesh flattening" of the method (after Wang, Smith & Yuen
-2002, "Surface flattening based on energy model"): every mesh edge is an elastic strut
-with energy ``W = 1/2 EA (l2d - l3d)**2 / l3d`` (eq. 1). The piece is first laid flat
-triangle by triangle from a seed triangle (unconstrained flattening by the intersection of
-two circles, constrained flattening by the mean of candidate positions), then the total
-energy is relaxed under a bound on the area error, without flipping any triangle.
+2002, "Surface flattening based on energy model", CAD 34): every mesh edge is an elastic
+strut with energy ``W = 1/2 EA (l2d - l3d)**2 / l3d`` (eq. 1).
 
-Entry point: :func:`flatten`. Lengths are millimetres (any unit works; energies are in
-``EA x length``).
+1. Initial flattening, grown from a seed triangle over the mesh (BFS). Every triangle is
+   laid flat unconstrained (its own isometric copy, as the two-circle intersection
+   gives it) and the conflicting candidates of a vertex are merged. The method merges
+   them by their mean, triangle by triangle (``initial="bfs"``); on doubly curved
+   pieces (a bust point) those conflicts grow along the front and fold the result, so
+   by default the copies are merged by least squares with a smoothed rotation field
+   (``initial="rotation"``). A start that still folds is untangled first.
+2. Relaxation of the total energy with the area error ``|A2d - A3d| / A3d`` held within
+   eps_S and no triangle flipped: the method's node-by-node relaxation (eq. 3 and 4,
+   ``method="relax"``) or, by default, a global quasi-Newton minimiser (L-BFGS
+   preconditioned by the factorised spring Laplacian; exact flip bound on each step; a
+   barrier on squeezed triangles; the area bound as an active set).
+
+Materials: EA per edge, orthotropic fabric (warp / weft along a grain, after McCartney,
+Hinds & Chong 2005) and stiffer structure lines. Entry point: :func:`flatten`.
+Lengths are millimetres (any unit works; energies are in ``EA x length``). Memory is
+linear in the mesh size apart from the sparse LU fill (two factorisations of graph
+Laplacians, near-linear for surface meshes).
 """
 
 import time
@@ -1116,7 +1129,7 @@ def flatten(vertices, triangles, *, edge_stiffness=None, grain=None, warp_weft=(
     ------
     GeometryError
         Empty, non-finite, degenerate, non-manifold, disconnected, closed or
-        non-orientable meshes, and bad structure lines.
+        non-orientable meshes, bad structure lines, or a start that cannot be unfolded.
     """
     started = time.perf_counter()
     if method not in METHODS:

@@ -349,3 +349,29 @@ def test_untangling_opens_triangles_folded_in_a_start():
     opened, ok = _untangle(uv, springs, topo, triangle_areas(vertices, start.triangles),
                            solver, band)
     assert ok and np.all(flat_areas_of(opened, start.triangles) > 0)
+
+
+def test_small_pieces_and_holes_flatten_exactly_and_a_tube_is_refused():
+    one = flatten(np.array([[0, 0, 0], [3, 0, 0], [0, 4, 1.0]]), np.array([[0, 1, 2]]))
+    assert np.abs(one.edge_strain).max() < 1e-12 and one.flips == 0
+    # A planar annulus (a piece with a hole): exact, and the hole is not counted.
+    angle = np.linspace(0, 2 * np.pi, 40, endpoint=False)
+    radii = np.array([50.0, 60.0, 70.0, 80.0])
+    points = np.array([[r * np.cos(t), r * np.sin(t), 0.0] for r in radii for t in angle])
+    ring = []
+    for i in range(3):
+        for j in range(40):
+            a, b = i * 40 + j, i * 40 + (j + 1) % 40
+            ring += [[a, b, b + 40], [a, b + 40, a + 40]]
+    annulus = flatten(points, np.array(ring))
+    assert np.abs(annulus.edge_strain).max() < 1e-9 and annulus.flips == 0
+    assert annulus.area_3d == pytest.approx(annulus.area_2d, rel=1e-12)
+    # A closed tube has no flat layout without a cut.
+    tube = [[i * 40 + j, i * 40 + (j + 1) % 40, (i + 1) * 40 + (j + 1) % 40] for i in range(3)
+            for j in range(40)]
+    tube += [[i * 40 + j, (i + 1) * 40 + (j + 1) % 40, (i + 1) * 40 + j] for i in range(3)
+             for j in range(40)]
+    cylinder = np.array([[60 * np.cos(t), 60 * np.sin(t), 20.0 * i] for i in range(4)
+                         for t in angle])
+    with pytest.raises(GeometryError, match="cut open"):
+        flatten(cylinder, np.array(tube))

@@ -724,6 +724,9 @@ def _solve_global(uv, objective, precondition, boundary, band, max_iterations, t
         change = float(np.vdot(_area_gradient(x, boundary, n), direction))
         return direction - (change / (2.0 * area)) * x
 
+    if _area(uv, boundary) <= 0:
+        raise GeometryError(STAGE, "the flattening encloses no area: a closed band (a tube "
+                            "round the body) must be cut open first")
     energy, cache, area = evaluate(uv, None)
     if not np.isfinite(energy):
         raise GeometryError(STAGE, "the initial flattening has folded triangles")

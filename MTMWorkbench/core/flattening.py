@@ -38,7 +38,7 @@ from MTMWorkbench.errors import GeometryError
 STAGE = "flatten"
 METHODS = ("newton", "relax")
 
-DEFAULT_AREA_TOLERANCE = 1e-3
+DEFAULT_AREA_TOLERANCE = 1e-4
 DEFAULT_TOL = 3e-3
 STALL_WINDOW = 10
 DEFAULT_MAX_ITERATIONS = {"newton": 500, "relax": 300}

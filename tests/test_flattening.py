@@ -212,7 +212,8 @@ def mobius_strip(n=30):
     points = []
     for t in (-1.0, 1.0):
         r = 100 + 20 * t * np.cos(angle / 2)
-        points.append(np.stack([r * np.cos(angle), r * np.sin(angle), 20 * t * np.sin(angle / 2)], 1))
+        points.append(np.stack([r * np.cos(angle), r * np.sin(angle),
+                                20 * t * np.sin(angle / 2)], 1))
     vertices = np.concatenate(points)
     triangles = []
     for k in range(n):
@@ -305,20 +306,23 @@ def test_objective_gradient_matches_finite_differences_with_the_barrier_acting()
     start = flatten(vertices, triangles, max_iterations=0)
     springs = _Springs(start.edges, start.rest_lengths, start.stiffness, len(vertices))
     _, triangle_edges = mesh_edges(start.triangles)
-    objective = _Objective(springs, start.triangles, triangle_edges,
-                           triangle_areas(vertices, start.triangles), threshold=0.999)
-    # Squeeze the map a little so that the barrier holds part of the triangles.
+    # Squeeze the map a little so that the barrier (or the untangling penalty) holds part
+    # of the triangles.
     x = start.uv * np.array([1.0, 0.97])
-    energy, cache = objective.value(x)
-    assert 0 < len(cache[6]) < len(triangles)
-    grad = objective.gradient(cache)
     rng = np.random.default_rng(1)
-    for _ in range(5):
-        direction = rng.normal(size=x.shape)
-        h = 1e-6
-        numeric = (objective.value(x + h * direction)[0]
-                   - objective.value(x - h * direction)[0]) / (2 * h)
-        assert np.vdot(grad, direction) == pytest.approx(numeric, rel=1e-6)
+    for untangle in (0.0, 10.0):
+        objective = _Objective(springs, start.triangles, triangle_edges,
+                               triangle_areas(vertices, start.triangles), threshold=0.999,
+                               untangle=untangle)
+        energy, cache = objective.value(x)
+        assert 0 < len(cache[6]) < len(triangles)
+        grad = objective.gradient(cache)
+        for _ in range(5):
+            direction = rng.normal(size=x.shape)
+            h = 1e-6
+            numeric = (objective.value(x + h * direction)[0]
+                       - objective.value(x - h * direction)[0]) / (2 * h)
+            assert np.vdot(grad, direction) == pytest.approx(numeric, rel=1e-6)
 
 
 def test_seed_triangle_and_move_bound_options():

@@ -140,8 +140,9 @@ def mesh_edges(triangles):
     sides = triangles[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2)
     key = sides.min(axis=1) * n + sides.max(axis=1)
     unique_keys, inverse = np.unique(key, return_inverse=True)
-    edges = np.stack([unique_keys // n, unique_keys % n], axis=1) if n else np.zeros((0, 2), np.int64)
-    return edges, inverse.reshape(-1, 3)
+    if not n:
+        return np.zeros((0, 2), np.int64), inverse.reshape(-1, 3)
+    return np.stack([unique_keys // n, unique_keys % n], axis=1), inverse.reshape(-1, 3)
 
 
 @dataclass
@@ -680,13 +681,13 @@ def _solve_global(uv, objective, precondition, boundary, band, max_iterations, t
     """Minimise the spring energy with the area inside ``band`` and no flipped triangle.
 
     L-BFGS preconditioned by the factorised spring Laplacian (an upper bound of the
-    spring Hessian), on springs plus the flip barrier of :class:`_Objective`. The area bound is an active
-    set: while the energy pulls the area out of the band, the piece is parametrised as
-    ``s(y) y`` with s scaling it exactly onto the band edge (area is homogeneous of degree
-    2) and the step keeps the area to first order; the bound is released when the
-    multiplier changes sign. No step goes past the first triangle flip (exact root of each
-    triangle's area along the step). ``stop_when(objective, cache)`` may end the run early
-    (counted as converged). Returns uv, iterations, converged.
+    spring Hessian), on springs plus the flip barrier of :class:`_Objective`. The area
+    bound is an active set: while the energy pulls the area out of the band, the piece is
+    parametrised as ``s(y) y`` with s scaling it exactly onto the band edge (area is
+    homogeneous of degree 2) and the step keeps the area to first order; the bound is
+    released when the multiplier changes sign. No step goes past the first triangle flip
+    (exact root of each triangle's area along the step). ``stop_when(objective, cache)``
+    may end the run early (counted as converged). Returns uv, iterations, converged.
     """
     n = len(uv)
     springs = objective.springs

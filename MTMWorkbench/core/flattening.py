@@ -895,23 +895,31 @@ def _structure_mask(structure_edges, edges, n):
 def _independent_sets(edges, n):
     """Colour classes of the vertex graph (no class holds both ends of an edge).
 
-    Deterministic Luby-style rounds: an uncoloured vertex whose hashed priority is below
-    all of its uncoloured neighbours' joins the round's class.
+    Deterministic Jones-Plassmann rounds: an uncoloured vertex whose hashed priority is
+    below all of its uncoloured neighbours' takes the smallest colour none of its
+    neighbours has (kept as a bit mask), so the classes stay few (about the degree).
+    Returns the list of classes (vertex indices) and the colour of every vertex.
     """
     i, j = edges[:, 0], edges[:, 1]
     priority = (np.arange(n, dtype=np.uint64) * np.uint64(2654435761)) % np.uint64(2 ** 32)
     priority = priority.astype(np.int64) * n + np.arange(n)  # unique
     colour = np.full(n, -1)
-    classes = []
+    taken = np.zeros(n, dtype=np.int64)  # bit c set: a neighbour has colour c
+    ends = np.concatenate([i, j])
+    others = np.concatenate([j, i])
     while (colour < 0).any():
         open_ = colour < 0
         both = open_[i] & open_[j]
         loses = np.zeros(n, dtype=bool)
         loses[i[both & (priority[j] < priority[i])]] = True
         loses[j[both & (priority[i] < priority[j])]] = True
-        pick = np.flatnonzero(open_ & ~loses)
-        colour[pick] = len(classes)
-        classes.append(pick)
+        pick = open_ & ~loses
+        mask = taken[pick]
+        lowest_free = ~mask & (mask + 1)
+        colour[pick] = np.round(np.log2(lowest_free.astype(np.float64))).astype(np.int64)
+        tell = pick[ends]
+        np.bitwise_or.at(taken, others[tell], np.left_shift(1, colour[ends[tell]]))
+    classes = [np.flatnonzero(colour == c) for c in range(colour.max() + 1)]
     return classes, colour
 
 

@@ -1004,12 +1004,18 @@ def _relax_nodes(uv, springs, triangles, boundary, band, max_sweeps, tol, move_b
             gain = np.bincount(owner, node_areas(p + move, plan) - old_areas, m) * 0.5
             total = area + gain.sum()
             if total > band.high or total < band.low:
+                # Shorten the moves that push the area out, just enough; a shortened
+                # move that no longer lowers its node's energy is dropped.
                 limit = band.high if total > band.high else band.low
                 worse = gain > 0 if total > band.high else gain < 0
+                push = gain[worse].sum()
                 room = limit - area - gain[~worse].sum()
-                shrink = np.clip(room / gain[worse].sum(), 0.0, 1.0)
+                shrink = float(np.clip(room / push, 0.0, 1.0)) if push else 0.0
                 move[worse] *= shrink
                 gain[worse] *= shrink
+                drop = worse & (node_energy(p + move, plan) >= before)
+                move[drop] = 0.0
+                gain[drop] = 0.0
             uv[members] = p + move
             area += float(gain.sum())
         sweep += 1

@@ -1,0 +1,379 @@
+"""Landmarks on the torso surface and feature lines as surface-plane intersections.
+
+Everything here works on the OCC B-spline torso surface of
+:func:`MTMWorkbench.cad.torso_surface.skin_sections` (body frame, mm). The line rules are
+data (``MTMWorkbench/schemes/feature_lines.json``): a plane built from landmarks, the two
+landmarks the line runs between, and which arc of the intersection to keep.
+
+Traps handled (see the FreeCAD notes): intersections are computed with
+``surface.intersectSS(Part.Plane)``, which returns B-splines (face sections may silently
+return nothing or 10,000-pole polylines); an empty or non-matching result is an error
+naming the line and its landmarks.
+"""
+
+import json
+import os
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from MTMWorkbench.core.landmarks import LANDMARKS, detect_landmarks, mirror
+from MTMWorkbench.errors import GeometryError
+
+LINES_FILE = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "schemes",
+                          "feature_lines.json")
+
+#: A landmark counts as on a curve when it is this close, mm.
+ON_CURVE_MM = 0.5
+
+
+def load_line_rules(path=LINES_FILE):
+    with open(path) as handle:
+        return json.load(handle)
+
+
+def _vector(p):
+    import FreeCAD
+
+    return FreeCAD.Vector(float(p[0]), float(p[1]), float(p[2]))
+
+
+def _array(v):
+    return np.array([v.x, v.y, v.z])
+
+
+class TorsoGeometry:
+    """The torso surface with the queries landmarks and lines need.
+
+    Parameters
+    ----------
+    surface : Part.BSplineSurface
+        u periodic (u = 0 centre back, 0.5 centre front), v from the lowest section up.
+    """
+
+    def __init__(self, surface, samples=(256, 160)):
+        self.surface = surface
+        us = np.linspace(0.0, 1.0, samples[0], endpoint=False)
+        vs = np.linspace(0.0, 1.0, samples[1])
+        self._uv = np.array([(u, v) for u in us for v in vs])
+        self._points = np.array([_array(surface.value(u, v)) for u, v in self._uv])
+        self._tree = cKDTree(self._points)
+
+    def value(self, u, v):
+        return _array(self.surface.value(float(u), float(v)))
+
+    def project(self, point):
+        """Nearest surface point and its (u, v): KD-tree start, then OCC's projection."""
+        _, index = self._tree.query(point)
+        u, v = self.surface.parameter(_vector(point))
+        candidate = self.value(u, v)
+        start = self._points[index]
+        if np.linalg.norm(candidate - point) > np.linalg.norm(start - point) + 1e-6:
+            u, v = self._uv[index]  # OCC's projection can land on a far sheet: keep the sample
+            candidate = start
+        return candidate, (float(u), float(v))
+
+    def normal(self, point):
+        _, (u, v) = self.project(point)
+        n = self.surface.normal(u, v)
+        n = _array(n)
+        centre = np.array([0.0, point[1], point[2]])
+        if n[:2] @ (point[:2] - centre[:2]) < 0:
+            n = -n
+        return n / np.linalg.norm(n)
+
+    def centre_point(self, side, height):
+        """Point of the centre front (``side='front'``) or back line at ``height``, mm."""
+        u = 0.5 if side == "front" else 0.0
+        low, high = 0.0, 1.0
+        if not self.value(u, low)[2] <= height <= self.value(u, high)[2]:
+            raise GeometryError("landmarks", f"height {height:.0f} mm is outside the torso surface")
+        for _ in range(60):  # z grows with v along an iso-curve: bisection
+            mid = 0.5 * (low + high)
+            if self.value(u, mid)[2] < height:
+                low = mid
+            else:
+                high = mid
+        v = 0.5 * (low + high)
+        return self.value(u, v), (u, v)
+
+    def plane_curves(self, origin, normal, what):
+        import Part
+
+        curves = self.surface.intersectSS(Part.Plane(_vector(origin), _vector(normal)))
+        curves = [c for c in curves if c.length() > 1.0]
+        if not curves:
+            raise GeometryError(what, "the plane does not cut the torso surface")
+        return curves
+
+
+def build_plane(rule, points, geometry, what):
+    """(origin, unit normal) of a plane rule with the given landmarks."""
+    kind = rule.get("type")
+
+    def named(name):
+        if name not in points:
+            raise GeometryError(what, f"landmark {name} is not defined")
+        return points[name]
+
+    if kind == "sagittal":
+        origin, normal = np.zeros(3), np.array([1.0, 0.0, 0.0])
+    elif kind == "horizontal":
+        origin, normal = named(rule["through"]), np.array([0.0, 0.0, 1.0])
+    elif kind == "points":
+        a, b, c = (named(n) for n in rule["through"])
+        normal = np.cross(b - a, c - a)
+        origin = a
+    elif kind == "normal":
+        a, b = (named(n) for n in rule["through"])
+        middle, _ = geometry.project(0.5 * (a + b))
+        normal = np.cross(b - a, geometry.normal(middle))
+        origin = a
+    elif kind == "contains":
+        a, b = (named(n) for n in rule["through"])
+        normal = np.cross(b - a, np.asarray(rule["direction"], dtype=float))
+        origin = a
+    else:
+        raise GeometryError(what, f"unknown plane type {kind!r}")
+    length = np.linalg.norm(normal)
+    if length < 1e-9:
+        raise GeometryError(what, "its landmarks do not define a plane (they are aligned)")
+    normal = normal / length
+    offset = float(rule.get("offset_mm", 0.0))
+    if offset:
+        outward = np.sign(normal[0]) if abs(normal[0]) > 1e-9 else 1.0  # + away from the axis
+        origin = origin + offset * outward * normal
+    return origin, normal
+
+
+def _curve_points(curve, count=400):
+    ts = np.linspace(curve.FirstParameter, curve.LastParameter, count)
+    return ts, np.array([_array(curve.value(t)) for t in ts])
+
+
+def _polylines(curves, spacing=1.0):
+    """Dense samples of intersection curves, chained end to end into polylines.
+
+    intersectSS may return one closed curve or several open pieces of one loop; chaining
+    them by their end points makes the choice of arc independent of how OCC split them.
+    """
+    pieces = []
+    for curve in curves:
+        count = max(50, int(curve.length() / spacing))
+        pieces.append(_curve_points(curve, count)[1])
+    chains = []
+    while pieces:
+        chain = pieces.pop(0)
+        grown = True
+        while grown:
+            grown = False
+            for i, piece in enumerate(pieces):
+                if np.linalg.norm(chain[-1] - piece[0]) < ON_CURVE_MM:
+                    chain = np.vstack([chain, piece[1:]])
+                elif np.linalg.norm(chain[-1] - piece[-1]) < ON_CURVE_MM:
+                    chain = np.vstack([chain, piece[::-1][1:]])
+                elif np.linalg.norm(chain[0] - piece[-1]) < ON_CURVE_MM:
+                    chain = np.vstack([piece[:-1], chain])
+                elif np.linalg.norm(chain[0] - piece[0]) < ON_CURVE_MM:
+                    chain = np.vstack([piece[::-1][:-1], chain])
+                else:
+                    continue
+                pieces.pop(i)
+                grown = True
+                break
+        closed = len(chain) > 2 and np.linalg.norm(chain[0] - chain[-1]) < ON_CURVE_MM
+        chains.append((chain[:-1] if closed else chain, closed))
+    return chains
+
+
+def _nearest_on(chain, point):
+    """Index of the chain vertex nearest ``point`` and the distance to the chain's segments."""
+    index = int(np.argmin(np.linalg.norm(chain - point, axis=1)))
+    best = np.inf
+    for j in (index - 1, index):
+        if 0 <= j < len(chain) - 1:
+            p, q = chain[j], chain[j + 1]
+            t = np.clip((point - p) @ (q - p) / max((q - p) @ (q - p), 1e-12), 0.0, 1.0)
+            best = min(best, float(np.linalg.norm(p + t * (q - p) - point)))
+    return index, best
+
+
+def _arcs(chain, closed, ia, ib):
+    """The one or two vertex sequences from index ia to index ib along a chain."""
+    if not closed:
+        return [chain[ia : ib + 1] if ia <= ib else chain[ib : ia + 1][::-1]]
+    n = len(chain)
+    forward = chain[np.arange(ia, ia + (ib - ia) % n + 1) % n]
+    backward = chain[np.arange(ia, ia - (ia - ib) % n - 1, -1) % n]
+    return [forward, backward]
+
+
+def _choose_arc(curves, a, b, via, points, what):
+    """Points of the arc from a to b (landmarks exactly at both ends), chosen by ``via``."""
+    best = None
+    for chain, closed in _polylines(curves):
+        ia, da = _nearest_on(chain, a)
+        ib, db = _nearest_on(chain, b)
+        if da > ON_CURVE_MM or db > ON_CURVE_MM or ia == ib:
+            continue
+        for arc in _arcs(chain, closed, ia, ib):
+            arc = np.vstack([a, arc[1:-1], b])
+            if via in (None, "shortest"):
+                score = float(np.linalg.norm(np.diff(arc, axis=0), axis=1).sum())
+            elif via in ("front", "back"):
+                sign = 1.0 if via == "front" else -1.0
+                score = -sign * (arc[len(arc) // 2][1] - 0.5 * (a[1] + b[1]))
+            else:
+                if via not in points:
+                    raise GeometryError(what, f"landmark {via} is not defined")
+                score = float(np.min(np.linalg.norm(arc - points[via], axis=1)))
+            if arc[:, 0].min() < -1.0:
+                score += 1e6  # the half torso is the subject's right: never cross to the left
+            if best is None or score < best[0]:
+                best = (score, arc)
+    if best is None:
+        raise GeometryError(what, "the plane's intersection with the surface misses its landmarks")
+    return best[1]
+
+
+def _arc_edge(arc_points):
+    """A smooth edge through the arc's samples (within 0.01 mm), ends exactly on the landmarks."""
+    import Part
+
+    # Drop samples closer than 0.2 mm: the interpolation wants distinct points.
+    keep = np.concatenate([[True], np.linalg.norm(np.diff(arc_points, axis=0), axis=1) > 0.2])
+    keep[-1] = True
+    pts = arc_points[keep]
+    if len(pts) > 2 and np.linalg.norm(pts[-1] - pts[-2]) <= 0.2:
+        pts = np.delete(pts, -2, axis=0)
+    curve = Part.BSplineCurve()
+    curve.approximate(Points=[_vector(p) for p in pts], DegMin=3, DegMax=5, Tolerance=0.01)
+    return curve.toShape()
+
+
+def _sagittal_edge(geometry, a, b, side):
+    """Exact centre front/back line: the iso-curve u = 0.5 or 0 between two heights."""
+    _, (ua, va) = geometry.centre_point(side, a[2])
+    _, (_, vb) = geometry.centre_point(side, b[2])
+    iso = geometry.surface.uIso(ua)
+    lo, hi = sorted((va, vb))
+    iso.segment(lo, hi)
+    if va > vb:
+        iso.reverse()  # lines run from their first landmark to their second
+    return iso.toShape()
+
+
+def feature_line(geometry, rule, points):
+    """The edge (or wire) of one feature line, shape in the body frame."""
+    name = rule["name"]
+    what = f"line {name} ({rule['from']}-{rule['to']})"
+    for key in ("from", "to"):
+        if rule[key] not in points:
+            raise GeometryError(what, f"landmark {rule[key]} is not defined")
+    a, b = points[rule["from"]], points[rule["to"]]
+    if rule["plane"].get("type") == "sagittal":
+        return _sagittal_edge(geometry, a, b, rule.get("via", "front"))
+    origin, normal = build_plane(rule["plane"], points, geometry, what)
+    curves = geometry.plane_curves(origin, normal, what)
+    return _arc_edge(_choose_arc(curves, a, b, rule.get("via"), points, what))
+
+
+def _point_along(shape, fraction):
+    edges = shape.Edges
+    total = sum(e.Length for e in edges)
+    target = fraction * total
+    for edge in edges:
+        if target <= edge.Length + 1e-9:
+            t = edge.getParameterByLength(max(0.0, min(target, edge.Length)))
+            return _array(edge.valueAt(t))
+        target -= edge.Length
+    return _array(edges[-1].valueAt(edges[-1].LastParameter))
+
+
+def place_landmarks(geometry, body, measurements, rules=None, given=None):
+    """All landmarks, exactly on the torso surface (body-frame mm).
+
+    Parameters
+    ----------
+    geometry : TorsoGeometry
+    body, measurements : the prepared body and its measurements
+    rules : dict, optional
+        The feature-line rules (default: ``schemes/feature_lines.json``).
+    given : dict name -> ndarray (3,), optional
+        Landmarks set by the user (body frame); they override detection and are only
+        projected onto the surface.
+
+    Returns
+    -------
+    dict name -> ndarray (3,)
+        Includes ``SNP_L``, the mirror of SNP, used by the neckline planes.
+    """
+    rules = rules or load_line_rules()
+    given = dict(given or {})
+    detected = detect_landmarks(body, measurements)
+    points = {}
+    for name, approx in detected["points"].items():
+        points[name] = geometry.project(given.get(name, approx))[0]
+    levels = detected["levels"]
+    for name, side in (("FNP", "front"), ("BNP", "back"), ("FWP", "front"), ("BWP", "back")):
+        height = given[name][2] if name in given else levels.get(name, levels["FWP"])
+        points[name] = geometry.centre_point(side, height)[0]
+    # The side waist point: the most lateral point of the waistline.
+    waist = geometry.plane_curves(points["FWP"], np.array([0.0, 0.0, 1.0]), "waistline")
+    samples = np.vstack([chain for chain, _ in _polylines(waist)])
+    points["SWP"] = geometry.project(given.get("SWP", samples[np.argmax(samples[:, 0])]))[0]
+    for key, rule in rules.get("construction", {}).items():
+        produced = [rule.get("highest"), rule.get("lowest")] if rule["rule"] == "extremes" else [key]
+        if all(name in given for name in produced if name):
+            for name in produced:
+                if name:
+                    points[name] = geometry.project(given[name])[0]
+            continue
+        _construct(geometry, key, rule, points, rules)
+    points["SNP_L"] = mirror(points["SNP"])
+    unknown = set(given) - set(LANDMARKS)
+    if unknown:
+        raise GeometryError("landmarks", f"unknown landmark(s) {', '.join(sorted(unknown))}")
+    return points
+
+
+def _construct(geometry, key, rule, points, rules):
+    what = f"landmark {key}"
+    kind = rule["rule"]
+    if kind == "extremes":
+        origin, normal = build_plane(rule["plane"], points, geometry, what)
+        curves = geometry.plane_curves(origin, normal, what)
+        near = points[rule["near"]]
+        chains = [chain for chain, _ in _polylines(curves)]
+        samples = min(chains, key=lambda c: float(np.min(np.linalg.norm(c - near, axis=1))))
+        samples = samples[samples[:, 0] > 0]
+        if rule.get("highest"):
+            points[rule["highest"]] = samples[np.argmax(samples[:, 2])]
+        if rule.get("lowest"):
+            points[rule["lowest"]] = samples[np.argmin(samples[:, 2])]
+    elif kind == "along":
+        line = next(r for r in rules["lines"] if r["name"] == rule["line"])
+        points[key] = _point_along(feature_line(geometry, line, points), float(rule["fraction"]))
+    elif kind == "level_at_x":
+        level = points[rule["level"]][2]
+        target_x = points[rule["x_of"]][0]
+        curves = geometry.plane_curves(np.array([0.0, 0.0, level]), np.array([0.0, 0.0, 1.0]), what)
+        candidates = []
+        for samples, _ in _polylines(curves):
+            crossing = np.flatnonzero(np.diff(np.sign(samples[:, 0] - target_x)) != 0)
+            for i in crossing:
+                p, q = samples[i], samples[i + 1]
+                t = (target_x - p[0]) / (q[0] - p[0])
+                candidates.append(p + t * (q - p))
+        if not candidates:
+            raise GeometryError(what, f"the {rule['level']} level has no point at x = {target_x:.0f} mm")
+        sign = 1.0 if rule.get("via") == "front" else -1.0
+        points[key] = geometry.project(max(candidates, key=lambda c: sign * c[1]))[0]
+    else:
+        raise GeometryError(what, f"unknown construction rule {kind!r}")
+
+
+def all_feature_lines(geometry, points, rules=None):
+    """name -> edge/wire for every line of the rules."""
+    rules = rules or load_line_rules()
+    return {rule["name"]: feature_line(geometry, rule, points) for rule in rules["lines"]}

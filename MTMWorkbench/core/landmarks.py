@@ -1,0 +1,150 @@
+"""Landmarks: names, the rules that find them, and the JSON file a user edits.
+
+All landmarks are on the subject's right half (+X) unless their name ends in ``_L``;
+the centre ones (FNP, BNP, FWP, BWP) lie in the sagittal plane. Coordinates are body-frame
+mm inside the program; landmark files hold mm in the scan's own axes (unit converted
+only), the same numbers ``measure --json`` prints, so a user can read them off their scan.
+
+This module finds the *approximate* points from the scan and the sections (pure numpy);
+:mod:`MTMWorkbench.cad.feature_lines` places them exactly on the torso surface and builds
+the construction points (P1, P2, P3) from the feature lines. Rules, in short (details in
+``docs/landmarks.md``):
+
+* SNP, SP: corners of the coronal silhouette (see :mod:`MTMWorkbench.core.torso`);
+* SXP: the armpit (where the arm loop joins the torso), then the lowest point of the
+  armhole curve;
+* FNP: centre front at the level of the sternoclavicular joints, taken 20 mm below the
+  shoulder points (the clavicles rise gently towards the acromion);
+* BNP: centre back at the side neck points' level (the neck base runs level from SNP
+  round the back to the cervicale);
+* FWP, BWP, SWP: the waistline (the natural waist level of the measurements) at the
+  centre front, centre back and its most lateral point;
+* BP: the most anterior point of the right bust at the bust level (before the hull);
+* SBP (shoulder blade point): the most posterior point of the right back between the
+  armpit and the shoulder level, before the hull; the back princess line passes over it.
+"""
+
+import json
+
+import numpy as np
+
+from MTMWorkbench.core.atomic import atomic_write
+from MTMWorkbench.errors import MTMError
+
+#: Every landmark the product knows, with a one-line meaning.
+LANDMARKS = {
+    "SNP": "side neck point",
+    "SP": "shoulder point (acromion)",
+    "FNP": "front neck point (suprasternal notch), centre front",
+    "BNP": "back neck point (cervicale), centre back",
+    "SXP": "armpit point, lowest point of the armhole",
+    "SWP": "side waist point",
+    "FWP": "front waist point, centre front",
+    "BWP": "back waist point, centre back",
+    "BP": "bust point",
+    "SBP": "shoulder blade point",
+    "P1": "princess line point on the shoulder line",
+    "P2": "front princess line point on the waistline",
+    "P3": "back princess line point on the waistline",
+}
+
+#: How far below the shoulder points the sternoclavicular joints (FNP) sit, mm.
+FNP_BELOW_SP_MM = 20.0
+
+FILE_FORMAT = "MTMWorkbench.Landmarks"
+
+
+def mirror(point):
+    """The subject's left-side twin of a right-side point."""
+    return np.asarray(point, dtype=float) * np.array([-1.0, 1.0, 1.0])
+
+
+def _section_curve(body, height):
+    from MTMWorkbench.core.sections import process_section, torso_slab
+
+    slab = torso_slab(body.slicer, body.levels, height)
+    _, _, curve = process_section(slab[:, :2], m=128, convex_hull=False)
+    return curve
+
+
+def detect_landmarks(body, measurements):
+    """Approximate landmarks of a prepared body, body-frame mm.
+
+    Parameters
+    ----------
+    body : MTMWorkbench.core.body.ScanPoints
+    measurements : MTMWorkbench.core.measurements.Measurements
+
+    Returns
+    -------
+    dict
+        ``points``: name -> ndarray (3,) for SNP, SP, SXP, BP, SBP (to be projected on the
+        surface); ``levels``: name -> height in mm for FNP, BNP and the waist (``FWP``).
+    """
+    levels = body.levels
+    bust = _section_curve(body, measurements.bust_height)
+    right = bust[bust[:, 0] > 10.0]
+    bp = right[np.argmax(right[:, 1])]
+    blade_levels = np.linspace(levels.armpit["right"][2], levels.shoulder["right"][2] - 20.0, 6)
+    blade = None
+    for h in blade_levels:
+        curve = _section_curve(body, h)
+        back = curve[(curve[:, 0] > 20.0) & (curve[:, 0] < 0.8 * levels.armpit["right"][0])]
+        candidate = np.array([*back[np.argmin(back[:, 1])], h])
+        if blade is None or candidate[1] < blade[1]:
+            blade = candidate
+    return {
+        "points": {
+            "SNP": levels.side_neck["right"].copy(),
+            "SP": levels.shoulder["right"].copy(),
+            "SXP": levels.armpit["right"].copy(),
+            "BP": np.array([bp[0], bp[1], measurements.bust_height]),
+            "SBP": blade,
+        },
+        "levels": {
+            "FNP": float(levels.shoulder["right"][2] - FNP_BELOW_SP_MM),
+            "BNP": float(levels.side_neck["right"][2]),
+            "FWP": float(measurements.waist_height),
+        },
+    }
+
+
+def write_landmarks(path, landmarks, frame, source=""):
+    """Write landmarks (body-frame mm) as JSON: name -> [x, y, z] in the scan's axes, mm."""
+    points = {name: np.round(frame.points_to_file_axes_mm(np.asarray(p)[None])[0], 3).tolist()
+              for name, p in landmarks.items()}
+    data = {"format": FILE_FORMAT, "units": "mm", "frame": "scan axes, unit converted to mm",
+            "scan": source, "landmarks": points}
+    with atomic_write(path, "w") as handle:
+        json.dump(data, handle, indent=1)
+
+
+def read_landmarks(path, frame):
+    """Landmarks from a JSON file, converted into the body frame (mm).
+
+    The file is either ``{"landmarks": {name: [x, y, z]}}`` as written by
+    :func:`write_landmarks` or a plain ``{name: [x, y, z]}`` object; coordinates are mm in
+    the scan's own axes. Unknown names and malformed points are errors naming the file.
+    """
+    try:
+        with open(path) as handle:
+            data = json.load(handle)
+    except OSError as exc:
+        raise MTMError(path, f"cannot read landmarks: {exc.strerror}") from None
+    except ValueError as exc:
+        raise MTMError(path, f"landmarks are not valid JSON ({exc})") from None
+    entries = data.get("landmarks", data) if isinstance(data, dict) else None
+    if not isinstance(entries, dict):
+        raise MTMError(path, "landmarks must be a JSON object of name: [x, y, z]")
+    result = {}
+    for name, value in entries.items():
+        if name in ("format", "units", "frame", "scan"):
+            continue
+        if name not in LANDMARKS:
+            raise MTMError(path, f"unknown landmark {name!r} (known: {', '.join(LANDMARKS)})")
+        point = np.asarray(value, dtype=float) if isinstance(value, (list, tuple)) else np.array([])
+        if point.shape != (3,) or not np.isfinite(point).all():
+            raise MTMError(path, f"landmark {name} must be three finite numbers [x, y, z] in mm")
+        file_units = point / frame.scale
+        result[name] = frame.points_to_body(file_units[None])[0]
+    return result

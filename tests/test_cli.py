@@ -55,7 +55,9 @@ def test_sections_writes_a_stack(tmp_path):
     stack = json.loads(out.read_text())
     points = np.array(stack["points_mm"])
     assert points.shape[1:] == (64, 3)
-    assert np.allclose(np.diff(stack["heights_mm"]), 20.0, atol=1.0)
+    steps = np.diff(stack["heights_mm"])
+    assert steps.min() >= 10.0 and steps.max() <= 30.0
+    assert np.mean(steps) == pytest.approx(20.0, abs=2.0)
 
 
 @pytest.fixture(scope="module")

@@ -75,11 +75,15 @@ def test_too_few_points_is_an_error():
         process_section(np.random.default_rng(0).normal(size=(10, 2)))
 
 
-def test_heights_include_both_ends():
+def test_heights_include_both_ends_and_the_key_levels():
     heights = section_heights(800.0, 1400.0, 10.0)
     assert heights[0] == 800.0 and heights[-1] == 1400.0
     assert np.allclose(np.diff(heights), 10.0)
     assert np.diff(section_heights(800.0, 1403.0, 10.0)).max() < 10.1
+    keyed = section_heights(800.0, 1400.0, 10.0, keys=[1033.3, 1236.0, 1237.0, 1399.0, 700.0])
+    assert 1033.3 in keyed and 1236.0 in keyed
+    assert np.diff(keyed).min() >= 5.0 and np.diff(keyed).max() <= 15.0
+    assert keyed[0] == 800.0 and keyed[-1] == 1400.0
 
 
 @pytest.fixture(scope="module")
@@ -97,7 +101,13 @@ def test_sample_stack_spans_hip_to_neck(stack):
     assert stack.heights[0] == pytest.approx(measure(body).hip_height)
     assert stack.heights[-1] == pytest.approx(body.levels.neck_top_z)
     assert stack.heights[-1] > max(p[2] for p in body.levels.side_neck.values())
-    assert np.allclose(np.diff(stack.heights), 10.0, atol=0.5)
+    steps = np.diff(stack.heights)
+    assert steps.min() >= 5.0 and steps.max() <= 15.0
+    assert np.mean(steps) == pytest.approx(10.0, abs=0.5)
+    # The levels where the section shape changes fastest are sections themselves.
+    m = measure(body)
+    for key in [m.waist_height, m.bust_height] + [p[2] for p in body.levels.armpit.values()]:
+        assert np.min(np.abs(stack.heights - key)) < 1e-9
     assert np.isfinite(stack.points).all()
     # Every section is symmetric about x = 0 and convex.
     mirrored = np.roll(stack.points[:, ::-1], 1, axis=1) * np.array([-1.0, 1.0, 1.0])

@@ -23,8 +23,10 @@ from MTMWorkbench.errors import GeometryError
 LINES_FILE = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "schemes",
                           "feature_lines.json")
 
-#: A landmark counts as on a curve when it is this close, mm.
-ON_CURVE_MM = 0.5
+#: A landmark counts as on an intersection curve when it is this close to its samples, mm
+#: (the curve is sampled every millimetre and OCC's intersection is approximate); the
+#: line then starts and ends exactly at the landmark.
+ON_CURVE_MM = 1.5
 
 
 def load_line_rules(path=LINES_FILE):
@@ -151,6 +153,10 @@ def _curve_points(curve, count=400):
     return ts, np.array([_array(curve.value(t)) for t in ts])
 
 
+#: Pieces of one intersection loop are joined when their ends are this close, mm.
+JOIN_MM = 2.0
+
+
 def _polylines(curves, spacing=1.0):
     """Dense samples of intersection curves, chained end to end into polylines.
 
@@ -168,31 +174,32 @@ def _polylines(curves, spacing=1.0):
         while grown:
             grown = False
             for i, piece in enumerate(pieces):
-                if np.linalg.norm(chain[-1] - piece[0]) < ON_CURVE_MM:
+                if np.linalg.norm(chain[-1] - piece[0]) < JOIN_MM:
                     chain = np.vstack([chain, piece[1:]])
-                elif np.linalg.norm(chain[-1] - piece[-1]) < ON_CURVE_MM:
+                elif np.linalg.norm(chain[-1] - piece[-1]) < JOIN_MM:
                     chain = np.vstack([chain, piece[::-1][1:]])
-                elif np.linalg.norm(chain[0] - piece[-1]) < ON_CURVE_MM:
+                elif np.linalg.norm(chain[0] - piece[-1]) < JOIN_MM:
                     chain = np.vstack([piece[:-1], chain])
-                elif np.linalg.norm(chain[0] - piece[0]) < ON_CURVE_MM:
+                elif np.linalg.norm(chain[0] - piece[0]) < JOIN_MM:
                     chain = np.vstack([piece[::-1][:-1], chain])
                 else:
                     continue
                 pieces.pop(i)
                 grown = True
                 break
-        closed = len(chain) > 2 and np.linalg.norm(chain[0] - chain[-1]) < ON_CURVE_MM
+        closed = len(chain) > 2 and np.linalg.norm(chain[0] - chain[-1]) < JOIN_MM
         chains.append((chain[:-1] if closed else chain, closed))
     return chains
 
 
-def _nearest_on(chain, point):
+def _nearest_on(chain, point, closed=False):
     """Index of the chain vertex nearest ``point`` and the distance to the chain's segments."""
     index = int(np.argmin(np.linalg.norm(chain - point, axis=1)))
     best = np.inf
+    n = len(chain)
     for j in (index - 1, index):
-        if 0 <= j < len(chain) - 1:
-            p, q = chain[j], chain[j + 1]
+        if closed or 0 <= j < n - 1:
+            p, q = chain[j % n], chain[(j + 1) % n]
             t = np.clip((point - p) @ (q - p) / max((q - p) @ (q - p), 1e-12), 0.0, 1.0)
             best = min(best, float(np.linalg.norm(p + t * (q - p) - point)))
     return index, best
@@ -212,8 +219,8 @@ def _choose_arc(curves, a, b, via, points, what):
     """Points of the arc from a to b (landmarks exactly at both ends), chosen by ``via``."""
     best = None
     for chain, closed in _polylines(curves):
-        ia, da = _nearest_on(chain, a)
-        ib, db = _nearest_on(chain, b)
+        ia, da = _nearest_on(chain, a, closed)
+        ib, db = _nearest_on(chain, b, closed)
         if da > ON_CURVE_MM or db > ON_CURVE_MM or ia == ib:
             continue
         for arc in _arcs(chain, closed, ia, ib):
@@ -264,7 +271,19 @@ def _sagittal_edge(geometry, a, b, side):
 
 
 def feature_line(geometry, rule, points):
-    """The edge (or wire) of one feature line, shape in the body frame."""
+    """The edge (or wire) of one feature line, shape in the body frame.
+
+    A rule with ``segments`` is a chain of sub-lines (each with its own plane) joined at
+    their shared landmarks, e.g. a princess line P1-BP-P2.
+    """
+    if "segments" in rule:
+        import Part
+
+        edges = []
+        for i, segment in enumerate(rule["segments"]):
+            sub = dict(segment, name=f"{rule['name']}[{i}]")
+            edges.extend(feature_line(geometry, sub, points).Edges)
+        return Part.Wire(edges)
     name = rule["name"]
     what = f"line {name} ({rule['from']}-{rule['to']})"
     for key in ("from", "to"):
@@ -323,7 +342,7 @@ def place_landmarks(geometry, body, measurements, rules=None, given=None):
     samples = np.vstack([chain for chain, _ in _polylines(waist)])
     points["SWP"] = geometry.project(given.get("SWP", samples[np.argmax(samples[:, 0])]))[0]
     for key, rule in rules.get("construction", {}).items():
-        produced = [rule.get("highest"), rule.get("lowest")] if rule["rule"] == "extremes" else [key]
+        produced = rule["snap"] if rule["rule"] == "snap" else [key]
         if all(name in given for name in produced if name):
             for name in produced:
                 if name:
@@ -340,17 +359,36 @@ def place_landmarks(geometry, body, measurements, rules=None, given=None):
 def _construct(geometry, key, rule, points, rules):
     what = f"landmark {key}"
     kind = rule["rule"]
-    if kind == "extremes":
+    if kind == "snap":
         origin, normal = build_plane(rule["plane"], points, geometry, what)
         curves = geometry.plane_curves(origin, normal, what)
-        near = points[rule["near"]]
-        chains = [chain for chain, _ in _polylines(curves)]
-        samples = min(chains, key=lambda c: float(np.min(np.linalg.norm(c - near, axis=1))))
-        samples = samples[samples[:, 0] > 0]
-        if rule.get("highest"):
-            points[rule["highest"]] = samples[np.argmax(samples[:, 2])]
-        if rule.get("lowest"):
-            points[rule["lowest"]] = samples[np.argmin(samples[:, 2])]
+        samples = np.vstack([chain for chain, _ in _polylines(curves)])
+        # The armhole's top and bottom are flat along y, so its extremes wander; the
+        # points of the curve nearest the scan's estimates are stable.
+        for name in rule["snap"]:
+            distance = np.linalg.norm(samples - points[name], axis=1)
+            if distance.min() > float(rule.get("reach_mm", 40.0)):
+                raise GeometryError(what, f"the plane's curve passes nowhere near {name}")
+            points[name] = geometry.project(samples[np.argmin(distance)])[0]
+    elif kind == "plane_level":
+        # A point of a plane's intersection at a fraction of the height between two
+        # landmarks, on the front or the back, within reach of the first landmark.
+        origin, normal = build_plane(rule["plane"], points, geometry, what)
+        low, high = (points[n] for n in rule["between"])
+        level = low[2] + float(rule["fraction"]) * (high[2] - low[2])
+        reach = float(rule.get("reach_mm", 150.0))
+        candidates = []
+        for samples, _ in _polylines(geometry.plane_curves(origin, normal, what)):
+            crossing = np.flatnonzero(np.diff(np.sign(samples[:, 2] - level)) != 0)
+            for i in crossing:
+                p, q = samples[i], samples[i + 1]
+                t = (level - p[2]) / (q[2] - p[2])
+                candidates.append(p + t * (q - p))
+        candidates = [c for c in candidates if c[0] > 0 and np.linalg.norm(c - low) < reach]
+        if not candidates:
+            raise GeometryError(what, f"its plane does not pass between {rule['between'][0]} and {rule['between'][1]}")
+        sign = 1.0 if rule.get("via") == "front" else -1.0
+        points[key] = geometry.project(max(candidates, key=lambda c: sign * c[1]))[0]
     elif kind == "along":
         line = next(r for r in rules["lines"] if r["name"] == rule["line"])
         points[key] = _point_along(feature_line(geometry, line, points), float(rule["fraction"]))

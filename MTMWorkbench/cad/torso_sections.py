@@ -83,7 +83,8 @@ class TorsoSections:
         top = float(obj.Top) or body.levels.neck_top_z
         stack = build_sections(body.slicer, body.levels, body.frame, bottom, top, spacing=float(obj.Spacing),
                                samples=int(obj.Samples), symmetrise=bool(obj.Symmetrise),
-                               convex_hull=bool(obj.ConvexHull), source=body.source)
+                               convex_hull=bool(obj.ConvexHull), source=body.source,
+                               keys=(measured.waist_height, measured.bust_height))
         obj.Shape = section_wires(stack)
         obj.SectionCount = stack.n_sections
         obj.StackJson = json.dumps(stack.to_dict())

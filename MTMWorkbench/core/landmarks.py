@@ -21,7 +21,12 @@ the construction points (P1, P2, P3) from the feature lines. Rules, in short (de
   centre front, centre back and its most lateral point;
 * BP: the most anterior point of the right bust at the bust level (before the hull);
 * SBP (shoulder blade point): the most posterior point of the right back between the
-  armpit and the shoulder level, before the hull; the back princess line passes over it.
+  armpit and the shoulder level, before the hull; the back princess line passes over it;
+* FAP, BAP (armpit fold points): where the armhole plane (through SP and SXP, containing
+  the anterior direction, 5 mm inside the arm cut) crosses 35 % of the height from SXP to
+  SP on the front and on the back; the front and back armholes run SP-FAP-SXP and
+  SP-BAP-SXP, each in the plane of its three points, so the armhole closes at SXP even on
+  a body whose bust reaches out beyond the arm cut.
 """
 
 import json
@@ -43,6 +48,8 @@ LANDMARKS = {
     "BWP": "back waist point, centre back",
     "BP": "bust point",
     "SBP": "shoulder blade point",
+    "FAP": "front armpit fold point, on the front armhole",
+    "BAP": "back armpit fold point, on the back armhole",
     "P1": "princess line point on the shoulder line",
     "P2": "front princess line point on the waistline",
     "P3": "back princess line point on the waistline",

@@ -81,7 +81,7 @@ def torso_slab(slicer, levels, height, half=None):
                                                np.full(len(wall_y), height)], axis=1))
             keep &= ~arm
         else:
-            gap = lateral_gap(slab[keep], side)
+            gap = lateral_gap(slab[keep], side, start=0.6 * armpit[0] * sign)
             if gap is None and height > armpit[2] - 4.0 * ARM_GAP_MM:
                 gap = armpit[0] * sign
             if gap is not None:
@@ -344,18 +344,34 @@ class SectionStack:
             raise MTMError(path, f"broken section stack: {exc}") from None
 
 
-def section_heights(bottom, top, spacing):
-    """Levels from ``bottom`` to ``top`` inclusive, as close to ``spacing`` apart as fits."""
+def section_heights(bottom, top, spacing, keys=()):
+    """Levels from ``bottom`` to ``top`` inclusive, as close to ``spacing`` apart as fits.
+
+    ``keys`` are levels that must be sections themselves (the armpits and the shoulder
+    points, where the section shape changes fastest): the surface then does not depend
+    on where the regular levels happen to fall, so feature lines stay put when the
+    spacing changes.
+    """
     if not spacing > 0:
         raise GeometryError("sections", f"section spacing must be positive, not {spacing}")
     if top <= bottom:
         raise GeometryError("sections", f"no torso between {bottom:.0f} and {top:.0f} mm")
-    count = max(2, int(round((top - bottom) / spacing)) + 1)
-    return np.linspace(bottom, top, count)
+    breaks = [bottom] + sorted(k for k in keys if bottom + spacing / 2 < k < top - spacing / 2) + [top]
+    merged = [breaks[0]]
+    for level in breaks[1:]:
+        if level - merged[-1] >= spacing / 2 or level == top:
+            merged.append(level)
+    if len(merged) > 2 and merged[-1] - merged[-2] < spacing / 2:
+        merged.pop(-2)
+    heights = [np.array([merged[0]])]
+    for low, high in zip(merged[:-1], merged[1:]):
+        count = max(1, int(round((high - low) / spacing)))
+        heights.append(np.linspace(low, high, count + 1)[1:])
+    return np.concatenate(heights)
 
 
 def build_sections(slicer, levels, frame, bottom, top, spacing=10.0, samples=128,
-                   symmetrise=True, convex_hull=True, source=""):
+                   symmetrise=True, convex_hull=True, source="", keys=()):
     """Section stack of the torso between two levels.
 
     Parameters
@@ -370,12 +386,16 @@ def build_sections(slicer, levels, frame, bottom, top, spacing=10.0, samples=128
         Distance between sections, mm.
     samples : int
         Samples per section (M), even.
+    keys : sequence of float
+        Extra levels that must be sections (e.g. the waist and bust levels); the armpits
+        and shoulder points always are.
 
     Returns
     -------
     SectionStack
     """
-    heights = section_heights(bottom, top, spacing)
+    keys = list(keys) + [p[2] for p in levels.armpit.values()] + [p[2] for p in levels.shoulder.values()]
+    heights = section_heights(bottom, top, spacing, keys)
     points = np.empty((len(heights), samples, 3))
     centres = np.empty((len(heights), 3))
     for i, h in enumerate(heights):
@@ -422,11 +442,13 @@ def torso_sections(body, spacing=10.0, samples=128, symmetrise=True, convex_hull
     """
     from MTMWorkbench.core.measurements import measure
 
+    measured = measure(body)
     if bottom is None:
-        bottom = measure(body).hip_height
+        bottom = measured.hip_height
     if top is None:
         top = body.levels.neck_top_z
     return build_sections(
         body.slicer, body.levels, body.frame, bottom, top, spacing=spacing, samples=samples,
         symmetrise=symmetrise, convex_hull=convex_hull, source=body.source,
+        keys=(measured.waist_height, measured.bust_height),
     )

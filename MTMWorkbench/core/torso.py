@@ -153,7 +153,9 @@ def lateral_gap(slab, side, start=0.0):
 
     Returns the middle of the first gap wider than :data:`ARM_GAP_MM` in the lateral
     coverage of the slab beyond ``start``, or None if the coverage is unbroken (arm and
-    torso are one loop, or no arm is at this level).
+    torso are one loop, or no arm is at this level). Callers that know the torso's width
+    start the search well inside it but past the middle, so that scanner holes near the
+    middle of the torso (under the bust, along the spine) do not pass for the arm gap.
     """
     lateral = np.sort(slab[:, 0] * SIDES[side])
     lateral = lateral[lateral > start]

@@ -1,0 +1,725 @@
+"""Mesh OCC faces with the advancing-front mesher of :mod:`MTMWorkbench.core.meshing`.
+
+The adapter has three parts (see the notes in :mod:`MTMWorkbench.core.meshing.surfaces`):
+
+- :class:`OccSurface`: the core's surface protocol ``evaluate(uv) -> (xyz, du, dv)`` on a
+  face's ``Surface``. B-spline surfaces (the torso and every piece cut from it) are
+  evaluated vectorised from their poles and knots with scipy's B-spline design matrices;
+  planes, cylinders, cones, spheres and tori by closed forms in their own frame; anything
+  else point by point (``value`` and ``getDN``, ~3 us a point). Every evaluator is checked
+  against OCC at a few points when it is built and falls back to the point-by-point one
+  if it disagrees.
+- Trim loops: one :class:`~MTMWorkbench.core.meshing.boundary.TrimEdge` per edge of each
+  wire (outer wire first), its curve the edge's pcurve ``face.curveOnSurface(edge)``
+  rescaled to t in [0, 1], ``reversed`` when the wire runs the edge backwards. A face
+  whose orientation is Reversed is meshed through its Forward twin (same surface, loops
+  the other way round) and its triangles flipped, so they face the way the face does.
+  A seam edge of a periodic surface (``edge.isSeam(face)``: the same edge twice in a
+  wire, once per side of the seam) gets a second name ``<name>:other-side`` whose nodes
+  are the first side's nodes.
+- Names: every edge gets a name, stable for the edge (``isSame``: same shape, either
+  orientation) across all faces meshed with one :class:`OccEdgeBook`, so an edge shared
+  by two faces is discretised once and their meshes have the same nodes along it.
+
+Units are millimetres.
+"""
+
+import math
+
+import numpy as np
+from scipy.interpolate import BSpline
+from scipy.sparse import csr_matrix
+from scipy.spatial import cKDTree
+
+from MTMWorkbench.core.meshing import EdgeBook, TrimEdge, mesh_piece
+from MTMWorkbench.core.meshing.quality import surface_area
+from MTMWorkbench.core.meshing.sizing import chordal_deficit_density, curvatures
+from MTMWorkbench.core.meshing.surfaces import as_uv
+from MTMWorkbench.errors import GeometryError
+
+#: The suffix naming the second side of a periodic surface's seam edge.
+OTHER_SIDE = ":other-side"
+
+#: Default bound on the interior chordal area deficit of the "curvature" size function.
+DEFAULT_MAX_AREA_ERROR = 2e-4
+
+# An evaluator agreeing with OCC to this (relative to the face's size) is kept.
+_CHECK_TOLERANCE = 1e-8
+
+
+# --- surfaces ---------------------------------------------------------------------------
+
+def _vectors(vectors):
+    """FreeCAD Vectors (or nested lists of them) as an array (..., 3)."""
+    return np.array([[v.x, v.y, v.z] for v in vectors], dtype=np.float64)
+
+
+def _vector(v):
+    return np.array([v.x, v.y, v.z], dtype=np.float64)
+
+
+class _PointwiseEvaluator:
+    """Any OCC surface, one point at a time: ``value`` and two ``getDN`` calls per point."""
+
+    def __init__(self, surface):
+        self.surface = surface
+
+    def evaluate(self, uv):
+        uv = as_uv(uv)
+        s = self.surface
+        xyz = np.empty((len(uv), 3))
+        du = np.empty((len(uv), 3))
+        dv = np.empty((len(uv), 3))
+        for k, (u, v) in enumerate(uv.tolist()):
+            p, a, b = s.value(u, v), s.getDN(u, v, 1, 0), s.getDN(u, v, 0, 1)
+            xyz[k] = (p.x, p.y, p.z)
+            du[k] = (a.x, a.y, a.z)
+            dv[k] = (b.x, b.y, b.z)
+        return xyz, du, dv
+
+
+def _full_knots(knots, multiplicities):
+    return np.repeat(np.asarray(knots, dtype=np.float64), multiplicities)
+
+
+def _derivative_poles(poles, knots, degree, axis):
+    """Poles of the derivative B-spline along ``axis`` (one fewer along it), degree - 1."""
+    p = np.moveaxis(poles, axis, 0)
+    span = knots[degree + 1:degree + len(p)] - knots[1:len(p)]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        factor = np.where(span > 0, degree / span, 0.0)  # a C-1 knot adds nothing
+    derivative = (p[1:] - p[:-1]) * factor.reshape((-1,) + (1,) * (p.ndim - 1))
+    return np.moveaxis(derivative, 0, axis)
+
+
+def _basis(x, knots, degree):
+    """Indices and values of the degree + 1 non-zero B-spline basis functions at each x.
+
+    Returns
+    -------
+    index, value : ndarray, shape (k, degree + 1)
+    """
+    matrix = BSpline.design_matrix(x, knots, degree, extrapolate=True)
+    n = len(x)
+    return matrix.indices.reshape(n, degree + 1), matrix.data.reshape(n, degree + 1)
+
+
+class _BSplineEvaluator:
+    """An OCC B-spline surface evaluated from its poles, weights and knots.
+
+    A periodic direction is unrolled (``setUNotPeriodic`` on a copy: the same surface on
+    the same parameter range, clamped knots) and parameters are wrapped into its period;
+    a non-periodic direction extrapolates its end spans like OCC does.
+    """
+
+    def __init__(self, surface):
+        u0, u1, v0, v1 = surface.bounds()
+        self.periods = (u1 - u0 if surface.isUPeriodic() else None,
+                        v1 - v0 if surface.isVPeriodic() else None)
+        self.starts = (u0, v0)
+        flat = surface.copy()
+        if flat.isUPeriodic():
+            flat.setUNotPeriodic()
+        if flat.isVPeriodic():
+            flat.setVNotPeriodic()
+        self.degrees = (flat.UDegree, flat.VDegree)
+        self.knots = (_full_knots(flat.getUKnots(), flat.getUMultiplicities()),
+                      _full_knots(flat.getVKnots(), flat.getVMultiplicities()))
+        poles = np.array([[[p.x, p.y, p.z] for p in row] for row in flat.getPoles()])
+        self.rational = bool(flat.isURational() or flat.isVRational())
+        if self.rational:  # homogeneous coordinates (w x, w y, w z, w)
+            weights = np.asarray(flat.getWeights(), dtype=np.float64)[..., None]
+            poles = np.concatenate([poles * weights, weights], axis=-1)
+        self.poles = poles
+        self.poles_du = _derivative_poles(poles, self.knots[0], self.degrees[0], 0)
+        self.poles_dv = _derivative_poles(poles, self.knots[1], self.degrees[1], 1)
+
+    def _wrapped(self, x, axis):
+        period = self.periods[axis]
+        if period is None:
+            return x
+        return self.starts[axis] + np.mod(x - self.starts[axis], period)
+
+    def evaluate(self, uv):
+        uv = as_uv(uv)
+        u, v = self._wrapped(uv[:, 0], 0), self._wrapped(uv[:, 1], 1)
+        (pu, pv), (tu, tv) = self.degrees, self.knots
+        iu, bu = _basis(u, tu, pu)
+        iv, bv = _basis(v, tv, pv)
+        point = _tensor_sum(iu, bu, iv, bv, self.poles)
+        # derivative B-splines: degree - 1 on the knots without their end ones
+        if pu > 0:
+            d_u = _tensor_sum(*_basis(u, tu[1:-1], pu - 1), iv, bv, self.poles_du)
+        else:
+            d_u = np.zeros_like(point)
+        if pv > 0:
+            d_v = _tensor_sum(iu, bu, *_basis(v, tv[1:-1], pv - 1), self.poles_dv)
+        else:
+            d_v = np.zeros_like(point)
+        if not self.rational:
+            return point, d_u, d_v
+        w = point[:, 3:]
+        xyz = point[:, :3] / w
+        return xyz, (d_u[:, :3] - xyz * d_u[:, 3:]) / w, (d_v[:, :3] - xyz * d_v[:, 3:]) / w
+
+
+def _tensor_sum(iu, bu, iv, bv, poles):
+    """sum_ab bu[k, a] bv[k, b] poles[iu[k, a], iv[k, b]] for every k, shape (k, d).
+
+    One sparse (k, nu * nv) matrix product: much faster than gathering (k, a, b, d) blocks.
+    """
+    k = len(iu)
+    n_u, n_v, d = poles.shape
+    columns = (iu[:, :, None] * n_v + iv[:, None, :]).reshape(k, -1)
+    weights = (bu[:, :, None] * bv[:, None, :]).reshape(k, -1)
+    per_row = columns.shape[1]
+    matrix = csr_matrix((weights.ravel(), columns.ravel(), np.arange(0, k * per_row + 1, per_row)),
+                        shape=(k, n_u * n_v))
+    return matrix @ poles.reshape(n_u * n_v, d)
+
+
+class _FrameEvaluator:
+    """Elementary surfaces in their frame: origin and axes x, y, z read from OCC at (0, 0).
+
+    ``shape(u, v) -> (a, b, c)`` and its derivatives give the point
+    ``origin + a (cos u x + sin u y) + b z`` (``a`` the distance from the axis, ``b`` the
+    height), or for the plane ``origin + u x + v y``.
+    """
+
+    def __init__(self, surface):
+        kind = type(surface).__name__
+        s = surface
+        at = _vector(s.value(0.0, 0.0))
+        du = _vector(s.getDN(0.0, 0.0, 1, 0))
+        dv = _vector(s.getDN(0.0, 0.0, 0, 1))
+        self.kind = kind
+        if kind == "Plane":
+            self.origin, self.x, self.y = at, du, dv
+            return
+        self.origin = _vector(s.Center)
+        if kind == "Cylinder":
+            self.radius = float(s.Radius)
+            self.x, self.y, self.z = (at - self.origin) / self.radius, du / self.radius, dv
+        elif kind == "Sphere":
+            self.radius = float(s.Radius)
+            self.x, self.y, self.z = (at - self.origin) / self.radius, du / self.radius, dv / self.radius
+        elif kind == "Toroid":
+            self.major, self.minor = float(s.MajorRadius), float(s.MinorRadius)
+            ring = self.major + self.minor
+            self.x, self.y, self.z = (at - self.origin) / ring, du / ring, dv / self.minor
+        elif kind == "Cone":
+            self.radius, self.angle = float(s.Radius), float(s.SemiAngle)
+            self.x = (at - self.origin) / self.radius
+            self.y = du / self.radius
+            self.z = (dv - math.sin(self.angle) * self.x) / math.cos(self.angle)
+        else:
+            raise TypeError(kind)
+
+    def evaluate(self, uv):
+        uv = as_uv(uv)
+        u, v = uv[:, :1], uv[:, 1:]
+        if self.kind == "Plane":
+            k = len(uv)
+            return (self.origin + u * self.x + v * self.y, np.tile(self.x, (k, 1)),
+                    np.tile(self.y, (k, 1)))
+        radial = np.cos(u) * self.x + np.sin(u) * self.y
+        tangent = -np.sin(u) * self.x + np.cos(u) * self.y
+        zero = np.zeros_like(u)
+        if self.kind == "Cylinder":
+            a, b, da, db = self.radius + zero, v, zero, 1.0 + zero
+        elif self.kind == "Sphere":
+            a, b = self.radius * np.cos(v), self.radius * np.sin(v)
+            da, db = -self.radius * np.sin(v), self.radius * np.cos(v)
+        elif self.kind == "Toroid":
+            a, b = self.major + self.minor * np.cos(v), self.minor * np.sin(v)
+            da, db = -self.minor * np.sin(v), self.minor * np.cos(v)
+        else:  # Cone
+            a, b = self.radius + v * math.sin(self.angle), v * math.cos(self.angle)
+            da, db = math.sin(self.angle) + zero, math.cos(self.angle) + zero
+        xyz = self.origin + a * radial + b * self.z
+        return xyz, a * tangent, da * radial + db * self.z
+
+
+def _underlying(surface):
+    """The surface a trimmed surface is cut from (same parameters), else itself."""
+    while type(surface).__name__ == "RectangularTrimmedSurface":
+        surface = surface.BasisSurface
+    return surface
+
+
+class OccSurface:
+    """An OCC surface as the mesher's :class:`~MTMWorkbench.core.meshing.surfaces.Surface`.
+
+    Parameters
+    ----------
+    surface : Part.GeometrySurface
+        E.g. ``face.Surface``.
+    check_box : tuple of 4 floats, optional
+        (u0, u1, v0, v1), parameters where the fast evaluator is compared with OCC's own
+        (default: the surface's bounds where they are finite, else [-1, 1]).
+
+    Attributes
+    ----------
+    method : str
+        "bspline", "frame" (elementary surfaces) or "pointwise".
+    """
+
+    def __init__(self, surface, check_box=None):
+        self.surface = surface
+        base = _underlying(surface)
+        kind = type(base).__name__
+        evaluator, method = None, "pointwise"
+        try:
+            if kind == "BSplineSurface":
+                evaluator, method = _BSplineEvaluator(base), "bspline"
+            elif kind == "BezierSurface":
+                evaluator, method = _BSplineEvaluator(base.toBSpline()), "bspline"
+            elif kind in ("Plane", "Cylinder", "Sphere", "Toroid", "Cone"):
+                evaluator, method = _FrameEvaluator(base), "frame"
+        except (TypeError, ValueError, ZeroDivisionError):
+            evaluator = None
+        pointwise = _PointwiseEvaluator(surface)
+        if evaluator is not None and not _agrees(evaluator, pointwise, check_box, surface):
+            evaluator = None
+        self._evaluator = evaluator or pointwise
+        self.method = method if evaluator is not None else "pointwise"
+
+    def evaluate(self, uv):
+        """Points (k, 3) mm and first derivatives (k, 3) at parameters uv (k, 2)."""
+        return self._evaluator.evaluate(as_uv(uv))
+
+
+def _check_parameters(surface, check_box):
+    """A dozen parameters in ``check_box`` (or the surface's finite bounds), shape (12, 2)."""
+    if check_box is None:
+        bounds = np.asarray(surface.bounds(), dtype=np.float64)
+        infinite = ~(np.abs(bounds) < 1e9)  # OCC's infinite is 2e100
+        bounds[infinite] = np.array([-1.0, 1.0, -1.0, 1.0])[infinite]
+        check_box = bounds
+    u0, u1, v0, v1 = check_box
+    grid = np.random.default_rng(0).uniform(size=(12, 2))
+    return np.column_stack([u0 + grid[:, 0] * (u1 - u0), v0 + grid[:, 1] * (v1 - v0)])
+
+
+def _agrees(fast, exact, check_box, surface):
+    uv = _check_parameters(surface, check_box)
+    mine, theirs = fast.evaluate(uv), exact.evaluate(uv)
+    size = max(1.0, float(np.abs(theirs[0]).max()))
+    return all(np.allclose(a, b, rtol=_CHECK_TOLERANCE, atol=_CHECK_TOLERANCE * size)
+               for a, b in zip(mine, theirs))
+
+
+# --- edges: names and trim curves ---------------------------------------------------------
+
+class OccEdgeBook(EdgeBook):
+    """An :class:`~MTMWorkbench.core.meshing.boundary.EdgeBook` that also names OCC edges.
+
+    Mesh every face of a garment with one book: an edge shared by two faces (``isSame``)
+    then has one name and one discretisation, and the faces' meshes conform along it.
+
+    Parameters
+    ----------
+    h : float or callable
+        Boundary spacing, mm (see the core's ``EdgeBook``).
+    edge_names : dict of int to str, optional
+        Names for edges by ``edge.hashCode()``; edges not in it are named ``edge<i>``,
+        i counting the edges the book has named (skipping names already given).
+    seam_tolerance : float
+        mm, see the core's ``EdgeBook``; raised to twice the largest tolerance of the
+        edges named (each face's curve of an edge is within the edge's tolerance of it).
+
+    Attributes
+    ----------
+    named_edges : dict of str to Part.Edge
+        Each name with the edge it was given to.
+    """
+
+    def __init__(self, h=10.0, edge_names=None, seam_tolerance=1e-3):
+        super().__init__(h, seam_tolerance)
+        self.edge_names = dict(edge_names or {})
+        self.named_edges = {}
+        self._by_hash = {}  # hashCode -> [(edge, name)] (isSame decides among equal hashes)
+
+    def name_of(self, edge):
+        """The edge's name (the same for every face sharing it, either orientation)."""
+        key = edge.hashCode()
+        seen = self._by_hash.setdefault(key, [])
+        for other, name in seen:
+            if other.isSame(edge):
+                return name
+        name = self.edge_names.get(key) if not seen else None
+        if name is None or name in self.named_edges:
+            counter = len(self.named_edges)
+            taken = set(self.edge_names.values()) | set(self.named_edges)
+            while f"edge{counter}" in taken:
+                counter += 1
+            name = f"edge{counter}"
+        seen.append((edge, name))
+        self.named_edges[name] = edge
+        # two faces' curves of one edge are each within its tolerance of the edge
+        self.seam_tolerance = max(self.seam_tolerance, 2.0 * float(edge.Tolerance))
+        return name
+
+    def nodes(self, edge, surface, min_segments=1):
+        """As the core's ``EdgeBook.nodes``; an edge's end nodes are its OCC vertices' points.
+
+        A corner node of a loop takes its point from one of the two edges meeting there,
+        and two faces sharing an edge may meet it with different neighbours: ending every
+        edge exactly on its vertices' points makes the corners the same in every face.
+        """
+        fresh = edge.name not in self.edges
+        t, uv, xyz = super().nodes(edge, surface, min_segments)
+        occ_edge = self.named_edges.get(edge.name)
+        if fresh and occ_edge is not None:
+            corners = _vectors([vertex.Point for vertex in occ_edge.Vertexes])
+            for end in (0, -1):
+                xyz[end] = corners[np.argmin(np.linalg.norm(corners - xyz[end], axis=1))]
+        return t, uv, xyz
+
+
+def _pcurve(face, edge, piece):
+    """The edge's curve on the face as t (k,) in [0, 1] -> uv (k, 2), in the edge's direction."""
+    found = face.curveOnSurface(edge)
+    if not found:
+        raise GeometryError(piece, f"an edge of the face has no curve on its surface (build the "
+                            "face with Part.Face(surface, wire) and call face.validate())")
+    curve2d, first, last = found
+    value = curve2d.value
+    span = last - first
+
+    def curve(t):
+        t = np.asarray(t, dtype=np.float64).reshape(-1)
+        return np.array([(p.x, p.y) for p in (value(first + s * span) for s in t.tolist())],
+                        dtype=np.float64).reshape(-1, 2)
+
+    return curve
+
+
+def face_loops(face, book, piece="piece"):
+    """The trim loops of a face as the mesher's named edges.
+
+    Parameters
+    ----------
+    face : Part.Face
+        Its orientation must be Forward (see :func:`mesh_face` for Reversed faces).
+    book : OccEdgeBook
+        Names the edges (and pre-discretises the two sides of a seam edge together).
+    piece : str
+        Name for error messages.
+
+    Returns
+    -------
+    list of list of TrimEdge
+        Outer loop first (counterclockwise in (u, v)), then the holes.
+    """
+    outer = face.OuterWire
+    wires = [outer] + [w for w in face.Wires if not w.isSame(outer)]
+    loops = []
+    for wire in wires:
+        loop, names = [], set()
+        for edge in wire.OrderedEdges:
+            if edge.Degenerated:
+                raise GeometryError(piece, "the face has a degenerated edge (a pole of its "
+                                    "surface): cut the piece away from the pole")
+            name = book.name_of(edge)
+            if name in names:  # the second side of a seam edge of a periodic surface
+                name += OTHER_SIDE
+            names.add(name)
+            loop.append(TrimEdge(name, _pcurve(face, edge, piece),
+                                 reversed=edge.Orientation == "Reversed"))
+        loops.append(loop)
+    _share_seam_sides(loops, book, face)
+    return loops
+
+
+def _share_seam_sides(loops, book, face):
+    """Give the second side of each seam edge the first side's nodes (one discretisation)."""
+    surface = None
+    for loop in loops:
+        sides = {e.name: e for e in loop}
+        for edge in loop:
+            if not edge.name.endswith(OTHER_SIDE):
+                continue
+            first = sides[edge.name[:-len(OTHER_SIDE)]]
+            if first.name not in book.edges:
+                surface = surface or OccSurface(face.Surface, face.ParameterRange)
+                book.nodes(first, surface, min_segments=max(1, 4 - len(loop)))
+            book.edges[edge.name] = book.edges[first.name]
+
+
+# --- size functions -------------------------------------------------------------------------
+
+def curvature_size_function(faces_and_surfaces, h=10.0, max_area_error=DEFAULT_MAX_AREA_ERROR,
+                            samples=65, grading=0.3):
+    """One size function for faces: finer where flat triangles or straight chords lose area.
+
+    Two bounds, each ``max_area_error`` of a face's area (so about twice that at worst):
+
+    - inside, the rule of :func:`MTMWorkbench.core.meshing.sizing.curvature_size`: a flat
+      triangle of edge a loses a^2 |H^2 / 8 + K / 12| of its area;
+    - along the edges, a chord of length a cuts a sliver of kappa_g a^3 / 12 off a trim
+      curve of geodesic curvature kappa_g; with a = sqrt(12 e A / (P kappa_g)) (A the
+      face's area, P its perimeter) the slivers add up to at most e A.
+
+    The samples of all faces share one KD-tree (nearest sample), so an edge between two
+    faces gets the same size from either side. Sizes are graded (no sample larger than
+    another's size plus ``grading`` times their distance): the edges are discretised
+    with these sizes as they are, and a jump from fine to coarse nodes along an edge
+    would leave thin triangles at the jump.
+
+    Parameters
+    ----------
+    faces_and_surfaces : sequence of (Part.Face, Surface)
+        Forward faces and their surfaces.
+    h : float
+        Largest edge length, mm.
+    max_area_error : float
+        e above.
+    samples : int
+        Curvature samples per parameter axis of each face.
+    grading : float
+        Largest change of size per mm.
+
+    Returns
+    -------
+    callable
+        xyz (k, 3) -> (k,) mm.
+    """
+    points, sizes = [], []
+    for face, surface in faces_and_surfaces:
+        u0, u1, v0, v1 = face.ParameterRange
+        xyz, mean, gaussian = curvatures(surface, np.linspace(u0, u1, samples),
+                                         np.linspace(v0, v1, samples))
+        density = np.abs(chordal_deficit_density(mean, gaussian)).ravel()
+        with np.errstate(divide="ignore"):
+            sizes.append(np.minimum(float(h), np.sqrt(max_area_error / density)))
+        points.append(xyz.reshape(-1, 3))
+        sliver_budget = 12.0 * max_area_error * face.Area / sum(e.Length for e in face.Edges)
+        for edge in face.Edges:
+            if edge.Degenerated:
+                continue
+            xyz, curvature = _geodesic_curvature(face, edge, surface, max(64, int(4 * edge.Length / h)))
+            with np.errstate(divide="ignore"):
+                sizes.append(np.minimum(float(h), np.sqrt(sliver_budget / curvature)))
+            points.append(xyz)
+    points = np.concatenate(points)
+    tree = cKDTree(points)
+    sizes = _graded(tree, np.concatenate(sizes), float(h), grading)
+
+    def size(xyz):
+        return sizes[tree.query(np.asarray(xyz, dtype=np.float64).reshape(-1, 3))[1]]
+
+    return size
+
+
+def _graded(tree, sizes, largest, grading):
+    """Sizes lowered to min_j (size_j + grading * distance_ij) over the samples of a tree."""
+    reach = (largest - sizes.min()) / grading
+    if reach <= 0:
+        return sizes
+    pairs = tree.sparse_distance_matrix(tree, reach, output_type="ndarray")
+    limit = sizes[pairs["j"]] + grading * pairs["v"]
+    graded = sizes.copy()
+    np.minimum.at(graded, pairs["i"], limit)
+    return graded
+
+
+def _geodesic_curvature(face, edge, surface, n):
+    """Points (n, 3) along an edge and the absolute geodesic curvature there (n,), 1/mm."""
+    t = np.linspace(0.0, 1.0, n)
+    xyz, du, dv = surface.evaluate(_pcurve(face, edge, "piece")(t))
+    normal = np.cross(du, dv)
+    normal /= np.linalg.norm(normal, axis=1, keepdims=True)
+    first = np.gradient(xyz, t, axis=0)
+    second = np.gradient(first, t, axis=0)
+    speed = np.linalg.norm(first, axis=1)
+    bend = np.einsum("ij,ij->i", second, np.cross(normal, first))
+    return xyz, np.abs(bend) / np.maximum(speed, 1e-300) ** 3
+
+
+def _size(size_function, h, faces_and_surfaces, max_area_error):
+    if size_function is None:
+        return float(h)
+    if size_function == "curvature":
+        return curvature_size_function(faces_and_surfaces, h, max_area_error)
+    if callable(size_function):
+        return size_function
+    raise ValueError(f"size_function must be None, 'curvature' or a callable, not {size_function!r}")
+
+
+# --- areas ----------------------------------------------------------------------------------
+
+def face_area(surface, mesh, loops, book, samples_per_segment=8):
+    """The face's exact area (mm^2): the surface over the mesh, plus the slivers between each
+    boundary segment and its trim curve, by quadrature.
+
+    The mesh covers the polygon of its boundary nodes in (u, v) exactly, so the quadrature
+    of the area element over its triangles is the surface's area over that polygon; each
+    segment's sliver up to the curve is a fan of small uv triangles (signed: a curve bulging
+    out of the polygon adds, one bulging in takes away). Independent of OCC's ``face.Area``,
+    which was 0.07 % too large on the half-torso face (BRepGProp's default integration).
+
+    Parameters
+    ----------
+    surface : Surface
+    mesh : PieceMesh
+        Triangles counterclockwise in (u, v).
+    loops : list of list of TrimEdge
+        The loops the mesh was made from.
+    book : EdgeBook
+        Holds each edge's node parameters.
+    """
+    area = surface_area(surface, mesh.uv, mesh.triangles)
+    k = samples_per_segment
+    for loop in loops:
+        for edge in loop:
+            t = book.edges[edge.name].t
+            steps = t[:-1, None] + np.diff(t)[:, None] * np.linspace(0.0, 1.0, k + 1)[None, :]
+            uv = edge.parametrised(surface)(steps.ravel())  # (segments * (k + 1), 2)
+            first = np.arange(len(t) - 1)[:, None] * (k + 1)
+            j = np.arange(1, k)[None, :]
+            fan = np.stack(np.broadcast_arrays(first, first + j, first + j + 1), -1).reshape(-1, 3)
+            # the fan's own chords leave an error ~ 1 / k^2: extrapolate from k and k / 2
+            fine = surface_area(surface, uv, fan)
+            j = np.arange(2, k, 2)[None, :]
+            half = np.stack(np.broadcast_arrays(first, first + j, first + j + 2), -1).reshape(-1, 3)
+            sliver = fine + (fine - surface_area(surface, uv, half)) / 3.0
+            area += -sliver if edge.reversed else sliver
+    return area
+
+
+# --- meshing ---------------------------------------------------------------------------------
+
+def mesh_face(face, h=10.0, book=None, edge_names=None, size_function=None,
+              max_area_error=DEFAULT_MAX_AREA_ERROR, name="piece", improve=True):
+    """Mesh one OCC face with the advancing front.
+
+    Parameters
+    ----------
+    face : Part.Face
+    h : float
+        Target edge length, mm (with a size function: the largest one).
+    book : OccEdgeBook, optional
+        Shared by faces whose meshes must conform along shared edges. Its own ``h`` sets
+        the spacing along the edges; without a book one is made with this face's size.
+    edge_names : dict of int to str, optional
+        Names by ``edge.hashCode()`` (added to ``book``'s); others are ``edge<i>``.
+    size_function : None, "curvature" or callable
+        None: h everywhere. "curvature": finer where the surface is curved, bounding the
+        interior chordal area deficit by ``max_area_error`` (see
+        :func:`curvature_size_function`). A callable: xyz (k, 3) -> (k,) mm.
+    max_area_error : float
+        For ``size_function="curvature"``.
+    name : str
+        The piece's name in error messages.
+    improve : bool
+        The core's edge-swap and smoothing passes.
+
+    Returns
+    -------
+    PieceMesh
+        As :func:`MTMWorkbench.core.meshing.mesh_piece`, with ``uv`` in the face's surface
+        parameters and ``boundary_nodes`` by edge name. Triangles face the way the face
+        does (``face.normalAt``): for a Reversed face they are clockwise in (u, v), and
+        its ``boundary_loops`` run the other way round. ``stats`` adds ``face_area``
+        (exact, mm^2, see :func:`face_area`), ``area_error`` (mesh area / face area - 1),
+        ``occ_face_area`` (``face.Area``), ``reversed`` and ``evaluator``.
+
+    Raises
+    ------
+    GeometryError
+        A face the mesher cannot handle (a pole, no curve on the surface, loops that
+        cross, an edge whose two faces disagree about its points, ...).
+    """
+    if book is not None and not isinstance(book, OccEdgeBook):
+        raise TypeError("book must be an OccEdgeBook (it names the OCC edges)")
+    reversed_face = face.Orientation == "Reversed"
+    forward = face.reversed() if reversed_face else face
+    surface = OccSurface(forward.Surface, forward.ParameterRange)
+    size = _size(size_function, h, [(forward, surface)], max_area_error)
+    if book is None:
+        book = OccEdgeBook(size)
+    for key, edge_name in (edge_names or {}).items():
+        if book.edge_names.setdefault(key, edge_name) != edge_name:
+            raise ValueError(f"edge {key} is already named {book.edge_names[key]!r}")
+    loops = face_loops(forward, book, piece=name)
+    mesh = mesh_piece(surface, loops, h=size, book=book, improve=improve, piece=name)
+    exact_area = face_area(surface, mesh, loops, book)
+    if reversed_face:
+        mesh.triangles = mesh.triangles[:, ::-1].copy()
+        mesh.boundary_loops = [loop[::-1].copy() for loop in mesh.boundary_loops]
+    mesh.stats.update(face_area=exact_area, area_error=mesh.stats["area"] / exact_area - 1.0,
+                      occ_face_area=float(face.Area), reversed=reversed_face,
+                      evaluator=surface.method)
+    return mesh
+
+
+def mesh_faces(faces, h=10.0, names=None, edge_names=None, size_function=None,
+               max_area_error=DEFAULT_MAX_AREA_ERROR, book=None, improve=True):
+    """Mesh faces with one shared book, so that meshes conform along shared edges.
+
+    Parameters
+    ----------
+    faces : sequence of Part.Face
+    h, size_function, max_area_error, improve
+        As :func:`mesh_face`; a "curvature" size function is one for all the faces.
+    names : sequence of str, optional
+        A name per face (default ``piece<i>``).
+    edge_names : dict of int to str, optional
+        As :func:`mesh_face`.
+    book : OccEdgeBook, optional
+        Default: a new one with the common size.
+
+    Returns
+    -------
+    dict of str to PieceMesh
+        In the order of ``faces``.
+    """
+    faces = list(faces)
+    names = [f"piece{i}" for i in range(len(faces))] if names is None else list(names)
+    if len(names) != len(faces) or len(set(names)) != len(names):
+        raise ValueError("names must give each face its own name")
+    if book is None:
+        oriented = [f.reversed() if f.Orientation == "Reversed" else f for f in faces]
+        surfaces = [(f, OccSurface(f.Surface, f.ParameterRange)) for f in oriented]
+        book = OccEdgeBook(_size(size_function, h, surfaces, max_area_error), edge_names)
+        size_function = book.h if size_function == "curvature" else size_function
+    elif edge_names:
+        for key, edge_name in edge_names.items():
+            book.edge_names.setdefault(key, edge_name)
+    return {name: mesh_face(face, h=h, book=book, size_function=size_function,
+                            max_area_error=max_area_error, name=name, improve=improve)
+            for name, face in zip(names, faces)}
+
+
+def boundary_offsets(mesh, book):
+    """Largest distance (mm) of each named edge's mesh nodes from its OCC edge.
+
+    Parameters
+    ----------
+    mesh : PieceMesh
+        From :func:`mesh_face` with ``book``.
+    book : OccEdgeBook
+
+    Returns
+    -------
+    dict of str to float
+    """
+    import Part
+
+    offsets = {}
+    for name, nodes in mesh.boundary_nodes.items():
+        edge = book.named_edges[name[:-len(OTHER_SIDE)] if name.endswith(OTHER_SIDE) else name]
+        offsets[name] = max(edge.distToShape(Part.Vertex(*p))[0]
+                            for p in mesh.vertices[nodes].tolist())
+    return offsets
+
+
+def surface_offset(surface, mesh, sample=200):
+    """Largest distance (mm) of mesh vertices from OCC's points at their parameters.
+
+    ``surface`` is the OCC surface (``face.Surface``); up to ``sample`` vertices are checked.
+    """
+    index = np.linspace(0, len(mesh.uv) - 1, min(sample, len(mesh.uv))).astype(int)
+    exact = _PointwiseEvaluator(surface).evaluate(mesh.uv[index])[0]
+    return float(np.linalg.norm(exact - mesh.vertices[index], axis=1).max())

@@ -13,7 +13,7 @@ import sys
 from MTMWorkbench import __version__
 from MTMWorkbench.errors import MTMError
 
-COMMANDS = ("info", "measure", "sections", "flatten")
+COMMANDS = ("info", "measure", "sections", "mesh", "flatten")
 
 EXIT_USER_ERROR = 2
 

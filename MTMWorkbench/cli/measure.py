@@ -2,6 +2,8 @@
 
 import json
 
+import numpy as np
+
 from MTMWorkbench.cli._options import add_scan_arguments, scan_overrides
 from MTMWorkbench.core.body import load_body
 from MTMWorkbench.core.measurements import measure
@@ -26,12 +28,26 @@ LABELS = (
 
 def add_arguments(parser):
     add_scan_arguments(parser)
+    parser.add_argument("--landmarks", metavar="FILE", help="JSON landmarks (mm, scan axes) overriding the detected ones")
+    parser.add_argument("--no-landmarks", dest="with_landmarks", action="store_false",
+                        help="measurements only: skip the torso surface, landmarks and feature lines")
 
 
-def measure_scan(path, unit=None, up=None, front=None):
-    """The object ``measure --json`` prints: lengths in mm, plus what was detected."""
+def measure_scan(path, unit=None, up=None, front=None, landmarks_file=None, with_landmarks=True):
+    """The object ``measure --json`` prints: lengths in mm, plus what was detected.
+
+    With landmarks (the default), ``landmarks`` maps each landmark to [x, y, z] in mm in
+    the scan's own axes (unit converted only) and ``lines`` each feature line to its
+    length in mm.
+    """
     body = load_body(path, unit=unit, up=up, front=front)
     result = measure(body).to_dict()
+    if with_landmarks:
+        from MTMWorkbench.cad.torso_model import build_torso_model
+
+        model = build_torso_model(body, landmarks_file=landmarks_file)
+        result["landmarks"] = {k: np.round(v, 2).tolist() for k, v in model.landmarks_in_file_axes().items()}
+        result["lines"] = {k: round(v, 2) for k, v in model.line_lengths().items()}
     result.update(
         {
             "file": str(path),
@@ -45,7 +61,8 @@ def measure_scan(path, unit=None, up=None, front=None):
 
 
 def run(args):
-    result = measure_scan(args.scan, **scan_overrides(args))
+    result = measure_scan(args.scan, landmarks_file=args.landmarks, with_landmarks=args.with_landmarks,
+                          **scan_overrides(args))
     if args.json:
         print(json.dumps(result, indent=1))
         return 0
@@ -53,6 +70,10 @@ def run(args):
           f"front {result['front_axis_detected']})")
     for key, label in LABELS:
         print(f"  {label:<18} {result[key]:8.1f} mm")
+    for name, length in result.get("lines", {}).items():
+        print(f"  line {name:<13} {length:8.1f} mm")
+    for name, point in result.get("landmarks", {}).items():
+        print(f"  {name:<18} [{point[0]:8.1f} {point[1]:8.1f} {point[2]:8.1f}] mm (scan axes)")
     for warning in result["warnings"]:
         print(f"  warning: {warning}")
     return 0

@@ -1,0 +1,101 @@
+"""The torso model: sections, surface, landmarks and feature lines of one body, by script.
+
+This is the function chain every front end calls (CLI, FreeCADCmd scripts, the GUI's
+document objects): prepared body -> section stack -> torso surface -> landmarks ->
+feature lines.
+"""
+
+from dataclasses import dataclass, field
+from typing import Dict
+
+import numpy as np
+
+from MTMWorkbench.cad.freecad_env import ensure_freecad
+
+ensure_freecad()  # Part must be importable before the geometry modules use it
+
+from MTMWorkbench.cad.feature_lines import (  # noqa: E402
+    TorsoGeometry, all_feature_lines, load_line_rules, place_landmarks)
+from MTMWorkbench.cad.torso_surface import half_torso_face, skin_sections
+from MTMWorkbench.core.landmarks import LANDMARKS, read_landmarks
+from MTMWorkbench.core.measurements import measure
+from MTMWorkbench.core.sections import torso_sections
+from MTMWorkbench.errors import GeometryError
+
+
+@dataclass
+class TorsoModel:
+    """Everything known about one torso, body-frame mm.
+
+    Attributes
+    ----------
+    body : ScanPoints
+    measurements : Measurements
+    stack : SectionStack
+    surface : Part.BSplineSurface
+        The whole torso; ``half_face`` is its right half (+X).
+    landmarks : dict name -> ndarray (3,)
+        On the surface; ``SNP_L`` is the mirror of SNP.
+    lines : dict name -> Part.Edge or Part.Wire
+    given : dict
+        The landmarks the user set (they override detection).
+    """
+
+    body: object
+    measurements: object
+    stack: object
+    surface: object
+    half_face: object
+    geometry: TorsoGeometry
+    landmarks: Dict[str, np.ndarray]
+    lines: Dict[str, object]
+    given: Dict[str, np.ndarray] = field(default_factory=dict)
+
+    def line_lengths(self):
+        return {name: float(shape.Length) for name, shape in self.lines.items()}
+
+    def landmarks_in_file_axes(self):
+        """Landmarks in the scan's own axes and origin, in mm (what users read off their scan)."""
+        frame = self.body.frame
+        return {name: frame.points_to_file_axes_mm(p[None])[0] for name, p in self.landmarks.items()
+                if name in LANDMARKS}
+
+
+def build_torso_model(body, spacing=10.0, samples=128, landmarks=None, landmarks_file=None, rules=None):
+    """Sections, surface, landmarks and lines of a prepared body.
+
+    Parameters
+    ----------
+    body : MTMWorkbench.core.body.ScanPoints
+    spacing, samples : section spacing (mm) and samples per section
+    landmarks : dict name -> (3,), optional
+        User landmarks in the body frame (override detection).
+    landmarks_file : str, optional
+        JSON landmarks in the scan's axes (mm); merged under ``landmarks``.
+    rules : dict, optional
+        Feature-line rules (default ``schemes/feature_lines.json``).
+
+    Returns
+    -------
+    TorsoModel
+    """
+    given = {}
+    if landmarks_file:
+        given.update(read_landmarks(landmarks_file, body.frame))
+    given.update({k: np.asarray(v, dtype=float) for k, v in (landmarks or {}).items()})
+    measured = measure(body)
+    stack = torso_sections(body, spacing=spacing, samples=samples)
+    surface = skin_sections(stack.points, stack.heights)
+    geometry = TorsoGeometry(surface)
+    for name, point in given.items():
+        on_surface, _ = geometry.project(point)
+        if np.linalg.norm(on_surface - point) > 30.0:
+            where = landmarks_file or "landmarks"
+            raise GeometryError(where, f"landmark {name} lies {np.linalg.norm(on_surface - point):.0f} mm "
+                                       f"off the torso surface (outside the body?)")
+    rules = rules or load_line_rules()
+    points = place_landmarks(geometry, body, measured, rules=rules, given=given)
+    lines = all_feature_lines(geometry, points, rules=rules)
+    return TorsoModel(body=body, measurements=measured, stack=stack, surface=surface,
+                      half_face=half_torso_face(surface), geometry=geometry, landmarks=points,
+                      lines=lines, given=given)

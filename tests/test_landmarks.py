@@ -1,0 +1,171 @@
+"""Torso surface, landmarks and feature lines on every shared body."""
+
+import json
+
+import numpy as np
+import pytest
+
+from conftest import BODY_IDS, SAMPLE, body_meta, body_scan_path, freecad_available, prepared_body, run_cli
+
+pytestmark = [pytest.mark.freecad, pytest.mark.skipif(not freecad_available(), reason="FreeCAD not importable")]
+
+#: Detected landmark vs the meta's approximate reference: max 3-D distance, mm. The meta
+#: gives +-10 (SNP), +-20 (SP), +-15 (FNP, BNP) for its own estimates; our rules add their
+#: own spread (see docs/landmarks.md), measured on the three shared bodies.
+TOLERANCE_MM = {
+    "SNP": ("side_neck_point_right", 20.0),
+    "SP": ("shoulder_point_right", 25.0),
+    "FNP": ("front_neck_point", 25.0),
+    "BNP": ("back_neck_point", 45.0),  # weakest rule: f02 (rounded upper back) is 43 mm off
+    "SXP": ("armpit_right", 30.0),  # the reference floats in the arm gap; ours is on the armhole
+    "BP": ("bust_point_right", 15.0),
+    "FWP": ("waist_front", 10.0),
+    "BWP": ("waist_back", 10.0),
+    "SWP": ("waist_side_right", 10.0),
+}
+
+_MODELS = {}
+
+
+def model_of(body_id, spacing=10.0):
+    from MTMWorkbench.cad.torso_model import build_torso_model
+
+    key = (body_id, spacing)
+    if key not in _MODELS:
+        _MODELS[key] = build_torso_model(prepared_body(body_scan_path(body_id)), spacing=spacing)
+    return _MODELS[key]
+
+
+@pytest.fixture(scope="module", params=BODY_IDS)
+def body_id(request):
+    return request.param
+
+
+def test_landmarks_near_the_references(body_id):
+    model = model_of(body_id)
+    meta = body_meta(body_id)["ground_truth"]["landmarks"]
+    frame = model.body.frame
+    for name, (reference, tolerance) in TOLERANCE_MM.items():
+        truth = frame.points_to_body(np.array([meta[reference]["xyz"]]))[0]
+        error = np.linalg.norm(model.landmarks[name] - truth)
+        assert error <= tolerance, f"{body_id} {name}: {error:.1f} mm from the reference"
+
+
+def test_landmarks_lie_on_the_surface_in_order(body_id):
+    model = model_of(body_id)
+    p = model.landmarks
+    for name, point in p.items():
+        projected, _ = model.geometry.project(point)
+        assert np.linalg.norm(projected - point) < 0.05, name
+    assert p["SNP"][2] > p["SP"][2] > p["SXP"][2] > p["BP"][2] > p["FWP"][2]
+    assert p["FWP"][2] == pytest.approx(p["BWP"][2]) == pytest.approx(p["SWP"][2])
+    assert p["FWP"][2] == pytest.approx(model.measurements.waist_height)
+    assert p["BP"][1] > 0 > p["SBP"][1]  # bust in front, shoulder blade at the back
+    for name in ("FNP", "BNP", "FWP", "BWP"):
+        assert abs(p[name][0]) < 1e-6, name  # on the sagittal plane
+    assert p["FNP"][1] > 0 > p["BNP"][1]
+    assert p["SP"][0] > p["SNP"][0] > 0
+
+
+def test_lines_start_and_end_at_their_landmarks(body_id):
+    from MTMWorkbench.cad.feature_lines import load_line_rules
+
+    model = model_of(body_id)
+    rules = {r["name"]: r for r in load_line_rules()["lines"]}
+    assert set(model.lines) == set(rules)
+    for name, shape in model.lines.items():
+        vertices = shape.OrderedVertexes if hasattr(shape, "OrderedVertexes") else shape.Vertexes
+        start = np.array(vertices[0].Point)
+        end = np.array(vertices[-1].Point)
+        assert np.linalg.norm(start - model.landmarks[rules[name]["from"]]) < 0.5, name
+        assert np.linalg.norm(end - model.landmarks[rules[name]["to"]]) < 0.5, name
+        # The line lies on the torso surface and on the right half.
+        for edge in shape.Edges:
+            for t in np.linspace(edge.FirstParameter, edge.LastParameter, 7):
+                q = np.array(edge.valueAt(t))
+                assert np.linalg.norm(model.geometry.project(q)[0] - q) < 0.1, name
+                assert q[0] > -0.5, name
+
+
+#: Lines whose length moves by more than 1 % when the sections go from 10 to 8 mm: the
+#: front armhole runs along the edge of the arm cut, where the surface is least settled.
+LOOSE_LINES = {"SP-SXP-front": 2.5}
+
+
+def test_line_lengths_stable_under_section_spacing(body_id):
+    coarse = model_of(body_id, 10.0).line_lengths()
+    fine = model_of(body_id, 8.0).line_lengths()
+    for name, length in coarse.items():
+        change = abs(fine[name] - length) / length * 100.0
+        assert change < LOOSE_LINES.get(name, 1.0), f"{body_id} {name}: {change:.2f} %"
+
+
+def test_centre_lines_and_waist_are_exact_curves(body_id):
+    model = model_of(body_id)
+    waist = model.lines["FWP-SWP"].Length + model.lines["BWP-SWP"].Length
+    # Half the waist girth of the (hull) section at the waist level.
+    assert waist == pytest.approx(model.measurements.waist_girth / 2.0, rel=0.01)
+    front = model.lines["FNP-FWP"]
+    assert front.Length >= model.landmarks["FNP"][2] - model.landmarks["FWP"][2]
+
+
+def test_user_landmarks_override_detection(tmp_path):
+    from MTMWorkbench.cad.torso_model import build_torso_model
+    from MTMWorkbench.core.landmarks import write_landmarks
+
+    body = prepared_body(SAMPLE)
+    detected = model_of_sample = build_torso_model(body)
+    _, (u, v) = detected.geometry.project(detected.landmarks["BP"])
+    moved = detected.geometry.value(u, v + 0.04)  # about 25 mm higher, on the surface
+    path = tmp_path / "landmarks.json"
+    write_landmarks(path, {"BP": moved}, body.frame)
+    edited = build_torso_model(body, landmarks_file=str(path))
+    assert np.linalg.norm(edited.landmarks["BP"] - moved) < 0.5
+    assert edited.landmarks["BP"][2] > detected.landmarks["BP"][2] + 15.0
+    assert edited.line_lengths()["P1-P2"] != pytest.approx(model_of_sample.line_lengths()["P1-P2"], abs=1.0)
+    assert edited.line_lengths()["SNP-SP"] == pytest.approx(model_of_sample.line_lengths()["SNP-SP"], abs=1e-6)
+
+
+def test_landmark_file_errors(tmp_path):
+    from MTMWorkbench.cad.torso_model import build_torso_model
+    from MTMWorkbench.errors import MTMError
+
+    body = prepared_body(SAMPLE)
+    bad = tmp_path / "bad.json"
+    bad.write_text(json.dumps({"XYZ": [0, 0, 0]}))
+    with pytest.raises(MTMError, match="unknown landmark"):
+        build_torso_model(body, landmarks_file=str(bad))
+    bad.write_text(json.dumps({"BP": [0, 0, 5000]}))
+    with pytest.raises(MTMError, match="off the torso surface"):
+        build_torso_model(body, landmarks_file=str(bad))
+    bad.write_text("{not json")
+    with pytest.raises(MTMError, match="not valid JSON"):
+        build_torso_model(body, landmarks_file=str(bad))
+
+
+def test_measure_json_has_landmarks_and_lines(tmp_path):
+    result = run_cli("measure", SAMPLE, "--json")
+    assert result.returncode == 0, result.stderr
+    data = json.loads(result.stdout)
+    assert {"SNP", "SP", "FNP", "BNP", "SXP", "SWP", "FWP", "BWP", "BP", "P1", "P2", "P3"} <= set(data["landmarks"])
+    assert "P1-P2" in data["lines"] and data["lines"]["SNP-SP"] > 50.0
+    # Landmarks come in the scan's own axes: the sample's file frame is its body frame
+    # up to a translation, so heights above the floor match the measurements' levels.
+    assert data["landmarks"]["FWP"][2] == pytest.approx(data["waist_height"] - 4.4, abs=6.0)
+    # Round trip through the landmarks command and --landmarks.
+    out = tmp_path / "lm.json"
+    assert run_cli("landmarks", SAMPLE, "--out", out).returncode == 0
+    again = run_cli("measure", SAMPLE, "--json", "--landmarks", out)
+    assert again.returncode == 0, again.stderr
+    lines = json.loads(again.stdout)["lines"]
+    for name, length in data["lines"].items():
+        assert lines[name] == pytest.approx(length, rel=0.01), name
+
+
+def test_bad_landmark_file_in_the_cli(tmp_path):
+    bad = tmp_path / "broken.json"
+    bad.write_text("[1, 2")
+    result = run_cli("measure", SAMPLE, "--landmarks", bad)
+    assert result.returncode == 2
+    assert "broken.json" in result.stderr and "Traceback" not in result.stderr
+    assert len(result.stderr.strip().splitlines()) == 1

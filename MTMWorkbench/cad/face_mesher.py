@@ -723,3 +723,38 @@ def surface_offset(surface, mesh, sample=200):
     index = np.linspace(0, len(mesh.uv) - 1, min(sample, len(mesh.uv))).astype(int)
     exact = _PointwiseEvaluator(surface).evaluate(mesh.uv[index])[0]
     return float(np.linalg.norm(exact - mesh.vertices[index], axis=1).max())
+
+
+def join_meshes(meshes):
+    """One mesh of several faces' meshes, the nodes they share (seams) merged.
+
+    Meshes from one :class:`OccEdgeBook` have bit-identical points along shared edges
+    (and along the two sides of a periodic seam), so merging exact duplicates glues them.
+
+    Parameters
+    ----------
+    meshes : sequence of PieceMesh
+
+    Returns
+    -------
+    vertices : ndarray, shape (n, 3)
+        mm, in order of first appearance.
+    triangles : ndarray, shape (m, 3), int64
+    boundary_nodes : dict of str to ndarray of int
+        Each named edge's nodes in the joined mesh (an edge of two faces once).
+    """
+    meshes = list(meshes)
+    stacked = np.concatenate([m.vertices for m in meshes])
+    _, first, inverse = np.unique(stacked, axis=0, return_index=True, return_inverse=True)
+    # number the merged points in order of first appearance
+    order = np.argsort(first)
+    rank = np.empty_like(order)
+    rank[order] = np.arange(len(order))
+    index = rank[inverse.ravel()]
+    offsets = np.cumsum([0] + [len(m.vertices) for m in meshes])
+    triangles = np.concatenate([index[m.triangles + offset] for m, offset in zip(meshes, offsets)])
+    boundary = {}
+    for m, offset in zip(meshes, offsets):
+        for name, nodes in m.boundary_nodes.items():
+            boundary.setdefault(name.split(OTHER_SIDE)[0], index[nodes + offset])
+    return stacked[first[order]], triangles, boundary

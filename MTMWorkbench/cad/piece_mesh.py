@@ -1,0 +1,162 @@
+"""The "Piece mesh" document object: a pattern piece's face triangulated by the advancing front.
+
+A ``Mesh::FeaturePython`` linked to a Part object (optionally to some of its faces): on
+recompute it meshes the faces with :func:`MTMWorkbench.cad.face_mesher.mesh_faces` (one
+shared edge book, so faces of one object join without cracks), stores the triangles in
+its ``Mesh`` and the quality figures in read-only properties. Changing the target edge
+length or the sizing remeshes; so does a change of the linked object.
+"""
+
+import json
+
+import numpy as np
+
+from MTMWorkbench.cad.view_providers import attach_icon
+from MTMWorkbench.errors import GeometryError
+
+SIZING = ["curvature", "uniform"]
+
+
+def source_faces(link):
+    """The faces a Piece mesh meshes: the sub-elements named in its link, else all faces.
+
+    Parameters
+    ----------
+    link : tuple (obj, [sub-element names]) or None
+        An ``App::PropertyLinkSub`` value.
+
+    Returns
+    -------
+    list of Part.Face
+    """
+    if not link or link[0] is None:
+        raise GeometryError("Piece mesh", "no Part object linked (Source)")
+    obj, subs = link[0], [s for s in (link[1] or []) if s]
+    shape = getattr(obj, "Shape", None)
+    if shape is None or shape.isNull():
+        raise GeometryError(obj.Label, "the linked object has no shape")
+    faces = [shape.getElement(s) for s in subs if s.startswith("Face")] if subs else list(shape.Faces)
+    if not faces:
+        raise GeometryError(obj.Label, "the linked object has no faces to mesh")
+    return faces
+
+
+def mesh_of(vertices, triangles):
+    """A FreeCAD Mesh with these vertices (n, 3) mm, in order, and triangles (m, 3)."""
+    import FreeCAD
+    import Mesh
+
+    return Mesh.Mesh(([FreeCAD.Vector(*p) for p in np.asarray(vertices).tolist()],
+                      [tuple(t) for t in np.asarray(triangles).tolist()]))
+
+
+class PieceMesh:
+    """Proxy of the Mesh::FeaturePython "Piece mesh"."""
+
+    def __init__(self, obj):
+        obj.Proxy = self
+        self.setup_properties(obj)
+
+    @staticmethod
+    def setup_properties(obj):
+        existing = set(obj.PropertiesList)
+
+        def add(kind, name, group, doc, value=None, read_only=False):
+            if name not in existing:
+                obj.addProperty(kind, name, group, doc)
+                if value is not None:
+                    setattr(obj, name, value)
+            if read_only:
+                obj.setEditorMode(name, 1)
+
+        add("App::PropertyLinkSub", "Source", "Piece mesh", "Part object (or some of its faces) to triangulate")
+        add("App::PropertyLength", "TargetEdgeLength", "Piece mesh", "Target edge length h (with curvature sizing: the largest)", 10.0)
+        add("App::PropertyEnumeration", "Sizing", "Piece mesh", "curvature: finer where flat triangles would lose area; uniform: h everywhere")
+        if not obj.Sizing:
+            obj.Sizing = list(SIZING)
+            obj.Sizing = SIZING[0]
+        add("App::PropertyInteger", "Triangles", "Quality", "Triangles in the mesh", read_only=True)
+        add("App::PropertyInteger", "Vertices", "Quality", "Vertices in the mesh", read_only=True)
+        add("App::PropertyAngle", "MinAngle", "Quality", "Smallest angle of any triangle", read_only=True)
+        add("App::PropertyFloat", "PercentAbove30", "Quality", "Share of triangles whose smallest angle is 30 degrees or more, %", read_only=True)
+        add("App::PropertyFloat", "AreaError", "Quality", "Mesh area against the exact area of the faces, %", read_only=True)
+        add("App::PropertyArea", "FaceArea", "Quality", "Exact area of the faces (quadrature)", read_only=True)
+        add("App::PropertyArea", "MeshArea", "Quality", "Area of the triangles", read_only=True)
+        add("App::PropertyFloat", "Seconds", "Quality", "Time the last meshing took, s", read_only=True)
+        add("App::PropertyString", "BoundaryJson", "Quality", "Mesh vertex indices along each named edge (JSON)", read_only=True)
+        obj.setEditorMode("BoundaryJson", 2)  # hidden: for scripts
+
+    def execute(self, obj):
+        from MTMWorkbench.cad.face_mesher import join_meshes, mesh_faces
+
+        faces = source_faces(obj.Source)
+        h = float(obj.TargetEdgeLength)
+        if not h > 0:
+            raise GeometryError(obj.Label, "the target edge length must be positive")
+        meshes = list(mesh_faces(faces, h=h, size_function="curvature" if obj.Sizing == "curvature" else None)
+                      .values())
+        vertices, triangles, boundary = join_meshes(meshes)
+        obj.Mesh = mesh_of(vertices, triangles)
+        angles = np.concatenate([_min_angles(m) for m in meshes])
+        face_area = sum(m.stats["face_area"] for m in meshes)
+        mesh_area = sum(m.stats["area"] for m in meshes)
+        obj.Triangles = int(len(triangles))
+        obj.Vertices = int(len(vertices))
+        obj.MinAngle = float(angles.min())
+        obj.PercentAbove30 = 100.0 * float(np.mean(angles >= 30.0))
+        obj.FaceArea = face_area
+        obj.MeshArea = mesh_area
+        obj.AreaError = 100.0 * (mesh_area / face_area - 1.0)
+        obj.Seconds = float(sum(m.stats["seconds"] for m in meshes))
+        obj.BoundaryJson = json.dumps({name: nodes.tolist() for name, nodes in boundary.items()})
+
+    def onDocumentRestored(self, obj):
+        self.setup_properties(obj)
+
+    # Python 3.11 + FreeCAD 0.20 save proxies through all four of these.
+    def dumps(self):
+        return None
+
+    def loads(self, state):
+        return None
+
+    def __getstate__(self):
+        return None
+
+    def __setstate__(self, state):
+        return None
+
+
+def _min_angles(mesh):
+    from MTMWorkbench.core.meshing.quality import min_angles
+
+    return min_angles(mesh.vertices, mesh.triangles)
+
+
+def make_piece_mesh(doc, source, h=10.0, sizing="curvature", faces=(), name="PieceMesh"):
+    """Add a Piece mesh of ``source`` (a Part object; ``faces`` e.g. ["Face2"], default all)."""
+    obj = doc.addObject("Mesh::FeaturePython", name)
+    PieceMesh(obj)
+    obj.Label = f"{source.Label} mesh"
+    obj.Source = (source, list(faces))
+    obj.TargetEdgeLength = h
+    obj.Sizing = sizing
+    attach_icon(obj, "TriangulatePieces.svg", DisplayMode="Flat Lines")
+    return obj
+
+
+def make_piece_meshes(doc, part_objects, h=10.0, sizing="curvature"):
+    """One Piece mesh per Part object, then one recompute; the new objects in order.
+
+    Raises
+    ------
+    GeometryError
+        A piece could not be meshed (its object stays in the document, marked Invalid,
+        unless the caller undoes the transaction).
+    """
+    objects = [make_piece_mesh(doc, part, h=h, sizing=sizing) for part in part_objects]
+    doc.recompute()
+    failed = [o for o in objects if "Invalid" in o.State]
+    if failed:
+        raise GeometryError(failed[0].Label, "the piece could not be meshed (see the report view)")
+    return objects

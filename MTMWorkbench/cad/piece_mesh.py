@@ -11,6 +11,7 @@ import json
 
 import numpy as np
 
+from MTMWorkbench.cad.proxies import StatelessProxy, property_adder
 from MTMWorkbench.cad.view_providers import attach_icon
 from MTMWorkbench.errors import GeometryError
 
@@ -50,7 +51,7 @@ def mesh_of(vertices, triangles):
                       [tuple(t) for t in np.asarray(triangles).tolist()]))
 
 
-class PieceMesh:
+class PieceMesh(StatelessProxy):
     """Proxy of the Mesh::FeaturePython "Piece mesh"."""
 
     def __init__(self, obj):
@@ -59,16 +60,7 @@ class PieceMesh:
 
     @staticmethod
     def setup_properties(obj):
-        existing = set(obj.PropertiesList)
-
-        def add(kind, name, group, doc, value=None, read_only=False):
-            if name not in existing:
-                obj.addProperty(kind, name, group, doc)
-                if value is not None:
-                    setattr(obj, name, value)
-            if read_only:
-                obj.setEditorMode(name, 1)
-
+        add = property_adder(obj)
         add("App::PropertyLinkSub", "Source", "Piece mesh", "Part object (or some of its faces) to triangulate")
         add("App::PropertyLength", "TargetEdgeLength", "Piece mesh", "Target edge length h (with curvature sizing: the largest)", 10.0)
         add("App::PropertyEnumeration", "Sizing", "Piece mesh", "curvature: finer where flat triangles would lose area; uniform: h everywhere")
@@ -112,19 +104,6 @@ class PieceMesh:
 
     def onDocumentRestored(self, obj):
         self.setup_properties(obj)
-
-    # Python 3.11 + FreeCAD 0.20 save proxies through all four of these.
-    def dumps(self):
-        return None
-
-    def loads(self, state):
-        return None
-
-    def __getstate__(self):
-        return None
-
-    def __setstate__(self, state):
-        return None
 
 
 def _min_angles(mesh):

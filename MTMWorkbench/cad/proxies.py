@@ -1,0 +1,40 @@
+"""What the workbench's FeaturePython proxies share: properties added once, no saved state."""
+
+
+def property_adder(obj):
+    """A function ``add(kind, name, group, doc, value=None, read_only=False)`` for ``obj``.
+
+    It adds a property only if the object lacks it (so documents saved by older versions
+    gain new properties on restore without losing values) and marks it read-only if asked.
+    """
+    existing = set(obj.PropertiesList)
+
+    def add(kind, name, group, doc, value=None, read_only=False):
+        if name not in existing:
+            obj.addProperty(kind, name, group, doc)
+            if value is not None:
+                setattr(obj, name, value)
+        if read_only:
+            obj.setEditorMode(name, 1)
+
+    return add
+
+
+class StatelessProxy:
+    """A proxy whose state is all in typed properties.
+
+    Python 3.11 + FreeCAD 0.20 save proxies through all four methods below; they keep
+    nothing, so a reopened document gets a fresh proxy of the same class.
+    """
+
+    def dumps(self):
+        return None
+
+    def loads(self, state):
+        return None
+
+    def __getstate__(self):
+        return None
+
+    def __setstate__(self, state):
+        return None

@@ -3,7 +3,9 @@
 import FreeCADGui as Gui
 
 from commands.import_scan import ImportScanCommand
+from commands.triangulate import TriangulatePiecesCommand
 
-COMMAND_NAMES = ["MTM_ImportScan"]
+COMMAND_NAMES = ["MTM_ImportScan", "MTM_TriangulatePieces"]
 
 Gui.addCommand("MTM_ImportScan", ImportScanCommand())
+Gui.addCommand("MTM_TriangulatePieces", TriangulatePiecesCommand())

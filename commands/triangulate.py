@@ -1,0 +1,63 @@
+"""Command "Triangulate pieces": one Piece mesh per selected Part object."""
+
+import FreeCAD
+import FreeCADGui as Gui
+
+from commands.common import Progress, run_in_transaction
+from MTMWorkbench.cad.view_providers import icon
+from MTMWorkbench.errors import GeometryError
+
+
+def selected_part_objects():
+    """The selected objects that have a shape with faces (pieces, the torso surface, ...)."""
+    objects = []
+    for obj in Gui.Selection.getSelection():
+        shape = getattr(obj, "Shape", None)
+        if shape is not None and not shape.isNull() and shape.Faces:
+            objects.append(obj)
+    return objects
+
+
+def triangulate(doc, part_objects, h=10.0):
+    """What the command does: one Piece mesh per object, in one undoable transaction.
+
+    Returns the new Piece mesh objects, or None if meshing failed (nothing is left behind).
+    """
+    from MTMWorkbench.cad.piece_mesh import make_piece_mesh
+
+    def work():
+        pieces = []
+        with Progress("Triangulating pieces", len(part_objects)) as progress:
+            for part in part_objects:
+                piece = make_piece_mesh(doc, part, h=h)
+                piece.recompute()
+                if "Invalid" in piece.State:
+                    raise GeometryError(part.Label, "could not be triangulated (see the report view)")
+                pieces.append(piece)
+                progress.step()
+        doc.recompute()
+        return pieces
+
+    pieces = run_in_transaction(doc, "Triangulate pieces", work)
+    for piece in pieces or ():
+        FreeCAD.Console.PrintMessage(
+            f"{piece.Label}: {piece.Triangles} triangles, min angle {piece.MinAngle.Value:.1f} deg, "
+            f"{piece.PercentAbove30:.2f} % at 30 deg or more, area error {piece.AreaError:+.4f} %, "
+            f"{piece.Seconds:.2f} s\n")
+    return pieces
+
+
+class TriangulatePiecesCommand:
+    def GetResources(self):
+        return {
+            "Pixmap": icon("TriangulatePieces.svg"),
+            "MenuText": "Triangulate pieces",
+            "ToolTip": "Mesh the selected pieces (Part objects) with near-equilateral triangles, "
+                       "one Piece mesh each; seams shared by faces of one object conform",
+        }
+
+    def IsActive(self):
+        return FreeCAD.ActiveDocument is not None and bool(selected_part_objects())
+
+    def Activated(self):
+        triangulate(FreeCAD.ActiveDocument, selected_part_objects())

@@ -44,3 +44,36 @@ def import_scan(path, doc=None, unit=None, up=None, front=None, spacing=10.0, sa
                 doc.removeObject(obj.Name)
         raise
     return points, sections
+
+
+def add_torso_model(doc, sections_obj, landmarks_file=None, side="right"):
+    """Add Torso surface, Landmarks and Feature line objects built on a Torso sections object.
+
+    ``landmarks_file`` (JSON, mm in the scan's axes) sets user landmarks. On failure the
+    objects added so far are removed, leaving the document as it was.
+
+    Returns
+    -------
+    (surface_obj, landmarks_obj, [feature_line_obj, ...])
+    """
+    from MTMWorkbench.cad.landmark_objects import make_feature_lines, make_landmarks
+    from MTMWorkbench.cad.scan_points import body_of
+    from MTMWorkbench.cad.torso_surface import make_torso_surface
+    from MTMWorkbench.core.landmarks import read_landmarks
+
+    given = read_landmarks(landmarks_file, body_of(sections_obj.Scan).frame) if landmarks_file else None
+    before = {o.Name for o in doc.Objects}
+    try:
+        surface = make_torso_surface(doc, sections_obj, side=side)
+        landmarks = make_landmarks(doc, surface, given=given)
+        lines = make_feature_lines(doc, landmarks)
+        doc.recompute()
+        broken = [o.Label for o in [surface, landmarks] + lines if "Invalid" in o.State]
+        if broken:
+            raise MTMError(sections_obj.Label, f"could not compute {', '.join(broken)}")
+    except BaseException:
+        for obj in list(doc.Objects):
+            if obj.Name not in before:
+                doc.removeObject(obj.Name)
+        raise
+    return surface, landmarks, lines

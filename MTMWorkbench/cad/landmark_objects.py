@@ -1,0 +1,191 @@
+"""Parametric "Landmarks" and "Feature line" document objects.
+
+Landmarks hang off a Torso surface object; every Feature line hangs off the Landmarks.
+A user moves a landmark by setting it in ``Given`` (a map name -> "x y z", body frame,
+mm), from a script or with the GUI's landmark panel; recompute places it on the surface
+and every line that uses it follows.
+"""
+
+import numpy as np
+
+from MTMWorkbench.cad.feature_lines import LINES_FILE, TorsoGeometry, feature_line, load_line_rules, place_landmarks
+from MTMWorkbench.cad.view_providers import attach_icon
+from MTMWorkbench.core.landmarks import LANDMARKS
+from MTMWorkbench.core.measurements import measure
+
+_GEOMETRY_CACHE = {}
+
+
+def geometry_of(surface_obj):
+    """TorsoGeometry of a Torso surface object's (untrimmed) B-spline surface, cached."""
+    face = surface_obj.Shape.Faces[0]
+    key = (surface_obj.Document.Name, surface_obj.Name, round(face.Surface.toShape().Area, 6))
+    if key not in _GEOMETRY_CACHE:
+        _GEOMETRY_CACHE.clear()  # one surface at a time is plenty
+        _GEOMETRY_CACHE[key] = TorsoGeometry(face.Surface)
+    return _GEOMETRY_CACHE[key]
+
+
+def format_point(point):
+    return " ".join(f"{c:.4f}" for c in point)
+
+
+def parse_point(text, name):
+    from MTMWorkbench.errors import MTMError
+
+    try:
+        values = np.array([float(v) for v in text.replace(",", " ").split()])
+    except ValueError:
+        values = np.array([])
+    if values.shape != (3,) or not np.isfinite(values).all():
+        raise MTMError("landmarks", f"landmark {name} must be three numbers 'x y z' (mm), not {text!r}")
+    return values
+
+
+class _Proxy:
+    """What every proxy of this module shares: FreeCAD 0.20 + Python 3.11 persistence."""
+
+    def onDocumentRestored(self, obj):
+        self.setup_properties(obj)
+
+    def dumps(self):
+        return None
+
+    def loads(self, state):
+        return None
+
+    def __getstate__(self):
+        return None
+
+    def __setstate__(self, state):
+        return None
+
+
+def _adder(obj):
+    existing = set(obj.PropertiesList)
+
+    def add(kind, name, group, doc, value=None, read_only=False):
+        if name not in existing:
+            obj.addProperty(kind, name, group, doc)
+            if value is not None:
+                setattr(obj, name, value)
+        if read_only:
+            obj.setEditorMode(name, 1)
+
+    return add
+
+
+class Landmarks(_Proxy):
+    """Proxy of the Part::FeaturePython "Landmarks"."""
+
+    def __init__(self, obj):
+        obj.Proxy = self
+        self.setup_properties(obj)
+
+    @staticmethod
+    def setup_properties(obj):
+        add = _adder(obj)
+        add("App::PropertyLink", "Surface", "Landmarks", "Torso surface the landmarks lie on")
+        add("App::PropertyMap", "Given", "Landmarks", "Landmarks set by the user: name -> 'x y z' (mm, body frame)")
+        add("App::PropertyFile", "RulesFile", "Landmarks", "Feature-line rules (JSON)", LINES_FILE)
+        add("App::PropertyStringList", "Names", "Result", "Landmark names", read_only=True)
+        add("App::PropertyVectorList", "Points", "Result", "Landmark positions on the surface (mm)", read_only=True)
+
+    def execute(self, obj):
+        import FreeCAD
+        import Part
+
+        from MTMWorkbench.cad.scan_points import body_of
+
+        if obj.Surface is None:
+            raise ValueError("Landmarks: no Torso surface linked")
+        body = body_of(obj.Surface.Sections.Scan)
+        given = {name: parse_point(text, name) for name, text in dict(obj.Given).items()}
+        points = place_landmarks(geometry_of(obj.Surface), body, measure(body),
+                                 rules=load_line_rules(obj.RulesFile or LINES_FILE), given=given)
+        names = [n for n in LANDMARKS if n in points]
+        obj.Names = names
+        obj.Points = [FreeCAD.Vector(*points[n]) for n in names]
+        obj.Shape = Part.makeCompound([Part.Vertex(*points[n]) for n in names])
+
+    def point(self, obj, name):
+        return np.array(tuple(obj.Points[list(obj.Names).index(name)]))
+
+
+def landmark_points(obj):
+    """name -> ndarray (3,) of a Landmarks object, with SNP_L for the neckline planes."""
+    from MTMWorkbench.core.landmarks import mirror
+
+    points = {n: np.array(tuple(p)) for n, p in zip(obj.Names, obj.Points)}
+    if "SNP" in points:
+        points["SNP_L"] = mirror(points["SNP"])
+    return points
+
+
+def set_landmark(obj, name, point):
+    """Move one landmark (body-frame mm) of a Landmarks object; recompute to apply."""
+    if name not in LANDMARKS:
+        from MTMWorkbench.errors import MTMError
+
+        raise MTMError("landmarks", f"unknown landmark {name!r}")
+    given = dict(obj.Given)
+    given[name] = format_point(point)
+    obj.Given = given
+
+
+class FeatureLine(_Proxy):
+    """Proxy of a Part::FeaturePython "Feature line"."""
+
+    def __init__(self, obj):
+        obj.Proxy = self
+        self.setup_properties(obj)
+
+    @staticmethod
+    def setup_properties(obj):
+        add = _adder(obj)
+        add("App::PropertyLink", "Landmarks", "Line", "Landmarks object the line is built from")
+        add("App::PropertyString", "LineName", "Line", "Name of the line in the rules, e.g. SNP-SP")
+        add("App::PropertyLength", "Length", "Result", "Length of the line on the surface", read_only=True)
+
+    def execute(self, obj):
+        landmarks = obj.Landmarks
+        if landmarks is None:
+            raise ValueError(f"Feature line {obj.LineName}: no Landmarks linked")
+        rules = load_line_rules(landmarks.RulesFile or LINES_FILE)
+        rule = next((r for r in rules["lines"] if r["name"] == obj.LineName), None)
+        if rule is None:
+            raise ValueError(f"Feature line: no rule named {obj.LineName!r}")
+        shape = feature_line(geometry_of(landmarks.Surface), rule, landmark_points(landmarks))
+        obj.Shape = shape
+        obj.Length = shape.Length
+
+
+def make_landmarks(doc, surface_obj, given=None, name="Landmarks"):
+    obj = doc.addObject("Part::FeaturePython", name)
+    Landmarks(obj)
+    obj.Label = "Landmarks"
+    obj.Surface = surface_obj
+    if given:
+        obj.Given = {k: format_point(v) for k, v in given.items()}
+    attach_icon(obj, "Landmarks.svg", PointSize=8.0, PointColor=(0.85, 0.1, 0.1))
+    return obj
+
+
+def make_feature_lines(doc, landmarks_obj, names=None):
+    """One Feature line object per rule (or per name in ``names``); returns them in order."""
+    rules = load_line_rules(landmarks_obj.RulesFile or LINES_FILE)
+    objects = []
+    group = doc.addObject("App::DocumentObjectGroup", "FeatureLines")
+    group.Label = "Feature lines"
+    for rule in rules["lines"]:
+        if names and rule["name"] not in names:
+            continue
+        obj = doc.addObject("Part::FeaturePython", "Line")
+        FeatureLine(obj)
+        obj.Label = rule["name"]
+        obj.LineName = rule["name"]
+        obj.Landmarks = landmarks_obj
+        attach_icon(obj, "FeatureLine.svg", LineColor=(0.8, 0.2, 0.1), LineWidth=3.0)
+        group.addObject(obj)
+        objects.append(obj)
+    return objects

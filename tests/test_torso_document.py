@@ -1,0 +1,108 @@
+"""Torso surface, Landmarks and Feature line objects in a FreeCAD document."""
+
+import json
+import os
+import subprocess
+import textwrap
+
+import numpy as np
+import pytest
+
+from conftest import ROOT, SAMPLE, freecad_available
+
+pytestmark = [pytest.mark.freecad, pytest.mark.skipif(not freecad_available(), reason="FreeCAD not importable")]
+
+
+@pytest.fixture(scope="module")
+def model_doc():
+    from MTMWorkbench.cad.freecad_env import ensure_freecad
+
+    FreeCAD = ensure_freecad()
+    from MTMWorkbench.cad.import_scan import add_torso_model, import_scan
+
+    doc = FreeCAD.newDocument("TorsoDoc")
+    _, sections = import_scan(str(SAMPLE), doc=doc)
+    surface, landmarks, lines = add_torso_model(doc, sections)
+    yield doc, sections, surface, landmarks, lines
+    FreeCAD.closeDocument(doc.Name)
+
+
+def test_surface_object(model_doc, tmp_path):
+    import Part
+
+    from MTMWorkbench.cad.torso_surface import export_step
+
+    doc, sections, surface, _, _ = model_doc
+    assert surface.HalfArea.Value == pytest.approx(surface.FullArea.Value / 2.0, rel=1e-3)  # OCC area quadrature
+    assert surface.MedianDistance.Value < 2.0
+    assert surface.MedianOutward.Value < 2.0
+    # STEP round trip with the same area.
+    path = tmp_path / "torso.step"
+    export_step([surface.Shape], str(path))
+    again = Part.Shape()
+    again.read(str(path))
+    assert again.Area == pytest.approx(surface.Shape.Area, rel=1e-6)
+    # The surface follows the sections.
+    before = surface.HalfArea.Value
+    sections.Spacing = 12.0
+    doc.recompute()
+    assert "Invalid" not in surface.State
+    assert surface.HalfArea.Value != before and surface.HalfArea.Value == pytest.approx(before, rel=0.01)
+    sections.Spacing = 10.0
+    doc.recompute()
+
+
+def test_moving_a_landmark_moves_its_lines(model_doc):
+    from MTMWorkbench.cad.landmark_objects import landmark_points, set_landmark
+
+    doc, _, _, landmarks, lines = model_doc
+    by_name = {line.LineName: line for line in lines}
+    princess = by_name["P1-P2"].Length.Value
+    shoulder = by_name["SNP-SP"].Length.Value
+    bp = landmark_points(landmarks)["BP"]
+    set_landmark(landmarks, "BP", bp + np.array([0.0, -4.0, 20.0]))
+    doc.recompute()
+    moved = landmark_points(landmarks)["BP"]
+    assert moved[2] > bp[2] + 10.0
+    assert by_name["P1-P2"].Length.Value != pytest.approx(princess, abs=0.5)
+    assert by_name["SNP-SP"].Length.Value == pytest.approx(shoulder, abs=1e-6)
+    start = np.array(by_name["P1-P2"].Shape.OrderedVertexes[0].Point)
+    assert np.linalg.norm(start - landmark_points(landmarks)["P1"]) < 0.5
+    landmarks.Given = {}
+    doc.recompute()
+    assert by_name["P1-P2"].Length.Value == pytest.approx(princess, abs=1e-6)
+
+
+REOPEN = textwrap.dedent(
+    """
+    import json, FreeCAD
+    doc = FreeCAD.openDocument({path!r})
+    lines = [o for o in doc.Objects if o.Name.startswith("Line")]
+    result = {{"proxies": all(o.Proxy is not None for o in lines + [doc.getObject("Landmarks")]),
+               "saved": {{o.LineName: o.Length.Value for o in lines}}}}
+    doc.getObject("TorsoSections").Spacing = 9.0
+    doc.recompute()
+    result["states"] = sorted({{s for o in doc.Objects for s in o.State}})
+    result["after"] = {{o.LineName: o.Length.Value for o in lines}}
+    with open({out!r}, "w") as f:
+        json.dump(result, f)
+    """
+)
+
+
+def test_document_reopens_and_recomputes_in_a_fresh_process(model_doc, tmp_path):
+    doc = model_doc[0]
+    path = str(tmp_path / "torso.FCStd")
+    doc.saveAs(path)
+    script = tmp_path / "reopen.py"
+    out = tmp_path / "reopen.json"
+    script.write_text(REOPEN.format(path=path, out=str(out)))
+    run = subprocess.run(["freecadcmd", str(script), "-M", str(ROOT)], capture_output=True, text=True,
+                         timeout=300, env=dict(os.environ, HOME=str(tmp_path)))
+    assert out.exists(), run.stdout[-3000:] + run.stderr[-3000:]
+    result = json.loads(out.read_text())
+    assert result["proxies"]
+    assert "Invalid" not in result["states"] and "Touched" not in result["states"]
+    assert len(result["saved"]) == 12
+    for name, length in result["saved"].items():
+        assert result["after"][name] == pytest.approx(length, rel=0.03), name

@@ -1,0 +1,165 @@
+"""Task panel "Edit landmarks": list the landmarks, pick one's new place on the torso.
+
+Select a landmark in the list, press "Pick on surface" and click the torso: the point
+under the cursor (on the surface) becomes the landmark, everything that depends on it
+recomputes, and each move is one undoable step. "Reset" gives the detected point back.
+"""
+
+import FreeCAD
+import FreeCADGui as Gui
+from PySide import QtCore, QtGui
+
+from MTMWorkbench.cad.view_providers import icon
+from MTMWorkbench.errors import MTMError
+
+#: The open panel, for macros and tests.
+active_panel = None
+
+
+def landmarks_object(doc):
+    found = [o for o in doc.Objects if getattr(o, "Proxy", None).__class__.__name__ == "Landmarks"]
+    if not found:
+        raise MTMError(doc.Label, "no Landmarks object: run 'Torso surface and landmarks' first")
+    return found[0]
+
+
+class LandmarkPanel:
+    def __init__(self, landmarks):
+        self.landmarks = landmarks
+        self.doc = landmarks.Document
+        self.callback = None
+        self.form = QtGui.QWidget()
+        self.form.setWindowTitle("Edit landmarks")
+        layout = QtGui.QVBoxLayout(self.form)
+        self.table = QtGui.QTableWidget(0, 5)
+        self.table.setHorizontalHeaderLabels(["Landmark", "x", "y", "z", "set by"])
+        self.table.setSelectionBehavior(QtGui.QAbstractItemView.SelectRows)
+        self.table.setSelectionMode(QtGui.QAbstractItemView.SingleSelection)
+        layout.addWidget(self.table)
+        buttons = QtGui.QHBoxLayout()
+        self.pick_button = QtGui.QPushButton("Pick on surface")
+        self.pick_button.setCheckable(True)
+        self.reset_button = QtGui.QPushButton("Reset")
+        buttons.addWidget(self.pick_button)
+        buttons.addWidget(self.reset_button)
+        layout.addLayout(buttons)
+        self.status = QtGui.QLabel("Select a landmark, then pick its place on the torso.")
+        self.status.setWordWrap(True)
+        layout.addWidget(self.status)
+        self.pick_button.toggled.connect(self.toggle_picking)
+        self.reset_button.clicked.connect(self.reset_selected)
+        self.refresh()
+
+    # --- table -------------------------------------------------------------------------
+    def refresh(self):
+        given = dict(self.landmarks.Given)
+        names = list(self.landmarks.Names)
+        self.table.setRowCount(len(names))
+        for row, (name, point) in enumerate(zip(names, self.landmarks.Points)):
+            cells = [name, f"{point.x:.1f}", f"{point.y:.1f}", f"{point.z:.1f}", "user" if name in given else "detected"]
+            for column, text in enumerate(cells):
+                item = QtGui.QTableWidgetItem(text)
+                item.setFlags(item.flags() & ~QtCore.Qt.ItemIsEditable)
+                self.table.setItem(row, column, item)
+
+    def selected_name(self):
+        rows = self.table.selectionModel().selectedRows()
+        return self.table.item(rows[0].row(), 0).text() if rows else None
+
+    def select(self, name):
+        for row in range(self.table.rowCount()):
+            if self.table.item(row, 0).text() == name:
+                self.table.selectRow(row)
+                return True
+        return False
+
+    # --- picking -----------------------------------------------------------------------
+    def toggle_picking(self, on):
+        view = Gui.ActiveDocument.ActiveView
+        if on and self.callback is None:
+            self.callback = view.addEventCallback("SoMouseButtonEvent", self.on_mouse)
+            self.status.setText("Click the torso where the landmark belongs.")
+        elif not on and self.callback is not None:
+            view.removeEventCallback("SoMouseButtonEvent", self.callback)
+            self.callback = None
+
+    def on_mouse(self, event):
+        if event.get("State") == "DOWN" and event.get("Button") == "BUTTON1":
+            self.pick_at(event["Position"])
+
+    def pick_at(self, position):
+        """Place the selected landmark at the surface point under a view position (pixels)."""
+        name = self.selected_name()
+        if name is None:
+            self.status.setText("Select a landmark in the list first.")
+            return False
+        # Every object under the cursor, nearest first: the scan points, lines and markers
+        # in front of the surface must not catch the click.
+        view = Gui.ActiveDocument.ActiveView
+        hits = view.getObjectsInfo(tuple(position)) or []
+        surface = self.landmarks.Surface.Name
+        hit = next((h for h in hits if h.get("Object") == surface), None)
+        if hit is None:
+            self.status.setText("That is not the torso surface: click on the torso.")
+            return False
+        self.move(name, (hit["x"], hit["y"], hit["z"]))
+        return True
+
+    def move(self, name, point):
+        from MTMWorkbench.cad.landmark_objects import set_landmark
+
+        self.doc.openTransaction(f"Move landmark {name}")
+        try:
+            set_landmark(self.landmarks, name, point)
+            self.doc.recompute()
+        except Exception as exc:
+            self.doc.abortTransaction()
+            FreeCAD.Console.PrintError(f"Move landmark {name}: {exc}\n")
+            self.status.setText(str(exc))
+            return
+        self.doc.commitTransaction()
+        self.refresh()
+        self.select(name)
+        self.status.setText(f"{name} moved; lines recomputed.")
+
+    def reset_selected(self):
+        name = self.selected_name()
+        given = dict(self.landmarks.Given)
+        if name in given:
+            self.doc.openTransaction(f"Reset landmark {name}")
+            del given[name]
+            self.landmarks.Given = given
+            self.doc.recompute()
+            self.doc.commitTransaction()
+            self.refresh()
+            self.select(name)
+
+    # --- task dialog ------------------------------------------------------------------
+    def getStandardButtons(self):
+        return int(QtGui.QDialogButtonBox.Close)
+
+    def reject(self):
+        global active_panel
+        self.toggle_picking(False)
+        Gui.Control.closeDialog()
+        active_panel = None
+        return True
+
+
+class EditLandmarksCommand:
+    def GetResources(self):
+        return {"Pixmap": icon("Landmarks.svg"), "MenuText": "Edit landmarks",
+                "ToolTip": "List the landmarks and pick new places for them on the torso surface"}
+
+    def IsActive(self):
+        return FreeCAD.ActiveDocument is not None and not Gui.Control.activeDialog()
+
+    def Activated(self):
+        global active_panel
+        try:
+            landmarks = landmarks_object(FreeCAD.ActiveDocument)
+        except MTMError as exc:
+            FreeCAD.Console.PrintError(f"Edit landmarks: {exc}\n")
+            return
+        active_panel = LandmarkPanel(landmarks)
+        Gui.Control.showDialog(active_panel)

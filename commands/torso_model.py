@@ -1,0 +1,47 @@
+"""Command "Torso surface and landmarks": surface, landmarks and feature lines of a scan."""
+
+import FreeCAD
+import FreeCADGui as Gui
+
+from commands.common import Progress, run_in_transaction
+from MTMWorkbench.cad.view_providers import icon
+from MTMWorkbench.errors import MTMError
+
+
+def sections_object(doc):
+    """The Torso sections object to build on: the selected one, else the document's only one."""
+    selected = [o for o in Gui.Selection.getSelection() if getattr(o, "Proxy", None).__class__.__name__ == "TorsoSections"]
+    candidates = selected or [o for o in doc.Objects if getattr(o, "Proxy", None).__class__.__name__ == "TorsoSections"]
+    if len(candidates) != 1:
+        raise MTMError(doc.Label, "select one Torso sections object (import a body scan first)")
+    return candidates[0]
+
+
+def build_torso_model_in_active_document():
+    from MTMWorkbench.cad.import_scan import add_torso_model
+
+    doc = FreeCAD.ActiveDocument
+    if doc is None:
+        FreeCAD.Console.PrintError("Torso surface and landmarks: no document open\n")
+        return None
+    with Progress("Torso surface, landmarks and feature lines", 3):
+        result = run_in_transaction(doc, "Torso surface and landmarks",
+                                    lambda: add_torso_model(doc, sections_object(doc)))
+    if result is not None:
+        surface, landmarks, lines = result
+        FreeCAD.Console.PrintMessage(
+            f"Torso surface {surface.HalfArea.Value / 100.0:.1f} cm2 (half), {len(landmarks.Names)} landmarks, "
+            f"{len(lines)} feature lines; scan median distance {surface.MedianDistance.Value:.2f} mm\n")
+    return result
+
+
+class TorsoModelCommand:
+    def GetResources(self):
+        return {"Pixmap": icon("TorsoSurface.svg"), "MenuText": "Torso surface and landmarks",
+                "ToolTip": "Skin the torso sections, find the landmarks and cut the feature lines"}
+
+    def IsActive(self):
+        return FreeCAD.ActiveDocument is not None
+
+    def Activated(self):
+        build_torso_model_in_active_document()

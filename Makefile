@@ -35,7 +35,7 @@ test-fast: deps
 	$(PYTHON) -m pytest -q -m "not gui and not slow"
 
 bench: deps
-	$(PYTHON) bench/ingest.py
+	@for script in bench/*.py; do echo "== $$script"; $(PYTHON) $$script || exit 1; done
 
 install:
 	@mkdir -p $(MOD_DIR)

@@ -1,0 +1,349 @@
+"""The "Flat piece" document object: a piece mesh laid flat by the energy model.
+
+A ``Mesh::FeaturePython`` linked to any object with a ``Mesh`` property (a Piece mesh, a
+plain ``Mesh::Feature``). On recompute it flattens the source with
+:func:`MTMWorkbench.core.flattening.flatten` using the material and solver parameters in
+its properties, keeps the flat mesh (z = 0, the same vertices in the same order) in its
+``Mesh``, the exact flat coordinates in ``FlatPoints`` and the figures of merit in
+read-only properties. Its ``Placement`` is the user's: recompute never moves the piece.
+
+Strain colours (blue = compressed, white = unstrained, red = stretched, on a symmetric
+scale of +-``StrainRange`` %) are one colour per vertex in ``StrainColors``, an
+``App::PropertyColorList`` that FreeCAD's mesh view provider draws when its ``Coloring``
+is on; the view provider below turns it on and redraws after every recompute. Headless,
+everything but the drawing is computed the same.
+"""
+
+import json
+
+import numpy as np
+
+from MTMWorkbench.cad.piece_mesh import mesh_of
+from MTMWorkbench.cad.proxies import StatelessProxy, property_adder
+from MTMWorkbench.cad.view_providers import IconViewProvider
+from MTMWorkbench.errors import GeometryError, MTMError
+
+METHODS = ["newton", "relax"]
+ICON = "FlattenPieces.svg"
+#: Gap between the pieces laid out by :func:`make_flat_pieces`, mm.
+LAYOUT_GAP = 50.0
+
+
+def is_mesh_source(obj):
+    """Can ``obj`` be flattened: it has a ``Mesh`` and is not itself a Flat piece."""
+    return (obj is not None and "Mesh" in getattr(obj, "PropertiesList", ())
+            and not isinstance(getattr(obj, "Proxy", None), FlatPiece))
+
+
+def mesh_arrays(obj):
+    """Vertices and triangles of an object's ``Mesh``, in world coordinates.
+
+    Returns
+    -------
+    vertices : ndarray, shape (n, 3), float64
+        Mesh points with the object's placement applied (mm).
+    triangles : ndarray, shape (m, 3), int64
+    """
+    if "Mesh" not in getattr(obj, "PropertiesList", ()):
+        raise GeometryError(obj.Label, "has no Mesh property; select a mesh object")
+    points, facets = obj.Mesh.Topology
+    if not facets:
+        raise GeometryError(obj.Label, "the mesh has no triangles")
+    vertices = np.array([(p.x, p.y, p.z) for p in points], dtype=np.float64)
+    return vertices, np.array(facets, dtype=np.int64).reshape(-1, 3)
+
+
+def structure_paths(obj, names):
+    """Vertex paths of the source's named boundary lines (its ``BoundaryJson``).
+
+    Parameters
+    ----------
+    obj : document object
+        The source; a Piece mesh stores ``{name: [vertex indices along the edge]}`` in
+        ``BoundaryJson``. Objects without it have no structure lines.
+    names : list of str
+        Names to keep; ``["*"]`` means every line, ``[]`` none.
+
+    Returns
+    -------
+    list of list of int
+    """
+    names = [n for n in names if n]
+    if not names:
+        return []
+    text = getattr(obj, "BoundaryJson", "") or ""
+    lines = json.loads(text) if text.strip() else {}
+    if names == ["*"]:
+        return [path for path in lines.values() if len(path) > 1]
+    missing = [n for n in names if n not in lines]
+    if missing:
+        raise GeometryError(obj.Label, f"has no boundary line named {missing[0]!r} "
+                            f"(StructureLines; known: {', '.join(sorted(lines)) or 'none'})")
+    return [lines[n] for n in names if len(lines[n]) > 1]
+
+
+def vertex_strain(piece, n):
+    """Signed strain of every vertex: the length-weighted mean over its edges, shape (n,)."""
+    weight = np.bincount(piece.edges.ravel(), np.repeat(piece.rest_lengths, 2), minlength=n)
+    total = np.bincount(piece.edges.ravel(), np.repeat(piece.rest_lengths * piece.edge_strain, 2),
+                        minlength=n)
+    return total / weight
+
+
+def strain_colors(strain_pct, range_pct):
+    """Blue (-range) -> white (0) -> red (+range) colours, shape (n, 3) in [0, 1].
+
+    Parameters
+    ----------
+    strain_pct : array_like, shape (n,)
+        Signed strains, %.
+    range_pct : float
+        Half-width of the symmetric scale, %; strains beyond it get the end colours.
+    """
+    t = np.clip(np.asarray(strain_pct, dtype=np.float64) / float(range_pct), -1.0, 1.0)
+    fade = 1.0 - np.abs(t)
+    colors = np.empty((len(t), 3))
+    colors[:, 0] = np.where(t < 0, fade, 1.0)
+    colors[:, 1] = fade
+    colors[:, 2] = np.where(t > 0, fade, 1.0)
+    return colors
+
+
+class FlatPiece(StatelessProxy):
+    """Proxy of the Mesh::FeaturePython "Flat piece"."""
+
+    def __init__(self, obj):
+        obj.Proxy = self
+        self.setup_properties(obj)
+
+    @staticmethod
+    def setup_properties(obj):
+        add = property_adder(obj)
+        add("App::PropertyLink", "Source", "Flattening", "Mesh object to flatten (anything with a Mesh)")
+        add("App::PropertyEnumeration", "Method", "Flattening",
+            "newton: global quasi-Newton minimiser of the spring energy; relax: node-by-node relaxation")
+        if not obj.Method:
+            obj.Method = list(METHODS)
+            obj.Method = METHODS[0]
+        add("App::PropertyFloatConstraint", "AreaTolerance", "Flattening",
+            "Bound on the area error |A2d - A3d| / A3d, in % (0.01 % = 1e-4)", (0.01, 1e-6, 100.0, 0.01))
+        add("App::PropertyIntegerConstraint", "MaxIterations", "Flattening",
+            "Solver steps (newton) or sweeps (relax); 0: the method's default", (0, 0, 1000000, 50))
+        add("App::PropertyFloatConstraint", "WarpStiffness", "Material",
+            "Relative stiffness EA along the grain (warp)", (1.0, 1e-6, 1e6, 0.1))
+        add("App::PropertyFloatConstraint", "WeftStiffness", "Material",
+            "Relative stiffness EA across the grain (weft)", (1.0, 1e-6, 1e6, 0.1))
+        add("App::PropertyVector", "GrainDirection", "Material",
+            "Straight grain in 3D; the flat piece has it along +Y", (0.0, 0.0, 1.0))
+        add("App::PropertyFloatConstraint", "StructureStiffness", "Material",
+            "Stiffness multiplier of the structure-line edges (their lengths are kept)", (10.0, 1e-6, 1e6, 1.0))
+        add("App::PropertyStringList", "StructureLines", "Material",
+            "Boundary lines of the source (its BoundaryJson) held by StructureStiffness; * = all", ["*"])
+
+        add("App::PropertyFloat", "AreaErrorPercent", "Result", "100 (A2d - A3d) / A3d", read_only=True)
+        add("App::PropertyFloat", "RmsStrainPercent", "Result", "Length-weighted RMS edge strain, %",
+            read_only=True)
+        add("App::PropertyFloat", "MaxStrainPercent", "Result", "Largest absolute edge strain, %", read_only=True)
+        add("App::PropertyFloat", "Energy", "Result", "Spring energy W of the result (EA x mm)", read_only=True)
+        add("App::PropertyInteger", "Flips", "Result", "Triangles reversed in the plane", read_only=True)
+        add("App::PropertyInteger", "Iterations", "Result", "Solver iterations", read_only=True)
+        add("App::PropertyFloat", "Seconds", "Result", "Time the last flattening took, s", read_only=True)
+        add("App::PropertyArea", "Area3D", "Result", "Area of the source mesh", read_only=True)
+        add("App::PropertyArea", "Area2D", "Result", "Area of the flat piece", read_only=True)
+        add("App::PropertyBool", "Converged", "Result", "The solver met its stop rule", read_only=True)
+        add("App::PropertyStringList", "Warnings", "Result", "What the flattener reported", read_only=True)
+        add("App::PropertyVectorList", "FlatPoints", "Result",
+            "Exact flat vertex positions in the piece's own frame (z = 0), the source's vertex order",
+            read_only=True)
+        add("App::PropertyFloatList", "VertexStrain", "Result", "Signed strain of every vertex, %",
+            read_only=True)
+
+        add("App::PropertyFloatConstraint", "StrainRange", "Strain colours",
+            "Strain shown full blue (-) or full red (+), %", (2.0, 1e-6, 1000.0, 0.5))
+        add("App::PropertyColorList", "StrainColors", "Strain colours", "One colour per vertex")
+        for name in ("FlatPoints", "VertexStrain", "StrainColors"):
+            obj.setEditorMode(name, 2)  # hidden: large, for scripts and the view
+        for name in ("StrainRange", "StrainColors"):
+            # Output: changing the colour scale recolours without touching (re-flattening).
+            obj.setPropertyStatus(name, "Output")
+
+    def execute(self, obj):
+        from MTMWorkbench.core.flattening import flatten
+
+        try:
+            source = obj.Source
+            if source is None:
+                raise GeometryError("Source", "no mesh object linked")
+            vertices, triangles = mesh_arrays(source)
+            grain = np.array(tuple(obj.GrainDirection), dtype=np.float64)
+            if not np.linalg.norm(grain) > 0:
+                raise GeometryError(obj.Label, "GrainDirection must not be the zero vector")
+            piece = flatten(vertices, triangles, grain=grain,
+                            warp_weft=(float(obj.WarpStiffness), float(obj.WeftStiffness)),
+                            structure_edges=structure_paths(source, list(obj.StructureLines)),
+                            structure_stiffness=float(obj.StructureStiffness), method=str(obj.Method),
+                            area_tolerance=float(obj.AreaTolerance) / 100.0,
+                            max_iterations=int(obj.MaxIterations) or None)
+        except MTMError as exc:
+            self._clear(obj, str(exc))
+            raise GeometryError(obj.Label, str(exc)) from None
+        except ValueError as exc:  # a parameter the flattener refuses
+            self._clear(obj, str(exc))
+            raise GeometryError(obj.Label, str(exc)) from None
+        self._store(obj, piece, len(vertices))
+
+    @staticmethod
+    def _clear(obj, message):
+        """An error state a user can read: no mesh, no results, the message in Warnings."""
+        empty = mesh_of(np.zeros((0, 3)), np.zeros((0, 3), np.int64))
+        empty.Placement = obj.Placement
+        obj.Mesh = empty
+        obj.FlatPoints = []
+        obj.VertexStrain = []
+        obj.StrainColors = []
+        for name in ("AreaErrorPercent", "RmsStrainPercent", "MaxStrainPercent", "Energy", "Seconds",
+                     "Area3D", "Area2D"):
+            setattr(obj, name, 0.0)
+        obj.Flips = obj.Iterations = 0
+        obj.Converged = False
+        obj.Warnings = [" ".join(message.split())]
+
+    @staticmethod
+    def _store(obj, piece, n):
+        import FreeCAD
+
+        uv = piece.uv - piece.uv.min(axis=0)  # the piece's own frame starts at its corner
+        flat = np.column_stack([uv, np.zeros(n)])
+        mesh = mesh_of(flat, piece.triangles)
+        # Mesh::Feature copies a new mesh's placement into Placement: give it the user's.
+        mesh.Placement = obj.Placement
+        obj.Mesh = mesh
+        obj.FlatPoints = [FreeCAD.Vector(*p) for p in flat.tolist()]
+        obj.VertexStrain = (100.0 * vertex_strain(piece, n)).tolist()
+        obj.AreaErrorPercent = float(piece.area_error_pct)
+        obj.RmsStrainPercent = piece.rms_strain_pct
+        obj.MaxStrainPercent = piece.max_strain_pct
+        obj.Energy = float(piece.energy)
+        obj.Flips = int(piece.flips)
+        obj.Iterations = int(piece.iterations)
+        obj.Seconds = float(piece.seconds)
+        obj.Area3D = float(piece.area_3d)
+        obj.Area2D = float(piece.area_2d)
+        obj.Converged = bool(piece.converged)
+        obj.Warnings = list(piece.warnings)
+        FlatPiece.recolor(obj)
+
+    @staticmethod
+    def recolor(obj):
+        """Refresh ``StrainColors`` from ``VertexStrain`` and ``StrainRange``."""
+        strain = np.array(obj.VertexStrain, dtype=np.float64)
+        obj.StrainColors = [tuple(c) for c in strain_colors(strain, float(obj.StrainRange)).tolist()]
+
+    def onChanged(self, obj, prop):
+        # Properties are being added or restored until both lists exist.
+        ready = {"VertexStrain", "StrainColors"} <= set(obj.PropertiesList) and "Restoring" not in obj.State
+        if prop == "StrainRange" and ready:
+            self.recolor(obj)
+
+    def onDocumentRestored(self, obj):
+        self.setup_properties(obj)  # objects saved by older versions gain new properties
+
+
+class FlatPieceViewProvider(IconViewProvider):
+    """Draws a Flat piece in its strain colours (FreeCAD's mesh ``Coloring``)."""
+
+    def __init__(self, view_object):
+        super().__init__(view_object, ICON)
+
+    def updateData(self, obj, prop):
+        # The C++ view provider reads a colour list only when Coloring is set: set it again.
+        view = getattr(obj, "ViewObject", None)
+        if prop == "StrainColors" and view is not None and view.Coloring:
+            view.Coloring = True
+
+    def onChanged(self, view_object, prop):
+        return None
+
+
+def attach_view_provider(obj):
+    """Strain-colour view provider and shaded style when a GUI is up; nothing headless."""
+    import FreeCAD
+
+    view = getattr(obj, "ViewObject", None) if FreeCAD.GuiUp else None
+    if view is None:
+        return
+    FlatPieceViewProvider(view)
+    view.DisplayMode = "Shaded"
+    view.Lighting = "Two side"
+    view.Coloring = True
+
+
+def make_flat_piece(doc, source, name="FlatPiece", **params):
+    """Add a Flat piece of ``source`` (not yet computed).
+
+    ``params`` set properties by name, e.g. ``Method="relax"``, ``AreaTolerance=0.05``
+    (%), ``GrainDirection=(0, 0, 1)``, ``WarpStiffness=2.0``, ``StrainRange=1.0``.
+    """
+    obj = doc.addObject("Mesh::FeaturePython", name)
+    FlatPiece(obj)
+    obj.Label = f"{source.Label} flat"
+    obj.Source = source
+    for key, value in params.items():
+        if key not in obj.PropertiesList:
+            raise ValueError(f"a Flat piece has no property {key!r}")
+        setattr(obj, key, value)
+    attach_view_provider(obj)
+    return obj
+
+
+def _layout_start(doc, sources):
+    """Where the next row of flat pieces starts: right of the sources and earlier pieces."""
+    boxes = [s.Mesh.BoundBox for s in sources]
+    earlier = [o.Mesh.BoundBox for o in doc.Objects
+               if isinstance(getattr(o, "Proxy", None), FlatPiece) and o.Mesh.CountPoints]
+    x = max(b.XMax for b in boxes + earlier) + LAYOUT_GAP
+    return x, min(b.YMin for b in boxes)
+
+
+def make_flat_pieces(doc, mesh_objects, step=None, **params):
+    """One Flat piece per mesh object, flattened and laid out in a row; the new objects.
+
+    Parameters
+    ----------
+    doc : FreeCAD document
+    mesh_objects : sequence of document objects with a ``Mesh``
+    step : callable, optional
+        Called after each piece is flattened (a progress bar's ``step``).
+    **params
+        Flat piece properties, as in :func:`make_flat_piece`.
+
+    Raises
+    ------
+    GeometryError
+        An object has no Mesh, or a piece could not be flattened (its object stays in the
+        document in an error state, unless the caller undoes the transaction).
+    """
+    import FreeCAD
+
+    mesh_objects = list(mesh_objects)
+    for obj in mesh_objects:
+        if not is_mesh_source(obj):
+            raise GeometryError(getattr(obj, "Label", "Flat piece"), "is not a mesh object to flatten")
+    if not mesh_objects:
+        raise GeometryError("Flatten pieces", "no mesh objects given")
+    x, y = _layout_start(doc, mesh_objects)
+    pieces, failed = [], []
+    for source in mesh_objects:
+        obj = make_flat_piece(doc, source, **params)
+        obj.Placement = FreeCAD.Placement(FreeCAD.Vector(x, y, 0.0), FreeCAD.Rotation())
+        doc.recompute([obj])
+        pieces.append(obj)
+        if "Invalid" in obj.State:
+            failed.append(obj)
+        else:
+            x = obj.Mesh.BoundBox.XMax + LAYOUT_GAP
+        if step is not None:
+            step()
+    if failed:
+        raise GeometryError(failed[0].Label, (failed[0].Warnings or ["could not be flattened"])[0])
+    return pieces

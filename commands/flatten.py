@@ -1,0 +1,56 @@
+"""Command "Flatten pieces": one Flat piece per selected mesh object, in one transaction."""
+
+import FreeCAD
+import FreeCADGui as Gui
+
+import commands.common as common
+from commands.common import Progress, run_in_transaction
+from MTMWorkbench.cad.view_providers import icon
+
+TITLE = "Flatten pieces"
+
+
+def selected_meshes():
+    """The selected objects a Flat piece can be made of (anything with a Mesh)."""
+    from MTMWorkbench.cad.flat_piece import is_mesh_source
+
+    return [obj for obj in Gui.Selection.getSelection() if is_mesh_source(obj)]
+
+
+def flatten_pieces(mesh_objects, **params):
+    """What the command does with its selection; returns the new Flat pieces or None."""
+    from MTMWorkbench.cad.flat_piece import make_flat_pieces
+
+    if not mesh_objects:
+        common.last_error = f"{TITLE}: select one or more mesh objects (piece meshes) first"
+        FreeCAD.Console.PrintError(common.last_error + "\n")
+        return None
+    doc = mesh_objects[0].Document
+    with Progress(f"Flattening {len(mesh_objects)} pieces", len(mesh_objects)) as progress:
+        pieces = run_in_transaction(doc, TITLE,
+                                    lambda: make_flat_pieces(doc, mesh_objects, step=progress.step, **params))
+    for piece in pieces or []:
+        FreeCAD.Console.PrintMessage(
+            f"{piece.Label}: area error {piece.AreaErrorPercent:+.4f} %, RMS strain "
+            f"{piece.RmsStrainPercent:.3f} %, max strain {piece.MaxStrainPercent:.3f} %, "
+            f"{piece.Flips} flips, {piece.Seconds:.2f} s\n")
+    if pieces and Gui.ActiveDocument is not None:
+        Gui.ActiveDocument.ActiveView.viewTop()  # the pieces lie in the XY plane
+        Gui.SendMsgToActiveView("ViewFit")
+    return pieces
+
+
+class FlattenPiecesCommand:
+    def GetResources(self):
+        return {
+            "Pixmap": icon("FlattenPieces.svg"),
+            "MenuText": TITLE,
+            "ToolTip": "Flatten the selected piece meshes by the energy model; "
+                       "the flat pieces show their strain (blue: compressed, red: stretched)",
+        }
+
+    def IsActive(self):
+        return FreeCAD.ActiveDocument is not None
+
+    def Activated(self):
+        flatten_pieces(selected_meshes())

@@ -235,6 +235,8 @@ def test_degenerate_mesh_gives_one_line_error_and_an_error_state(doc):
     count = len(doc.Objects)
     with pytest.raises(GeometryError, match="Box: is not a mesh object"):
         make_flat_pieces(doc, [box])
+    with pytest.raises(ValueError, match="no property 'Stiffness'"):
+        make_flat_pieces(doc, [source], Stiffness=2.0)
     assert len(doc.Objects) == count
 
 

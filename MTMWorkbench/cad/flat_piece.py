@@ -184,10 +184,7 @@ class FlatPiece(StatelessProxy):
                             structure_stiffness=float(obj.StructureStiffness), method=str(obj.Method),
                             area_tolerance=float(obj.AreaTolerance) / 100.0,
                             max_iterations=int(obj.MaxIterations) or None)
-        except MTMError as exc:
-            self._clear(obj, str(exc))
-            raise GeometryError(obj.Label, str(exc)) from None
-        except ValueError as exc:  # a parameter the flattener refuses
+        except (MTMError, ValueError) as exc:  # ValueError: a parameter the flattener refuses
             self._clear(obj, str(exc))
             raise GeometryError(obj.Label, str(exc)) from None
         self._store(obj, piece, len(vertices))
@@ -290,6 +287,7 @@ def make_flat_piece(doc, source, name="FlatPiece", **params):
     obj.Source = source
     for key, value in params.items():
         if key not in obj.PropertiesList:
+            doc.removeObject(obj.Name)
             raise ValueError(f"a Flat piece has no property {key!r}")
         setattr(obj, key, value)
     attach_view_provider(obj)

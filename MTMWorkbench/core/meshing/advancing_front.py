@@ -104,8 +104,8 @@ class MetricField:
     extent : ndarray, shape (2,)
         The box in working coordinates is [0, extent[0]] x [0, extent[1]].
     cell : float
-        The grid-hash cell (working units): about the smallest target size, at least a
-        tenth of the median one.
+        The grid-hash cell (working units): about the 5th percentile of the target size,
+        at least a tenth of the median one.
     """
 
     def __init__(self, surface, uv_min, uv_max, h, max_samples=160, boundary_xyz=None,
@@ -146,12 +146,14 @@ class MetricField:
         sizes = _limit_gradient(sizes.reshape(self.shape), xyz.reshape(self.shape + (3,)), grading)
         self._h = sizes.ravel().tolist()
         self._inv_step = (1.0 / self.step).tolist()
-        # hash cells about the smallest size in working units (a size s in mm spans at least
+        # hash cells about the small sizes in working units (a size s in mm spans at least
         # s / sqrt(largest eigenvalue of the metric) units), but not so small that coarse
-        # parts of a piece with one tiny fine spot visit hundreds of cells per step
+        # parts of a piece with one tiny fine (or strongly stretched) spot visit hundreds of
+        # cells per step: the 5th percentile, not the minimum (on a torso surface, stretched
+        # 6:1 at the shoulders, this halves the front's time; the mesh does not change)
         largest = 0.5 * (e + g) + np.sqrt(0.25 * (e - g) ** 2 + f * f)
         units = sizes.ravel() / np.sqrt(np.maximum(largest, 1e-300))
-        self.cell = max(float(units.min()), float(np.median(units)) / 10.0)
+        self.cell = max(float(np.percentile(units, 5)), float(np.median(units)) / 10.0)
 
     def to_xy(self, uv):
         """Working coordinates (k, 2) of parameters (k, 2)."""

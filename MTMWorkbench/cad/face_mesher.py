@@ -381,8 +381,9 @@ def _pcurve(face, edge, piece):
     """The edge's curve on the face as t (k,) in [0, 1] -> uv (k, 2), in the edge's direction."""
     found = face.curveOnSurface(edge)
     if not found:
-        raise GeometryError(piece, f"an edge of the face has no curve on its surface (build the "
-                            "face with Part.Face(surface, wire) and call face.validate())")
+        raise GeometryError(piece, "an edge of the face has no curve on its surface: cut the face "
+                            "from a larger one (BOPTools.SplitAPI.slice) or make its edges from "
+                            "2D curves on the surface (curve2d.toShape(surface))")
     curve2d, first, last = found
     value = curve2d.value
     span = last - first
@@ -395,7 +396,7 @@ def _pcurve(face, edge, piece):
     return curve
 
 
-def face_loops(face, book, piece="piece"):
+def face_loops(face, book, surface, piece="piece"):
     """The trim loops of a face as the mesher's named edges.
 
     Parameters
@@ -404,6 +405,8 @@ def face_loops(face, book, piece="piece"):
         Its orientation must be Forward (see :func:`mesh_face` for Reversed faces).
     book : OccEdgeBook
         Names the edges (and pre-discretises the two sides of a seam edge together).
+    surface : OccSurface
+        The face's surface.
     piece : str
         Name for error messages.
 
@@ -428,13 +431,12 @@ def face_loops(face, book, piece="piece"):
             loop.append(TrimEdge(name, _pcurve(face, edge, piece),
                                  reversed=edge.Orientation == "Reversed"))
         loops.append(loop)
-    _share_seam_sides(loops, book, face)
+    _share_seam_sides(loops, book, surface)
     return loops
 
 
-def _share_seam_sides(loops, book, face):
+def _share_seam_sides(loops, book, surface):
     """Give the second side of each seam edge the first side's nodes (one discretisation)."""
-    surface = None
     for loop in loops:
         sides = {e.name: e for e in loop}
         for edge in loop:
@@ -442,7 +444,6 @@ def _share_seam_sides(loops, book, face):
                 continue
             first = sides[edge.name[:-len(OTHER_SIDE)]]
             if first.name not in book.edges:
-                surface = surface or OccSurface(face.Surface, face.ParameterRange)
                 book.nodes(first, surface, min_segments=max(1, 4 - len(loop)))
             book.edges[edge.name] = book.edges[first.name]
 
@@ -642,7 +643,7 @@ def mesh_face(face, h=10.0, book=None, edge_names=None, size_function=None,
     for key, edge_name in (edge_names or {}).items():
         if book.edge_names.setdefault(key, edge_name) != edge_name:
             raise ValueError(f"edge {key} is already named {book.edge_names[key]!r}")
-    loops = face_loops(forward, book, piece=name)
+    loops = face_loops(forward, book, surface, piece=name)
     mesh = mesh_piece(surface, loops, h=size, book=book, improve=improve, piece=name)
     exact_area = face_area(surface, mesh, loops, book)
     if reversed_face:

@@ -27,7 +27,6 @@ import glob
 import math
 import os
 import sys
-import time
 
 import numpy as np
 
@@ -35,6 +34,7 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, ROOT)
 
 from MTMWorkbench.cad.freecad_env import ensure_freecad  # noqa: E402
+from flatten import best_time  # noqa: E402  (bench/flatten.py: best wall time of N runs)
 
 BODIES = os.path.join(ROOT, "..", "shared", "bodies")
 BINS = (0.0, 10.0, 20.0, 30.0, 90.0)
@@ -54,15 +54,6 @@ def half_torso(scan):
 def pieces_of(scan):
     """(name, face) of every piece to mesh: the half torso until cutting schemes exist."""
     return [("half-torso", half_torso(scan))]
-
-
-def timed(function, repeat):
-    best, result = math.inf, None
-    for _ in range(repeat):
-        started = time.perf_counter()
-        result = function()
-        best = min(best, time.perf_counter() - started)
-    return best, result
 
 
 def figures(vertices, triangles, exact_area):
@@ -89,7 +80,7 @@ def rows_for(face, h, repeat):
     rows = []
 
     def ours(label, **options):
-        seconds, mesh = timed(lambda: mesh_face(face, **options), repeat)
+        seconds, mesh = best_time(lambda: mesh_face(face, **options), repeat)
         row = figures(mesh.vertices, mesh.triangles, mesh.stats["face_area"])
         row.update(mesher=label, seconds=seconds,
                    core=(mesh.stats["seconds_front"], mesh.stats["seconds_improve"]))
@@ -106,7 +97,7 @@ def rows_for(face, h, repeat):
 
     def theirs(label, **parameters):
         try:
-            seconds, (vertices, triangles) = timed(lambda: freecad_mesh(face, **parameters), repeat)
+            seconds, (vertices, triangles) = best_time(lambda: freecad_mesh(face, **parameters), repeat)
         except Exception as exc:  # a peer failing is a result, not a crash of the bench
             rows.append({"mesher": label, "failed": str(exc).splitlines()[0][:60]})
             return

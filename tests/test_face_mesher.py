@@ -254,6 +254,14 @@ def test_faces_the_mesher_cannot_take_raise_geometry_errors():
     rim = Part.Circle(V(0, 50.0, 0), V(0, 1, 0), math.sqrt(100.0 ** 2 - 50.0 ** 2))
     with pytest.raises(GeometryError, match="no curve on its surface"):
         mesh_face(Part.Face(sphere, Part.Wire([rim.toShape()])), h=10.0)
+    # validate() projects a curve onto the surface and widens the edge's tolerance to match;
+    # with the tolerance tightened again, the curve is off the edge and the nodes would be too
+    face = Part.Face(sphere, Part.Wire([rim.toShape()]))
+    face.validate()
+    assert mesh_face(face, h=10.0).stats["min_angle"] >= 20.0
+    face.fixTolerance(1e-7)
+    with pytest.raises(GeometryError, match="off the edge"):
+        mesh_face(face, h=10.0)
 
 
 # --- the half torso of the sample scan --------------------------------------------------------------

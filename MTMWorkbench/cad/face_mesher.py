@@ -371,9 +371,14 @@ class OccEdgeBook(EdgeBook):
         t, uv, xyz = super().nodes(edge, surface, min_segments)
         occ_edge = self.named_edges.get(edge.name)
         if fresh and occ_edge is not None:
-            corners = _vectors([vertex.Point for vertex in occ_edge.Vertexes])
+            vertices = occ_edge.Vertexes
+            corners = _vectors([vertex.Point for vertex in vertices])
             for end in (0, -1):
-                xyz[end] = corners[np.argmin(np.linalg.norm(corners - xyz[end], axis=1))]
+                gaps = np.linalg.norm(corners - xyz[end], axis=1)
+                nearest = int(np.argmin(gaps))
+                # a curve ending off its vertex is left for the loop's corner check to report
+                if gaps[nearest] <= max(2.0 * vertices[nearest].Tolerance, 1e-6):
+                    xyz[end] = corners[nearest]
         return t, uv, xyz
 
 
@@ -428,11 +433,23 @@ def face_loops(face, book, surface, piece="piece"):
             if name in names:  # the second side of a seam edge of a periodic surface
                 name += OTHER_SIDE
             names.add(name)
-            loop.append(TrimEdge(name, _pcurve(face, edge, piece),
-                                 reversed=edge.Orientation == "Reversed"))
+            curve = _pcurve(face, edge, piece)
+            _check_on_edge(edge, curve, surface, name, piece)
+            loop.append(TrimEdge(name, curve, reversed=edge.Orientation == "Reversed"))
         loops.append(loop)
     _share_seam_sides(loops, book, surface)
     return loops
+
+
+def _check_on_edge(edge, curve, surface, name, piece, samples=7):
+    """Raise if the face's curve of an edge strays from the edge by more than its tolerance."""
+    import Part
+
+    points = surface.evaluate(curve(np.linspace(0.0, 1.0, samples)))[0]
+    gap = max(edge.distToShape(Part.Vertex(*p))[0] for p in points.tolist())
+    if gap > 2.0 * float(edge.Tolerance) + 1e-6:
+        raise GeometryError(piece, f"the curve on the surface of edge {name} lies {gap:.3g} mm off "
+                            "the edge (a face whose edges were projected onto its surface?)")
 
 
 def _share_seam_sides(loops, book, surface):

@@ -87,17 +87,22 @@ def test_lines_start_and_end_at_their_landmarks(body_id):
                 assert q[0] > -0.5, name
 
 
-#: Lines whose length moves by more than 1 % when the sections go from 10 to 8 mm: the
-#: front armhole runs along the edge of the arm cut, where the surface is least settled.
-LOOSE_LINES = {"SP-SXP-front": 2.5}
-
-
 def test_line_lengths_stable_under_section_spacing(body_id):
     coarse = model_of(body_id, 10.0).line_lengths()
     fine = model_of(body_id, 8.0).line_lengths()
     for name, length in coarse.items():
         change = abs(fine[name] - length) / length * 100.0
-        assert change < LOOSE_LINES.get(name, 1.0), f"{body_id} {name}: {change:.2f} %"
+        assert change < 1.0, f"{body_id} {name}: {change:.2f} %"
+
+
+def test_armholes_go_round_the_arm(body_id):
+    model = model_of(body_id)
+    p = model.landmarks
+    for name, fold in (("SP-SXP-front", "FAP"), ("SP-SXP-back", "BAP")):
+        shape = model.lines[name]
+        samples = [np.array(e.valueAt(t)) for e in shape.Edges for t in np.linspace(e.FirstParameter, e.LastParameter, 9)]
+        assert min(np.linalg.norm(q - p[fold]) for q in samples) < 0.5, name
+    assert p["FAP"][1] > p["SXP"][1] > p["BAP"][1]
 
 
 def test_centre_lines_and_waist_are_exact_curves(body_id):

@@ -61,6 +61,11 @@ class TorsoGeometry:
         self._points = np.array([_array(surface.value(u, v)) for u, v in self._uv])
         self._tree = cKDTree(self._points)
 
+    def nearest_uv(self, points):
+        """(u, v) of the surface sample nearest each point, shape (n, 2): a start for Newton."""
+        _, index = self._tree.query(np.asarray(points, dtype=float))
+        return self._uv[index].copy()
+
     def value(self, u, v):
         return _array(self.surface.value(float(u), float(v)))
 

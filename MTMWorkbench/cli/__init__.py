@@ -13,7 +13,7 @@ import sys
 from MTMWorkbench import __version__
 from MTMWorkbench.errors import MTMError
 
-COMMANDS = ("info", "measure", "sections", "landmarks", "mesh", "flatten")
+COMMANDS = ("info", "measure", "sections", "landmarks", "pieces", "mesh", "flatten")
 
 EXIT_USER_ERROR = 2
 

@@ -1,0 +1,108 @@
+"""Cutting schemes as data and the pattern pieces they cut from the half torso."""
+
+import copy
+import json
+
+import numpy as np
+import pytest
+
+from conftest import BODY_IDS, SAMPLE, body_scan_path, freecad_available, prepared_body, run_cli
+
+pytestmark = [pytest.mark.freecad, pytest.mark.skipif(not freecad_available(), reason="FreeCAD not importable")]
+
+_MODELS = {}
+
+
+def model_of(path):
+    from MTMWorkbench.cad.torso_model import build_torso_model
+
+    if path not in _MODELS:
+        _MODELS[path] = build_torso_model(prepared_body(path))
+    return _MODELS[path]
+
+
+@pytest.fixture(scope="module", params=BODY_IDS)
+def body_id(request):
+    return request.param
+
+
+@pytest.mark.parametrize("scheme_name", ["A", "B"])
+def test_pieces_tile_the_pattern_region(body_id, scheme_name):
+    from MTMWorkbench.cad.pieces import build_pieces, load_scheme, region_area, seam_lengths, surface_area
+
+    model = model_of(body_scan_path(body_id))
+    scheme = load_scheme(scheme_name)
+    pieces = build_pieces(model, scheme)
+    assert set(pieces) == set(scheme["pieces"])
+    total = sum(surface_area(p["face"]) for p in pieces.values())
+    region = region_area(model)
+    assert abs(total - region) / region < 1e-4, f"{body_id} {scheme_name}: {total:.1f} vs {region:.1f} mm2"
+    for name, piece in pieces.items():
+        face = piece["face"]
+        assert face.isValid() and len(face.Wires) == 1, name
+        assert len(face.OuterWire.Edges) == len(piece["boundary"]), name
+    for seam in seam_lengths(pieces, scheme):
+        assert abs(seam["length_a_mm"] - seam["length_b_mm"]) < 0.01, seam
+        assert seam["length_a_mm"] > 30.0, seam
+    # Neighbours share their seam edges exactly (conforming meshes need that).
+    faces = [p["face"] for p in pieces.values()]
+    shared = sum(1 for i, f in enumerate(faces) for g in faces[i + 1:] for e in f.Edges for d in g.Edges if e.isSame(d))
+    assert shared >= len(scheme["seams"])
+
+
+def test_a_user_scheme_changes_the_pieces(tmp_path):
+    from MTMWorkbench.cad.pieces import build_pieces, load_scheme, region_area, surface_area
+
+    scheme = copy.deepcopy(load_scheme("B"))
+    # Only the front gets a princess seam: three pieces, no code change.
+    scheme["name"] = "front-princess-only"
+    del scheme["pieces"]["back-centre"], scheme["pieces"]["back-side"]
+    scheme["pieces"]["back"] = copy.deepcopy(load_scheme("A")["pieces"]["back"])
+    scheme["seams"] = [s for s in scheme["seams"] if s["name"] in ("side", "front-princess")]
+    scheme["seams"][0]["b"] = "back"
+    scheme.pop("_path")
+    path = tmp_path / "my_scheme.json"
+    path.write_text(json.dumps(scheme))
+    model = model_of(SAMPLE)
+    pieces = build_pieces(model, load_scheme(str(path)))
+    assert sorted(pieces) == ["back", "front-centre", "front-side"]
+    total = sum(surface_area(p["face"]) for p in pieces.values())
+    assert total == pytest.approx(region_area(model), rel=1e-4)
+
+
+def test_scheme_errors_name_the_scheme_and_the_element(tmp_path):
+    from MTMWorkbench.cad.pieces import build_pieces, load_scheme
+    from MTMWorkbench.errors import MTMError
+
+    model = model_of(SAMPLE)
+    scheme = copy.deepcopy(load_scheme("A"))
+    scheme["pieces"]["front"]["boundary"][0] = "XNP"
+    with pytest.raises(MTMError, match="scheme A, piece front: unknown landmark XNP"):
+        build_pieces(model, scheme)
+    scheme = copy.deepcopy(load_scheme("A"))
+    scheme["pieces"]["front"]["boundary"] = ["FNP", "BP", "SWP", "SXP", "SP", "SNP"]
+    with pytest.raises(MTMError, match="no feature line runs from FNP to BP"):
+        build_pieces(model, scheme)
+    with pytest.raises(MTMError, match="no scheme 'Z'"):
+        load_scheme("Z")
+
+
+def test_pieces_cli_writes_step_that_reads_back(tmp_path):
+    import Part
+
+    result = run_cli("pieces", SAMPLE, "--scheme", "B", "--out", tmp_path, "--json")
+    assert result.returncode == 0, result.stderr
+    report = json.loads(result.stdout)
+    assert [p["name"] for p in report["pieces"]] == ["front-centre", "front-side", "back-centre", "back-side"]
+    shape = Part.Shape()
+    shape.read(str(tmp_path / "pieces.step"))
+    assert len(shape.Faces) == 4
+    # STEP keeps the geometry: same total area (OCC's own measure on both sides).
+    model = model_of(SAMPLE)
+    from MTMWorkbench.cad.pieces import build_pieces, load_scheme
+
+    faces = [p["face"] for p in build_pieces(model, load_scheme("B")).values()]
+    assert shape.Area == pytest.approx(sum(f.Area for f in faces), rel=1e-6)
+    bad = run_cli("pieces", SAMPLE, "--scheme", "nope", "--out", tmp_path / "x")
+    assert bad.returncode == 2 and "no scheme 'nope'" in bad.stderr
+    assert not (tmp_path / "x").exists()

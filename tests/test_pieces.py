@@ -106,3 +106,33 @@ def test_pieces_cli_writes_step_that_reads_back(tmp_path):
     bad = run_cli("pieces", SAMPLE, "--scheme", "nope", "--out", tmp_path / "x")
     assert bad.returncode == 2 and "no scheme 'nope'" in bad.stderr
     assert not (tmp_path / "x").exists()
+
+
+def test_pattern_pieces_object_follows_a_landmark(tmp_path):
+    from MTMWorkbench.cad.freecad_env import ensure_freecad
+
+    FreeCAD = ensure_freecad()
+    from MTMWorkbench.cad.import_scan import add_torso_model, import_scan
+    from MTMWorkbench.cad.landmark_objects import landmark_points, set_landmark
+    from MTMWorkbench.cad.pattern_pieces import make_pattern_pieces
+
+    doc = FreeCAD.newDocument("PiecesDoc")
+    try:
+        _, sections = import_scan(str(SAMPLE), doc=doc)
+        _, landmarks, _ = add_torso_model(doc, sections)
+        parent, children = make_pattern_pieces(doc, landmarks, "B")
+        assert [c.PieceName for c in children] == ["front-centre", "front-side", "back-centre", "back-side"]
+        before = {c.PieceName: c.SurfaceArea.Value for c in children}
+        seams = {s["name"]: s for s in json.loads(parent.SeamsJson)}
+        assert abs(seams["side"]["length_a_mm"] - seams["side"]["length_b_mm"]) < 0.01
+        # Move P2 along the waist towards the side: the front-centre piece grows.
+        p2 = landmark_points(landmarks)["P2"] + np.array([15.0, -5.0, 0.0])
+        set_landmark(landmarks, "P2", p2)
+        doc.recompute()
+        after = {c.PieceName: c.SurfaceArea.Value for c in children}
+        assert all("Invalid" not in c.State for c in children)
+        assert after["front-centre"] > before["front-centre"] + 100.0
+        assert after["back-centre"] == pytest.approx(before["back-centre"], rel=1e-6)
+        assert sum(after.values()) == pytest.approx(sum(before.values()), rel=1e-4)
+    finally:
+        FreeCAD.closeDocument(doc.Name)

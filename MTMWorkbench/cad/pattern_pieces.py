@@ -1,0 +1,117 @@
+"""The parametric "Pattern pieces" object: a cutting scheme applied to the torso.
+
+One parent object (the scheme, all pieces as a compound) with one coloured child per
+piece. The parent hangs off the Landmarks object, so moving a landmark, editing the
+sections or choosing another scheme recomputes the pieces.
+"""
+
+import json
+from types import SimpleNamespace
+
+from MTMWorkbench.cad.feature_lines import LINES_FILE, all_feature_lines, load_line_rules
+from MTMWorkbench.cad.landmark_objects import geometry_of, landmark_points
+from MTMWorkbench.cad.pieces import build_pieces, load_scheme, seam_lengths, surface_area
+from MTMWorkbench.cad.proxies import StatelessProxy, property_adder
+from MTMWorkbench.cad.view_providers import attach_icon
+
+#: Piece colours, cycled (pattern makers' pastel card).
+PALETTE = [(0.95, 0.62, 0.55), (0.55, 0.75, 0.95), (0.6, 0.88, 0.6), (0.98, 0.85, 0.45),
+           (0.8, 0.65, 0.95), (0.5, 0.88, 0.85), (0.95, 0.7, 0.85), (0.75, 0.75, 0.55)]
+
+
+def model_of_landmarks(landmarks_obj):
+    """What :func:`build_pieces` needs, from a Landmarks document object."""
+    geometry = geometry_of(landmarks_obj.Surface)
+    points = landmark_points(landmarks_obj)
+    rules = load_line_rules(landmarks_obj.RulesFile or LINES_FILE)
+    return SimpleNamespace(surface=geometry.surface, geometry=geometry, landmarks=points,
+                           lines=all_feature_lines(geometry, points, rules))
+
+
+class PatternPieces(StatelessProxy):
+    """Proxy of the Part::FeaturePython "Pattern pieces"."""
+
+    def __init__(self, obj):
+        obj.Proxy = self
+        self.setup_properties(obj)
+
+    @staticmethod
+    def setup_properties(obj):
+        add = property_adder(obj)
+        add("App::PropertyLink", "Landmarks", "Scheme", "Landmarks object of the torso")
+        add("App::PropertyString", "Scheme", "Scheme", "Cutting scheme: A, B or a scheme file (.json)", "A",
+            read_only=True)  # the children are the scheme's pieces: apply another scheme anew
+        add("App::PropertyStringList", "PieceNames", "Result", "Piece names, in the scheme's order", read_only=True)
+        add("App::PropertyFloatList", "PieceAreas", "Result", "Piece surface areas (mm^2)", read_only=True)
+        add("App::PropertyString", "SeamsJson", "Result", "Seam lengths on both sides (JSON)", read_only=True)
+
+    def onDocumentRestored(self, obj):
+        self.setup_properties(obj)
+
+    def execute(self, obj):
+        import Part
+
+        if obj.Landmarks is None:
+            raise ValueError("Pattern pieces: no Landmarks linked")
+        scheme = load_scheme(obj.Scheme or "A")
+        pieces = build_pieces(model_of_landmarks(obj.Landmarks), scheme)
+        obj.Shape = Part.makeCompound([p["face"] for p in pieces.values()])
+        obj.PieceNames = list(pieces)
+        obj.PieceAreas = [surface_area(p["face"]) for p in pieces.values()]
+        obj.SeamsJson = json.dumps(seam_lengths(pieces, scheme))
+        for child in obj.InList:
+            if getattr(child, "Proxy", None).__class__.__name__ == "PatternPiece":
+                child.touch()
+
+
+class PatternPiece(StatelessProxy):
+    """Proxy of one piece: a face of its parent's compound, by name."""
+
+    def __init__(self, obj):
+        obj.Proxy = self
+        self.setup_properties(obj)
+
+    @staticmethod
+    def setup_properties(obj):
+        add = property_adder(obj)
+        add("App::PropertyLink", "Pieces", "Piece", "The Pattern pieces object this piece belongs to")
+        add("App::PropertyString", "PieceName", "Piece", "Name of the piece in the scheme")
+        add("App::PropertyArea", "SurfaceArea", "Piece", "Area of the piece on the torso", read_only=True)
+
+    def onDocumentRestored(self, obj):
+        self.setup_properties(obj)
+
+    def execute(self, obj):
+        names = list(obj.Pieces.PieceNames)
+        if obj.PieceName not in names:
+            raise ValueError(f"Pattern piece: the scheme has no piece {obj.PieceName!r} any more")
+        index = names.index(obj.PieceName)
+        obj.Shape = obj.Pieces.Shape.Faces[index].copy()
+        obj.SurfaceArea = obj.Pieces.PieceAreas[index]
+
+
+def make_pattern_pieces(doc, landmarks_obj, scheme="A"):
+    """Add a Pattern pieces object and one coloured child per piece; returns (parent, children)."""
+    parent = doc.addObject("Part::FeaturePython", "PatternPieces")
+    PatternPieces(parent)
+    parent.Landmarks = landmarks_obj
+    parent.Scheme = scheme
+    parent.Label = f"Pattern pieces {load_scheme(scheme)['name']}"
+    attach_icon(parent, "ApplyScheme.svg", Visibility=False)
+    doc.recompute()
+    if "Invalid" in parent.State:
+        return parent, []
+    group = doc.addObject("App::DocumentObjectGroup", "Pieces")
+    group.Label = f"Pieces {load_scheme(scheme)['name']}"
+    children = []
+    for i, name in enumerate(parent.PieceNames):
+        child = doc.addObject("Part::FeaturePython", "Piece")
+        PatternPiece(child)
+        child.Pieces = parent
+        child.PieceName = name
+        child.Label = name
+        attach_icon(child, "ApplyScheme.svg", ShapeColor=PALETTE[i % len(PALETTE)], LineWidth=2.0)
+        group.addObject(child)
+        children.append(child)
+    doc.recompute()
+    return parent, children

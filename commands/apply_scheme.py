@@ -1,0 +1,61 @@
+"""Command "Apply cutting scheme": choose a scheme, cut the torso into coloured pieces."""
+
+import FreeCAD
+import FreeCADGui as Gui
+
+from commands.common import Progress, run_in_transaction
+from MTMWorkbench.cad.view_providers import icon
+
+OTHER = "Scheme file..."
+
+
+def choose_scheme():
+    """Ask for a built-in scheme or a user scheme file; None if cancelled."""
+    from PySide import QtGui
+
+    from MTMWorkbench.cad.pieces import list_schemes
+
+    items = list_schemes() + [OTHER]
+    choice, ok = QtGui.QInputDialog.getItem(Gui.getMainWindow(), "Apply cutting scheme", "Scheme:", items, 0, False)
+    if not ok:
+        return None
+    if choice == OTHER:
+        path, _ = QtGui.QFileDialog.getOpenFileName(Gui.getMainWindow(), "Cutting scheme", "", "Schemes (*.json)")
+        return path or None
+    return choice
+
+
+def apply_scheme_in_active_document(scheme):
+    from commands.landmarks_panel import landmarks_object
+    from MTMWorkbench.cad.pattern_pieces import make_pattern_pieces
+    from MTMWorkbench.errors import MTMError
+
+    doc = FreeCAD.ActiveDocument
+
+    def work():
+        parent, children = make_pattern_pieces(doc, landmarks_object(doc), scheme)
+        if not children:
+            raise MTMError(f"scheme {scheme}", "the pieces could not be cut (see the report view)")
+        return parent, children
+
+    with Progress(f"Cutting scheme {scheme}", 1):
+        result = run_in_transaction(doc, "Apply cutting scheme", work)
+    if result is not None:
+        parent, children = result
+        areas = ", ".join(f"{c.Label} {c.SurfaceArea.Value / 100.0:.1f} cm2" for c in children)
+        FreeCAD.Console.PrintMessage(f"{parent.Label}: {areas}\n")
+    return result
+
+
+class ApplySchemeCommand:
+    def GetResources(self):
+        return {"Pixmap": icon("ApplyScheme.svg"), "MenuText": "Apply cutting scheme",
+                "ToolTip": "Cut the half torso into the pattern pieces of a scheme (A, B or a scheme file)"}
+
+    def IsActive(self):
+        return FreeCAD.ActiveDocument is not None
+
+    def Activated(self):
+        scheme = choose_scheme()
+        if scheme:
+            apply_scheme_in_active_document(scheme)

@@ -9,6 +9,7 @@ and every line that uses it follows.
 import numpy as np
 
 from MTMWorkbench.cad.feature_lines import LINES_FILE, TorsoGeometry, feature_line, load_line_rules, place_landmarks
+from MTMWorkbench.cad.proxies import StatelessProxy, property_adder
 from MTMWorkbench.cad.view_providers import attach_icon
 from MTMWorkbench.core.landmarks import LANDMARKS
 from MTMWorkbench.core.measurements import measure
@@ -42,37 +43,11 @@ def parse_point(text, name):
     return values
 
 
-class _Proxy:
-    """What every proxy of this module shares: FreeCAD 0.20 + Python 3.11 persistence."""
+class _Proxy(StatelessProxy):
+    """Landmark proxies gain new properties when an older document is restored."""
 
     def onDocumentRestored(self, obj):
         self.setup_properties(obj)
-
-    def dumps(self):
-        return None
-
-    def loads(self, state):
-        return None
-
-    def __getstate__(self):
-        return None
-
-    def __setstate__(self, state):
-        return None
-
-
-def _adder(obj):
-    existing = set(obj.PropertiesList)
-
-    def add(kind, name, group, doc, value=None, read_only=False):
-        if name not in existing:
-            obj.addProperty(kind, name, group, doc)
-            if value is not None:
-                setattr(obj, name, value)
-        if read_only:
-            obj.setEditorMode(name, 1)
-
-    return add
 
 
 class Landmarks(_Proxy):
@@ -84,7 +59,7 @@ class Landmarks(_Proxy):
 
     @staticmethod
     def setup_properties(obj):
-        add = _adder(obj)
+        add = property_adder(obj)
         add("App::PropertyLink", "Surface", "Landmarks", "Torso surface the landmarks lie on")
         add("App::PropertyMap", "Given", "Landmarks", "Landmarks set by the user: name -> 'x y z' (mm, body frame)")
         add("App::PropertyFile", "RulesFile", "Landmarks", "Feature-line rules (JSON)", LINES_FILE)
@@ -142,7 +117,7 @@ class FeatureLine(_Proxy):
 
     @staticmethod
     def setup_properties(obj):
-        add = _adder(obj)
+        add = property_adder(obj)
         add("App::PropertyLink", "Landmarks", "Line", "Landmarks object the line is built from")
         add("App::PropertyString", "LineName", "Line", "Name of the line in the rules, e.g. SNP-SP")
         add("App::PropertyLength", "Length", "Result", "Length of the line on the surface", read_only=True)

@@ -1,9 +1,9 @@
 """Benchmark: the advancing-front mesher against FreeCAD's meshers on the torso, in one run.
 
-    /usr/bin/python3 bench/mesh.py [--repeat N] [--bodies DIR] [--h 10]
+    /usr/bin/python3 bench/mesh.py [--repeat N] [--bodies DIR] [--h 10] [--schemes A B C]
 
-For the half-torso face of each shared body (``DIR/*/*_scan_points.wrl``; the cutting
-schemes' pieces are meshed too once they exist) prints one row per mesher and size:
+For the half-torso face of each shared body (``DIR/*/*_scan_points.wrl``) prints one row
+per mesher and size:
 
 - ``AF``: :func:`MTMWorkbench.cad.face_mesher.mesh_face` with h (uniform), with the
   curvature size function (h the largest; the default bound and a looser one, 5e-4,
@@ -13,6 +13,10 @@ schemes' pieces are meshed too once they exist) prints one row per mesher and si
   and ``LinearDeflection`` (OCC's BRepMesh, AngularDeflection 0.5) of
   ``MeshPart.meshFromShape`` at the same h and at the ~20k size; the deflection is the
   one giving about as many triangles as the AF row (found by a few trial meshes).
+
+Then, once ``MTMWorkbench.cad.pieces`` exists, the same for each piece of each cutting
+scheme that can be built (no ~20k rows; the AF rows of a scheme's pieces share one edge
+book, as conforming seams need, so each piece is meshed once).
 
 Columns: wall time (best of ``--repeat``; for AF the whole ``mesh_face`` call, with the
 core's front and improvement passes in brackets), triangles, the minimum-angle
@@ -39,21 +43,35 @@ from flatten import best_time  # noqa: E402  (bench/flatten.py: best wall time o
 BODIES = os.path.join(ROOT, "..", "shared", "bodies")
 BINS = (0.0, 10.0, 20.0, 30.0, 90.0)
 TARGET_TRIANGLES = 20000
+SCHEMES = ("A", "B", "C")
 LOOSE_AREA_ERROR = 5e-4  # a curvature size function with about as many triangles as the ~20k row
 
 
-def half_torso(scan):
+def half_torso(body):
     from MTMWorkbench.cad.torso_surface import half_torso_face, skin_sections
-    from MTMWorkbench.core.body import load_body
     from MTMWorkbench.core.sections import torso_sections
 
-    stack = torso_sections(load_body(scan))
+    stack = torso_sections(body)
     return half_torso_face(skin_sections(stack.points, stack.heights))
 
 
-def pieces_of(scan):
-    """(name, face) of every piece to mesh: the half torso until cutting schemes exist."""
-    return [("half-torso", half_torso(scan))]
+def scheme_pieces(body, schemes):
+    """(scheme, {piece name: face}) for each cutting scheme that can be built, if any can."""
+    try:
+        from MTMWorkbench.cad.pieces import build_pieces, load_scheme
+        from MTMWorkbench.cad.torso_model import build_torso_model
+    except ImportError:
+        return
+    from MTMWorkbench.errors import MTMError
+
+    model = build_torso_model(body)
+    for scheme in schemes:
+        try:
+            pieces = build_pieces(model, load_scheme(scheme))
+        except MTMError as exc:
+            print(f"  scheme {scheme}: {exc}")
+            continue
+        yield scheme, {name: piece["face"] for name, piece in pieces.items()}
 
 
 def figures(vertices, triangles, exact_area):
@@ -73,27 +91,37 @@ def freecad_mesh(face, **parameters):
     return np.array([(p.x, p.y, p.z) for p in points]), np.array(facets, dtype=np.int64)
 
 
-def rows_for(face, h, repeat):
-    """Benchmark rows (dicts) for one face."""
+def rows_for(face, h, repeat, books=None):
+    """Benchmark rows (dicts) for one face, and its exact area (mm^2).
+
+    ``books`` (for the pieces of a scheme, meshed in turn so that their seams conform):
+    ``{"h": OccEdgeBook(h), "curvature": (OccEdgeBook(size), size)}`` shared by the
+    scheme's pieces; then only the h and curvature rows are made, once each, and not the
+    speed rows.
+    """
     from MTMWorkbench.cad.face_mesher import mesh_face
 
     rows = []
 
-    def ours(label, **options):
-        seconds, mesh = best_time(lambda: mesh_face(face, **options), repeat)
+    def ours(label, book=None, **options):
+        seconds, mesh = best_time(lambda: mesh_face(face, book=book, **options),
+                                  repeat if book is None else 1)
         row = figures(mesh.vertices, mesh.triangles, mesh.stats["face_area"])
         row.update(mesher=label, seconds=seconds,
                    core=(mesh.stats["seconds_front"], mesh.stats["seconds_improve"]))
         rows.append(row)
         return mesh
 
-    reference = ours(f"AF h={h:g}", h=h)
+    books = books or {}
+    reference = ours(f"AF h={h:g}", h=h, book=books.get("h"))
     exact = reference.stats["face_area"]
-    ours(f"AF curvature h<={h:g}", h=h, size_function="curvature")
-    ours(f"AF curvature e={LOOSE_AREA_ERROR:g}", h=h, size_function="curvature",
-         max_area_error=LOOSE_AREA_ERROR)
+    book, size = books.get("curvature", (None, "curvature"))
+    ours(f"AF curvature h<={h:g}", h=h, book=book, size_function=size)
     h_20k = math.sqrt(4.0 * exact / (math.sqrt(3.0) * TARGET_TRIANGLES))
-    ours(f"AF h={h_20k:.2f} (~20k)", h=h_20k)
+    if not books:
+        ours(f"AF curvature e={LOOSE_AREA_ERROR:g}", h=h, size_function="curvature",
+             max_area_error=LOOSE_AREA_ERROR)
+        ours(f"AF h={h_20k:.2f} (~20k)", h=h_20k)
 
     def theirs(label, **parameters):
         try:
@@ -105,7 +133,10 @@ def rows_for(face, h, repeat):
         row.update(mesher=label, seconds=seconds)
         rows.append(row)
 
-    for size, tag, count in ((h, "", reference.stats["n_triangles"]), (h_20k, " (~20k)", TARGET_TRIANGLES)):
+    sizes = [(h, "", reference.stats["n_triangles"])]
+    if not books:
+        sizes.append((h_20k, " (~20k)", TARGET_TRIANGLES))
+    for size, tag, count in sizes:
         theirs(f"MaxLength={size:.2f}{tag}", MaxLength=size)
         theirs(f"LocalLength={size:.2f}{tag}", LocalLength=size)
         deflection = matched_deflection(face, count)
@@ -145,19 +176,38 @@ def main(argv=None):
     parser.add_argument("--repeat", type=int, default=1, help="runs per row (best time)")
     parser.add_argument("--bodies", default=BODIES, help="folder of shared bodies")
     parser.add_argument("--h", type=float, default=10.0, help="target edge length, mm")
+    parser.add_argument("--schemes", nargs="*", default=list(SCHEMES),
+                        help=f"cutting schemes whose pieces to mesh too (default {' '.join(SCHEMES)})")
     args = parser.parse_args(argv)
     ensure_freecad()
+    from MTMWorkbench.cad.face_mesher import OccEdgeBook, OccSurface, curvature_size_function
+    from MTMWorkbench.core.body import load_body
+
     scans = sorted(glob.glob(os.path.join(args.bodies, "*", "*_scan_points.wrl")))
     if not scans:
         print(f"no shared bodies in {args.bodies}")
         return 1
-    print(f"{os.cpu_count()} CPUs; cutting schemes A, B, C are not implemented yet: the half torso only")
+    print(f"{os.cpu_count()} CPUs")
     for scan in scans:
-        for name, face in pieces_of(scan):
-            rows, exact = rows_for(face, args.h, args.repeat)
-            print(f"\n{os.path.basename(scan)}: {name}, exact area {exact:.1f} mm^2 "
-                  f"(OCC face.Area {face.Area:.1f}, {100 * (face.Area / exact - 1):+.3f} %)")
-            print_rows(rows)
+        body = load_body(scan)
+        face = half_torso(body)
+        rows, exact = rows_for(face, args.h, args.repeat)
+        print(f"\n{os.path.basename(scan)}: half torso, exact area {exact:.1f} mm^2 "
+              f"(OCC face.Area {face.Area:.1f}, {100 * (face.Area / exact - 1):+.3f} %)")
+        print_rows(rows)
+        built = False
+        for scheme, faces in scheme_pieces(body, args.schemes):
+            built = True
+            size = curvature_size_function(
+                [(f, OccSurface(f.Surface, f.ParameterRange)) for f in faces.values()], args.h)
+            books = {"h": OccEdgeBook(args.h), "curvature": (OccEdgeBook(size), size)}
+            for name, face in faces.items():
+                rows, exact = rows_for(face, args.h, 1, books)
+                print(f"\n{os.path.basename(scan)}: scheme {scheme}, {name}, exact area {exact:.1f} mm^2 "
+                      f"(OCC face.Area {face.Area:.1f}, {100 * (face.Area / exact - 1):+.3f} %)")
+                print_rows(rows)
+        if not built:
+            print("  (no cutting-scheme pieces yet: MTMWorkbench.cad.pieces is missing)")
     return 0
 
 

@@ -39,11 +39,26 @@ def test_mesh_writes_one_obj_per_piece_and_reports_its_quality(tmp_path):
     assert text.returncode == 0 and "half-torso.obj: " in text.stdout and "area error" in text.stdout
 
 
-def test_schemes_are_refused_until_they_exist(tmp_path):
-    run = run_cli("mesh", SAMPLE, "--out", tmp_path / "pieces", "--scheme", "B")
-    assert run.returncode == 2
-    assert run.stderr.strip() == "error: --scheme B: cutting schemes are not implemented yet"
-    assert not (tmp_path / "pieces").exists()
+def test_scheme_pieces_mesh_and_conform_along_seams(tmp_path):
+    from MTMWorkbench.core.readers import read_scan
+
+    out = tmp_path / "B"
+    run = run_cli("mesh", SAMPLE, "--out", out, "--scheme", "B", "--json")
+    assert run.returncode == 0, run.stderr
+    report = json.loads(run.stdout)
+    names = [p["name"] for p in report["pieces"]]
+    assert names == ["front-centre", "front-side", "back-centre", "back-side"]
+    for piece in report["pieces"]:
+        assert piece["min_angle_deg"] >= 20.0, piece["name"]
+        assert piece["percent_min_angle_30"] >= 95.0, piece["name"]
+        assert abs(piece["area_error_pct"]) < 0.05, piece["name"]
+    # Neighbours share their seam nodes exactly: the princess seam between the two fronts.
+    centre = {tuple(p) for p in np.round(read_scan(out / "front-centre.obj").points, 6)}
+    side = {tuple(p) for p in np.round(read_scan(out / "front-side.obj").points, 6)}
+    assert len(centre & side) >= 30
+    unknown = run_cli("mesh", SAMPLE, "--out", tmp_path / "Z", "--scheme", "Z")
+    assert unknown.returncode == 2 and "no scheme 'Z'" in unknown.stderr
+    assert not (tmp_path / "Z").exists()
 
 
 def test_bad_inputs_are_one_line_errors(tmp_path):

@@ -2,8 +2,9 @@
 
 Pipeline: read and prepare the scan, cut its torso sections, skin them with a B-spline
 surface, take the half torso (the subject's right), mesh it with the advancing front
-(:func:`MTMWorkbench.cad.face_mesher.mesh_faces`). Until the cutting schemes exist the
-only piece is the whole half torso, ``half-torso``. Needs FreeCAD (Debian's
+(:func:`MTMWorkbench.cad.face_mesher.mesh_faces`). With ``--scheme`` the pieces of that
+cutting scheme are meshed together (shared seam nodes); without, the whole half torso is
+one piece, ``half-torso``. Needs FreeCAD (Debian's
 freecad-python3) for the B-spline surface.
 """
 
@@ -26,10 +27,13 @@ def add_arguments(parser):
     parser.add_argument("--size", choices=SIZES, default="curvature",
                         help="curvature (default): finer where flat triangles or straight chords would lose "
                              "more than about 0.05 %% of the area; uniform: h everywhere")
-    parser.add_argument("--scheme", metavar="NAME", help="cutting scheme (A, B, C): not implemented yet")
+    parser.add_argument("--scheme", metavar="NAME",
+                        help="cutting scheme (A, B or a scheme file): mesh its pieces, neighbours conforming "
+                             "along their seams (default: the whole half torso as one piece)")
+    parser.add_argument("--landmarks", metavar="FILE", help="JSON landmarks (mm, scan axes) overriding the detected ones")
 
 
-def mesh_scan(scan, out, h=10.0, size="curvature", overrides=None):
+def mesh_scan(scan, out, h=10.0, size="curvature", overrides=None, scheme=None, landmarks_file=None):
     """Mesh the pieces of a scan's torso and write ``<out>/<piece>.obj``; a report as a dict.
 
     Raises
@@ -51,10 +55,15 @@ def mesh_scan(scan, out, h=10.0, size="curvature", overrides=None):
 
     if not h > 0:
         raise MTMError("--h", f"the target edge length must be positive, not {h}")
-    body = load_body(scan, **(overrides or {}))
-    stack = torso_sections(body)
-    face = half_torso_face(skin_sections(stack.points, stack.heights))
-    pieces = {"half-torso": face}
+    if scheme is not None:
+        from MTMWorkbench.cli.pieces import scheme_pieces
+
+        _, _, cut = scheme_pieces(scan, scheme, landmarks_file, **(overrides or {}))
+        pieces = {name: piece["face"] for name, piece in cut.items()}
+    else:
+        body = load_body(scan, **(overrides or {}))
+        stack = torso_sections(body)
+        pieces = {"half-torso": half_torso_face(skin_sections(stack.points, stack.heights))}
     meshes = mesh_faces(list(pieces.values()), h=h, names=list(pieces),
                         size_function="curvature" if size == "curvature" else None)
     os.makedirs(out, exist_ok=True)
@@ -83,9 +92,8 @@ def mesh_scan(scan, out, h=10.0, size="curvature", overrides=None):
 
 
 def run(args):
-    if args.scheme is not None:
-        raise MTMError(f"--scheme {args.scheme}", "cutting schemes are not implemented yet")
-    report = mesh_scan(args.scan, args.out, h=args.h, size=args.size, overrides=scan_overrides(args))
+    report = mesh_scan(args.scan, args.out, h=args.h, size=args.size, overrides=scan_overrides(args),
+                       scheme=args.scheme, landmarks_file=args.landmarks)
     if args.json:
         print(json.dumps(report, indent=1))
         return 0

@@ -1,0 +1,54 @@
+"""Pieces -> conforming meshes -> flat pieces, with the errors of the method's Tables 1 and 2.
+
+Every boundary stretch of every piece (the feature lines, split at landmarks) is a
+structure line: its mesh edges get ``structure_stiffness`` times the fabric's EA, after
+the method's first principle ("the length of key structure lines should be kept the same
+as much as possible").
+"""
+
+import numpy as np
+
+from MTMWorkbench.cad.face_mesher import mesh_faces
+from MTMWorkbench.cad.pieces import build_pieces, load_scheme, stretch_edges
+from MTMWorkbench.core.flattening import flatten
+
+#: Bounds reached by Yang & Zhang (Tables 1 and 2): worst area error and worst
+#: structure-line length error of the 2-D pattern against the 3-D surface, %.
+METHOD_BOUNDS_PCT = {"A": {"area": 0.50, "line": 3.10}, "B": {"area": 0.27, "line": 1.51},
+                     "C": {"area": 0.19, "line": 1.92}}
+
+DEFAULT_STRUCTURE_STIFFNESS = 1000.0
+
+
+def stretch_names(pieces):
+    """OCC edge hash -> 'A-B' landmark-pair name for every boundary stretch of the pieces."""
+    names = {}
+    for piece in pieces.values():
+        cycle = piece["boundary"]
+        for (a, b), edge in zip(zip(cycle, cycle[1:] + cycle[:1]), stretch_edges(piece)):
+            names[edge.hashCode()] = "-".join(sorted((a, b)))
+    return names
+
+
+def flatten_scheme(model, scheme, h=10.0, structure_stiffness=DEFAULT_STRUCTURE_STIFFNESS, pieces=None):
+    """Mesh and flatten a scheme's pieces on a torso model.
+
+    Returns
+    -------
+    dict name -> {"mesh": PieceMesh, "flat": FlatPiece, "lines": {stretch: (length_3d, length_2d)}}
+    """
+    scheme = load_scheme(scheme) if isinstance(scheme, str) else scheme
+    pieces = pieces or build_pieces(model, scheme)
+    meshes = mesh_faces([p["face"] for p in pieces.values()], h=h, names=list(pieces),
+                        size_function="curvature", edge_names=stretch_names(pieces))
+    result = {}
+    for name, mesh in meshes.items():
+        paths = [np.asarray(nodes) for nodes in mesh.boundary_nodes.values()]
+        flat = flatten(mesh.vertices, mesh.triangles, structure_edges=paths, structure_stiffness=structure_stiffness)
+        lines = {}
+        for line, nodes in mesh.boundary_nodes.items():
+            nodes = np.asarray(nodes)
+            lines[line] = (float(np.linalg.norm(np.diff(mesh.vertices[nodes], axis=0), axis=1).sum()),
+                           float(np.linalg.norm(np.diff(flat.uv[nodes], axis=0), axis=1).sum()))
+        result[name] = {"mesh": mesh, "flat": flat, "lines": lines, "piece": pieces[name]}
+    return result

@@ -1,0 +1,30 @@
+"""The patterns of schemes A and B on every shared body, against the method's Tables 1-2."""
+
+import pytest
+
+from conftest import BODY_IDS, body_scan_path, freecad_available, prepared_body
+
+pytestmark = [pytest.mark.freecad, pytest.mark.slow,
+              pytest.mark.skipif(not freecad_available(), reason="FreeCAD not importable")]
+
+
+@pytest.fixture(scope="module", params=BODY_IDS)
+def model(request):
+    from MTMWorkbench.cad.torso_model import build_torso_model
+
+    return build_torso_model(prepared_body(body_scan_path(request.param)))
+
+
+@pytest.mark.parametrize("scheme", ["A", "B"])
+def test_pattern_areas_and_lines_within_the_methods_bounds(model, scheme):
+    from MTMWorkbench.cad.flat_scheme import METHOD_BOUNDS_PCT, flatten_scheme
+
+    bounds = METHOD_BOUNDS_PCT[scheme]
+    for name, result in flatten_scheme(model, scheme).items():
+        flat, mesh = result["flat"], result["mesh"]
+        assert flat.flips == 0, name
+        assert abs(100.0 * mesh.stats["area_error"]) < 0.05, name  # 3-D mesh vs surface
+        assert abs(flat.area_error_pct) <= bounds["area"], name
+        for line, (length_3d, length_2d) in result["lines"].items():
+            error = 100.0 * abs(length_2d - length_3d) / length_3d
+            assert error <= bounds["line"], f"{name} {line}: {error:.2f} %"

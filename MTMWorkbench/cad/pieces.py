@@ -53,8 +53,6 @@ def load_scheme(name):
 
 def uv_of(surface, points, start_uv):
     """Parameters (u, v) of points on a B-spline surface by Newton steps from a start, (n, 2)."""
-    import FreeCAD
-
     result = np.array(start_uv, dtype=float)
     for i, p in enumerate(points):
         u, v = result[i]
@@ -69,7 +67,6 @@ def uv_of(surface, points, start_uv):
             if np.abs(step).max() < 1e-10:
                 break
         result[i] = (u, v)
-    del FreeCAD
     return result
 
 

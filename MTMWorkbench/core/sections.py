@@ -24,7 +24,7 @@ from scipy.spatial import ConvexHull
 
 from MTMWorkbench.core.atomic import atomic_write
 from MTMWorkbench.core.frame import BodyFrame
-from MTMWorkbench.core.torso import ARM_GAP_MM, SIDES, BodyLevels, BodySlicer, lateral_gap
+from MTMWorkbench.core.torso import ARM_GAP_MM, SIDES, BodyLevels, lateral_gap
 from MTMWorkbench.errors import GeometryError, MTMError
 
 #: Angular bins used to sort and de-noise a slab (2 degrees each).

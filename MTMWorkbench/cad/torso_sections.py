@@ -9,6 +9,7 @@ import json
 
 import numpy as np
 
+from MTMWorkbench.cad.proxies import StatelessProxy, property_adder
 from MTMWorkbench.cad.scan_points import body_of
 from MTMWorkbench.cad.view_providers import attach_icon
 from MTMWorkbench.core.measurements import measure
@@ -42,7 +43,7 @@ def section_wires(stack):
     return Part.makeCompound(wires)
 
 
-class TorsoSections:
+class TorsoSections(StatelessProxy):
     """Proxy of the Part::FeaturePython "Torso sections"."""
 
     def __init__(self, obj):
@@ -51,15 +52,7 @@ class TorsoSections:
 
     @staticmethod
     def setup_properties(obj):
-        existing = set(obj.PropertiesList)
-
-        def add(kind, name, group, doc, value=None, read_only=False):
-            if name not in existing:
-                obj.addProperty(kind, name, group, doc)
-                if value is not None:
-                    setattr(obj, name, value)
-            if read_only:
-                obj.setEditorMode(name, 1)
+        add = property_adder(obj)
 
         add("App::PropertyLink", "Scan", "Sections", "Scan points object the sections are cut from")
         add("App::PropertyLength", "Spacing", "Sections", "Distance between sections", 10.0)
@@ -93,19 +86,6 @@ class TorsoSections:
 
     def onDocumentRestored(self, obj):
         self.setup_properties(obj)  # objects saved by older versions gain new properties
-
-    # Python 3.11 + FreeCAD 0.20 save proxies through all four of these.
-    def dumps(self):
-        return None
-
-    def loads(self, state):
-        return None
-
-    def __getstate__(self):
-        return None
-
-    def __setstate__(self, state):
-        return None
 
 
 def stack_of(obj):

@@ -17,6 +17,8 @@ the neckline lies on the surface. The distance report below measures how well th
 import numpy as np
 from scipy.spatial import cKDTree
 
+from MTMWorkbench.cad.proxies import StatelessProxy, property_adder
+
 
 def skin_sections(points, heights):
     """B-spline surface through every section of a stack.
@@ -131,7 +133,7 @@ def distance_report(surface, stack, scan_points):
     return {"all": stats(np.abs(distance)), "outward": stats(outward), "inward": stats(inward)}
 
 
-class TorsoSurface:
+class TorsoSurface(StatelessProxy):
     """Proxy of the Part::FeaturePython "Torso surface" built from a Torso sections object.
 
     Its Shape is the half torso face (``Side``); the whole surface's area and the
@@ -144,15 +146,7 @@ class TorsoSurface:
 
     @staticmethod
     def setup_properties(obj):
-        existing = set(obj.PropertiesList)
-
-        def add(kind, name, group, doc, value=None, read_only=False):
-            if name not in existing:
-                obj.addProperty(kind, name, group, doc)
-                if value is not None:
-                    setattr(obj, name, value)
-            if read_only:
-                obj.setEditorMode(name, 1)
+        add = property_adder(obj)
 
         add("App::PropertyLink", "Sections", "Surface", "Torso sections object the surface is skinned through")
         add("App::PropertyEnumeration", "Side", "Surface", "Half of the torso kept as the pattern surface")
@@ -190,18 +184,6 @@ class TorsoSurface:
 
     def onDocumentRestored(self, obj):
         self.setup_properties(obj)
-
-    def dumps(self):
-        return None
-
-    def loads(self, state):
-        return None
-
-    def __getstate__(self):
-        return None
-
-    def __setstate__(self, state):
-        return None
 
 
 def make_torso_surface(doc, sections_obj, side="right", name="TorsoSurface"):

@@ -220,8 +220,7 @@ def region_area(model):
     outside the armhole, mm^2 (what a scheme's pieces must add up to)."""
     builder = PieceBuilder(model)
     outer, _ = builder.boundary("outline", ["FNP", "FWP", "SWP", "BWP", "BNP", "SNP"], "region")
-    hole, _ = builder.boundary("armhole", ["SP", "SXP"], "region",
-                               {"SP-SXP": "SP-SXP-front", "SXP-SP": "SP-SXP-back"})
+    hole, _ = builder.boundary("armhole", ["SP", "FAP", "SXP", "BAP"], "region")
     faces = builder.faces({"outline": (outer, None), "armhole": (hole, None)}, "region", sew=False)
     return surface_area(faces["outline"]) - surface_area(faces["armhole"])
 

@@ -1,0 +1,119 @@
+"""The pattern: pattern pieces laid out in the plane (mm), ready for the file writers."""
+
+from dataclasses import dataclass, field
+from typing import Dict, List, Tuple
+
+import numpy as np
+
+
+@dataclass
+class Notch:
+    """A notch (balance mark) on the net line.
+
+    Attributes
+    ----------
+    point : ndarray, shape (2,)
+        Where the notch sits on the net line (mm).
+    direction : ndarray, shape (2,)
+        Unit vector from the net line outwards, across the seam allowance.
+    name : str
+        What it marks: a landmark (``"BP"``) or a seam end (``"side:SXP"``).
+    """
+
+    point: np.ndarray
+    direction: np.ndarray
+    name: str = ""
+
+
+@dataclass
+class PatternPiece:
+    """One flat piece as a pattern maker draws it.
+
+    All coordinates are mm in the pattern plane, in the piece's own frame until
+    :func:`MTMWorkbench.pattern.layout.layout` places it.
+
+    Attributes
+    ----------
+    name : str
+        Stable piece name from the scheme (``"front"``, ``"back-side"``...).
+    net : ndarray, shape (n, 2)
+        The net (sew) line, a closed polygon, counter-clockwise, first point not repeated.
+    cut : ndarray, shape (m, 2)
+        The cut line: ``net`` offset outwards by ``seam_allowance`` (equal to ``net`` when
+        the allowance is 0). Closed, counter-clockwise, first point not repeated.
+    seam_allowance : float
+        mm.
+    stretches : dict str -> ndarray, shape (k, 2)
+        The net line split at the landmarks: boundary stretch name (``"SNP-SP"``, the two
+        landmark names sorted) -> polyline along the net line.
+    internal_lines : dict str -> ndarray, shape (k, 2)
+        Feature lines inside the piece (construction lines), polylines.
+    landmarks : dict str -> ndarray, shape (2,)
+        Landmarks on or inside the piece.
+    grain : ndarray, shape (2, 2)
+        The grain line, from its first to its second point.
+    notches : list of Notch
+    fold : str or None
+        The stretch laid on the fold of the fabric (centre front / centre back), if any.
+    cut_count : int
+        How many to cut (1 on the fold, else 2 for a pair).
+    label : list of str
+        Text lines: piece name, scheme, body, size data.
+    """
+
+    name: str
+    net: np.ndarray
+    cut: np.ndarray
+    seam_allowance: float = 0.0
+    stretches: Dict[str, np.ndarray] = field(default_factory=dict)
+    internal_lines: Dict[str, np.ndarray] = field(default_factory=dict)
+    landmarks: Dict[str, np.ndarray] = field(default_factory=dict)
+    grain: np.ndarray = field(default_factory=lambda: np.zeros((2, 2)))
+    notches: List[Notch] = field(default_factory=list)
+    fold: str = None
+    cut_count: int = 2
+    label: List[str] = field(default_factory=list)
+
+    def transformed(self, rotation, offset):
+        """A copy moved by ``p -> rotation @ p + offset`` (rotation (2, 2), offset (2,))."""
+        rotation = np.asarray(rotation, dtype=float)
+        offset = np.asarray(offset, dtype=float)
+
+        def move(points):
+            return np.asarray(points, dtype=float) @ rotation.T + offset
+
+        return PatternPiece(
+            name=self.name, net=move(self.net), cut=move(self.cut), seam_allowance=self.seam_allowance,
+            stretches={k: move(v) for k, v in self.stretches.items()},
+            internal_lines={k: move(v) for k, v in self.internal_lines.items()},
+            landmarks={k: move(v) for k, v in self.landmarks.items()},
+            grain=move(self.grain),
+            notches=[Notch(move(n.point), np.asarray(n.direction, dtype=float) @ rotation.T, n.name)
+                     for n in self.notches],
+            fold=self.fold, cut_count=self.cut_count, label=list(self.label))
+
+    def bounds(self):
+        """(xmin, ymin, xmax, ymax) of the cut line, mm."""
+        return (*self.cut.min(axis=0), *self.cut.max(axis=0))
+
+
+@dataclass
+class Pattern:
+    """The pieces of one scheme, laid out without overlap (mm).
+
+    Attributes
+    ----------
+    pieces : list of PatternPiece
+    scheme : str
+    body : str
+        Name of the scan the pattern was made from.
+    """
+
+    pieces: List[PatternPiece]
+    scheme: str = ""
+    body: str = ""
+
+    def bounds(self) -> Tuple[float, float, float, float]:
+        """(xmin, ymin, xmax, ymax) over every piece's cut line, mm."""
+        boxes = np.array([p.bounds() for p in self.pieces])
+        return (boxes[:, 0].min(), boxes[:, 1].min(), boxes[:, 2].max(), boxes[:, 3].max())

@@ -1,0 +1,488 @@
+"""Accuracy report of one cutting scheme: the method's Tables 1 and 2 for our own patterns.
+
+A report is a plain dict (JSON-ready) that other tools read; its shape is fixed::
+
+    {"scan": "...", "scheme": "B",
+     "pieces": [{"name": "front", "area_surface_mm2": ..., "area_mesh_mm2": ...,
+                 "area_pattern_mm2": ..., "triangles": ..., "strain_rms_pct": ...,
+                 "strain_max_pct": ...}],
+     "curves": [{"name": "FNP-FWP", "piece": "front", "length_3d_mm": ..., "length_2d_mm": ...}],
+     "seams":  [{"name": "side", "a": "front", "b": "back", "length_a_mm": ..., "length_b_mm": ...}],
+     "bounds": {"area": 0.27, "line": 1.51} or None,
+     "units": "mm", "created_by": "MTM Workbench 0.1.0"}
+
+Everything is stored in mm and mm^2; the Markdown tables show cm and cm^2 as the paper does
+(Yang & Zhang, Tables 1 and 2). Errors are always the 2-D pattern (or the 3-D mesh) against
+the 3-D surface, ``100 (x - surface) / surface`` %. A bound is met when the error rounded to
+0.01 % (the precision of the bounds and of the tables) is at most the bound: the paper's own
+worst values (e.g. scheme C's SNP-FNP, -1.9247 % against its bound 1.92 %) then meet the
+paper's bounds. ``tests/test_accuracy.py`` compares unrounded values, so the two can differ
+within 0.005 % of a bound.
+
+Pure Python: no FreeCAD, no numpy needed (numpy scalars are accepted and converted).
+"""
+
+import csv
+import json
+import math
+import numbers
+
+from MTMWorkbench import __version__
+from MTMWorkbench.core.atomic import atomic_write
+from MTMWorkbench.errors import MTMError
+
+#: A seam whose two flat sides differ by more than this (mm) cannot be sewn flat without easing.
+SEAM_EASE_LIMIT_MM = 1.0
+
+PIECE_NUMBERS = ("area_surface_mm2", "area_mesh_mm2", "area_pattern_mm2", "strain_rms_pct", "strain_max_pct")
+CURVE_NUMBERS = ("length_3d_mm", "length_2d_mm")
+SEAM_NUMBERS = ("length_a_mm", "length_b_mm")
+#: Quantities an error % is taken against: zero would make it undefined.
+REFERENCE_KEYS = ("area_surface_mm2", "length_3d_mm")
+
+CSV_COLUMNS = ("scan", "scheme", "table", "name", "piece", "a", "b",
+               "area_surface_mm2", "area_mesh_mm2", "area_pattern_mm2",
+               "mesh_error_mm2", "mesh_error_pct", "pattern_error_mm2", "pattern_error_pct",
+               "within_area_bound", "triangles", "strain_rms_pct", "strain_max_pct",
+               "length_3d_mm", "length_2d_mm", "length_error_mm", "length_error_pct", "within_line_bound",
+               "length_a_mm", "length_b_mm", "difference_mm", "needs_easing")
+
+
+# --------------------------------------------------------------------------- validation
+
+def _number(value, where, label, positive=False):
+    """``value`` as a finite non-negative (or positive) float, or MTMError naming ``label``."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise MTMError(where, f"{label} is {value!r}, expected a number")
+    value = float(value)
+    if not math.isfinite(value):
+        raise MTMError(where, f"{label} is {value!r}, expected a finite number")
+    if positive and value <= 0.0:
+        raise MTMError(where, f"{label} is {value!r}, expected a positive number")
+    if value < 0.0:
+        raise MTMError(where, f"{label} is {value!r}, expected a non-negative number")
+    return value
+
+
+def _count(value, where, label):
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < 0:
+        raise MTMError(where, f"{label} is {value!r}, expected a non-negative integer")
+    return int(value)
+
+
+def _name(value, where, label):
+    if not isinstance(value, str) or not value.strip():
+        raise MTMError(where, f"{label} is {value!r}, expected a non-empty name")
+    return value
+
+
+def _entry(entry, where, table, index, names, numbers_, counts=()):
+    """One row of ``table`` checked and normalised; extra keys are kept as they are."""
+    label = f"{table}[{index}]"
+    if not isinstance(entry, dict):
+        raise MTMError(where, f"{label} is {type(entry).__name__}, expected an object")
+    missing = [key for key in names + numbers_ + counts if key not in entry]
+    if missing:
+        raise MTMError(where, f"{label} lacks {', '.join(missing)}")
+    row = dict(entry)
+    for key in names:
+        row[key] = _name(entry[key], where, f"{label}.{key}")
+    label = f"{table}[{index}] {row['name']!r}"
+    for key in numbers_:
+        row[key] = _number(entry[key], where, f"{label}.{key}", positive=key in REFERENCE_KEYS)
+    for key in counts:
+        row[key] = _count(entry[key], where, f"{label}.{key}")
+    return row
+
+
+def _list(value, where, table):
+    if not isinstance(value, (list, tuple)):
+        raise MTMError(where, f"{table} is {type(value).__name__}, expected a list")
+    return value
+
+
+def _unique(keys, where, what):
+    seen = set()
+    for key in keys:
+        if key in seen:
+            raise MTMError(where, f"{what} {key!r} appears twice")
+        seen.add(key)
+
+
+def _bounds(bounds, where):
+    if bounds is None:
+        return None
+    if not isinstance(bounds, dict) or set(bounds) != {"area", "line"}:
+        raise MTMError(where, f"bounds is {bounds!r}, expected {{'area': %, 'line': %}}")
+    return {key: _number(bounds[key], where, f"bounds.{key}") for key in ("area", "line")}
+
+
+def _validated(report, where):
+    """A normalised copy of ``report`` (floats, ints), or MTMError(where, one line)."""
+    if not isinstance(report, dict):
+        raise MTMError(where, f"the report is {type(report).__name__}, expected an object")
+    missing = [key for key in ("scan", "scheme", "pieces", "curves", "seams") if key not in report]
+    if missing:
+        raise MTMError(where, f"the report lacks {', '.join(missing)}")
+    if report.get("units", "mm") != "mm":
+        raise MTMError(where, f"units is {report['units']!r}, expected 'mm'")
+    out = dict(report)
+    out["scan"] = _name(report["scan"], where, "scan")
+    out["scheme"] = _name(report["scheme"], where, "scheme")
+    out["bounds"] = _bounds(report.get("bounds"), where)
+
+    pieces = [_entry(entry, where, "pieces", i, ("name",), PIECE_NUMBERS, ("triangles",))
+              for i, entry in enumerate(_list(report["pieces"], where, "pieces"))]
+    if not pieces:
+        raise MTMError(where, "the report has no pieces")
+    _unique([p["name"] for p in pieces], where, "piece")
+    piece_names = {p["name"] for p in pieces}
+
+    curves = [_entry(entry, where, "curves", i, ("name", "piece"), CURVE_NUMBERS)
+              for i, entry in enumerate(_list(report["curves"], where, "curves"))]
+    seams = [_entry(entry, where, "seams", i, ("name", "a", "b"), SEAM_NUMBERS)
+             for i, entry in enumerate(_list(report["seams"], where, "seams"))]
+    _unique([(c["name"], c["piece"]) for c in curves], where, "curve (name, piece)")
+    _unique([s["name"] for s in seams], where, "seam")
+    for table, rows, keys in (("curve", curves, ("piece",)), ("seam", seams, ("a", "b"))):
+        for row in rows:
+            for key in keys:
+                if row[key] not in piece_names:
+                    raise MTMError(where, f"{table} {row['name']!r}.{key} is {row[key]!r}, not a piece of the report")
+    out["pieces"], out["curves"], out["seams"] = pieces, curves, seams
+    return out
+
+
+def make_report(scan, scheme, pieces, curves, seams, bounds=None):
+    """Build and validate the report of one scheme.
+
+    Parameters
+    ----------
+    scan : str
+        The scan the pattern was made from (path or body id).
+    scheme : str
+        Cutting scheme name (``"A"``, ``"B"``...).
+    pieces : sequence of dict
+        Per piece: ``name``; ``area_surface_mm2`` (3-D surface, > 0), ``area_mesh_mm2``
+        (3-D mesh), ``area_pattern_mm2`` (2-D pattern), mm^2; ``triangles`` (int);
+        ``strain_rms_pct``, ``strain_max_pct`` (edge strain of the flattening, %).
+    curves : sequence of dict
+        Per structure curve: ``name``, ``piece`` (a piece name), ``length_3d_mm`` (on the
+        surface, > 0), ``length_2d_mm`` (on the pattern).
+    seams : sequence of dict
+        Per seam: ``name``, ``a`` and ``b`` (the two piece names), ``length_a_mm`` and
+        ``length_b_mm`` (the seam's flat length on each piece).
+    bounds : dict or None
+        The method's bounds for this scheme, ``{"area": %, "line": %}`` (worst area error
+        and worst line error the method reached, e.g. ``METHOD_BOUNDS_PCT["B"]``).
+
+    Returns
+    -------
+    dict
+        The report (see the module docstring), numbers as float (``triangles`` int).
+
+    Raises
+    ------
+    MTMError
+        ``"report: <problem>"`` on a missing key, an empty name, a non-finite or negative
+        number, a zero reference (surface area, 3-D length), a duplicate name or a curve or
+        seam naming a piece the report lacks.
+    """
+    report = {"scan": scan, "scheme": scheme, "pieces": list(pieces), "curves": list(curves),
+              "seams": list(seams), "bounds": bounds, "units": "mm",
+              "created_by": f"MTM Workbench {__version__}"}
+    return _validated(report, "report")
+
+
+# --------------------------------------------------------------------------- derived numbers
+
+def _error(value, reference):
+    return value - reference, 100.0 * (value - reference) / reference
+
+
+def _within(error_pct, bound):
+    """``|error| <= bound`` at the bounds' precision (0.01 %), the precision the tables show."""
+    return None if bound is None else abs(round(error_pct, 2)) <= bound
+
+
+def _with_area_errors(areas):
+    """``areas`` plus the mesh's and the pattern's error against the surface (mm^2 and %)."""
+    row = dict(areas)
+    for kind in ("mesh", "pattern"):
+        row[f"{kind}_error_mm2"], row[f"{kind}_error_pct"] = _error(areas[f"area_{kind}_mm2"],
+                                                                    areas["area_surface_mm2"])
+    return row
+
+
+def _derive(report):
+    """The report's rows with every error computed (mm, mm^2, %), plus totals and worst items."""
+    bounds = report.get("bounds") or {}
+    area_bound, line_bound = bounds.get("area"), bounds.get("line")
+    pieces = []
+    for p in report["pieces"]:
+        row = _with_area_errors(p)
+        row["within_area_bound"] = _within(row["pattern_error_pct"], area_bound)
+        pieces.append(row)
+    total = _with_area_errors({key: math.fsum(p[key] for p in report["pieces"])
+                               for key in ("area_surface_mm2", "area_mesh_mm2", "area_pattern_mm2")})
+    curves = []
+    for c, label in zip(report["curves"], _curve_labels(report["curves"])):
+        row = dict(c, label=label)
+        row["length_error_mm"], row["length_error_pct"] = _error(c["length_2d_mm"], c["length_3d_mm"])
+        row["within_line_bound"] = _within(row["length_error_pct"], line_bound)
+        curves.append(row)
+    seams = []
+    for s in report["seams"]:
+        row = dict(s)
+        row["difference_mm"] = s["length_a_mm"] - s["length_b_mm"]
+        row["needs_easing"] = abs(row["difference_mm"]) > SEAM_EASE_LIMIT_MM
+        seams.append(row)
+    within = (None if area_bound is None else
+              all(p["within_area_bound"] for p in pieces) and all(c["within_line_bound"] for c in curves))
+    return {"pieces": pieces, "total": total, "curves": curves, "seams": seams,
+            "area_bound": area_bound, "line_bound": line_bound, "within": within,
+            "worst_area": max(pieces, key=lambda r: abs(r["pattern_error_pct"])),
+            "worst_line": max(curves, key=lambda r: abs(r["length_error_pct"]), default=None),
+            "worst_seam": max(seams, key=lambda r: abs(r["difference_mm"]), default=None)}
+
+
+def _curve_labels(curves):
+    """Curve label per row: its name, or ``"name (piece)"`` when the name is on several pieces."""
+    counts = {}
+    for c in curves:
+        counts[c["name"]] = counts.get(c["name"], 0) + 1
+    return [c["name"] if counts[c["name"]] == 1 else f"{c['name']} ({c['piece']})" for c in curves]
+
+
+def _share(error_pct, bound):
+    """How many times its bound an error is, so that an area and a line error compare."""
+    return abs(error_pct) / bound if bound > 0 else math.inf
+
+
+def verdict(report):
+    """One line: within the method's Table 1/2 bounds or not, naming the worst item."""
+    d = _derive(_validated(report, "report"))
+    area, line = d["worst_area"], d["worst_line"]
+    worst = (f"worst area {area['name']} {_signed(area['pattern_error_pct'])} %, worst line "
+             + ("(no curves)" if line is None else f"{line['label']} {_signed(line['length_error_pct'])} %"))
+    if d["area_bound"] is None:
+        return f"No method bounds given for scheme {report['scheme']}: {worst}."
+    bounds = f"scheme {report['scheme']} (area {d['area_bound']:.2f} %, line {d['line_bound']:.2f} %)"
+    outside = [(_share(p["pattern_error_pct"], d["area_bound"]),
+                f"area {p['name']} {_signed(p['pattern_error_pct'])} % > {d['area_bound']:.2f} %")
+               for p in d["pieces"] if not p["within_area_bound"]]
+    outside += [(_share(c["length_error_pct"], d["line_bound"]),
+                 f"line {c['label']} {_signed(c['length_error_pct'])} % > {d['line_bound']:.2f} %")
+                for c in d["curves"] if not c["within_line_bound"]]
+    if not outside:
+        return f"Within the method's Table 1/2 bounds for {bounds}: {worst}."
+    count = f"{len(outside)} item{'s' if len(outside) > 1 else ''}"
+    return f"Outside the method's Table 1/2 bounds for {bounds}: {count} outside, worst {max(outside)[1]}."
+
+
+# --------------------------------------------------------------------------- formatting
+
+def _signed(value, digits=2):
+    """``+1.23`` / ``-1.23``; a value that rounds to zero prints ``0.00`` (no ``-0.00``)."""
+    text = f"{value:+.{digits}f}"
+    return text[1:] if float(text) == 0.0 else text
+
+
+def _cell(text):
+    return str(text).replace("|", "\\|")
+
+
+def _table(header, rows, text_columns=1):
+    """Markdown table; the first ``text_columns`` columns align left, the numbers right."""
+    lines = ["| " + " | ".join(_cell(h) for h in header) + " |",
+             "|" + "|".join(" --- " if i < text_columns else " ---: " for i in range(len(header))) + "|"]
+    lines += ["| " + " | ".join(_cell(c) for c in row) + " |" for row in rows]
+    return lines
+
+
+def _yes_no(flag):
+    return "-" if flag is None else ("yes" if flag else "no")
+
+
+def _area_row(label, row):
+    return [label, f"{row['area_surface_mm2'] / 100:.3f}", f"{row['area_mesh_mm2'] / 100:.3f}",
+            f"{row['area_pattern_mm2'] / 100:.3f}",
+            f"{_signed(row['mesh_error_mm2'] / 100, 3)} ({_signed(row['mesh_error_pct'])})",
+            f"{_signed(row['pattern_error_mm2'] / 100, 3)} ({_signed(row['pattern_error_pct'])})"]
+
+
+def report_markdown(report):
+    """The report as Markdown text (the body of :func:`write_report_md`)."""
+    report = _validated(report, "report")
+    d = _derive(report)
+    bounds = ("none given" if d["area_bound"] is None else
+              f"area {d['area_bound']:.2f} %, line {d['line_bound']:.2f} %")
+    lines = [f"# Pattern report: scheme {report['scheme']}", "",
+             f"Scan: `{report['scan']}`. Method's bounds for this scheme (Yang & Zhang, Tables 1 and 2): "
+             f"{bounds}.", "", f"**Verdict.** {verdict(report)}", "",
+             "## Table 1. Areas of the 3D surface, 3D mesh and 2D pattern", "",
+             "Errors are against the 3D surface, cm² (%)."
+             + ("" if d["area_bound"] is None else f" Within bound: |pattern error| to 0.01 % at most {d['area_bound']:.2f} %."),
+             ""]
+    header = ["Piece", "3D surface, cm²", "3D mesh, cm²", "2D pattern, cm²", "Mesh error, cm² (%)",
+              "Pattern error, cm² (%)", "Within area bound"]
+    rows = [_area_row(p["name"], p) + [_yes_no(p["within_area_bound"])] for p in d["pieces"]]
+    rows.append(_area_row("**Total**", d["total"]) + [""])
+    lines += _table(header, rows)
+    lines += ["", "## Table 2. Lengths of the structure curves on the 3D surface and the 2D pattern", "",
+              "Error = (2D - 3D) / 3D."
+              + ("" if d["line_bound"] is None else f" Within bound: |error| to 0.01 % at most {d['line_bound']:.2f} %."), ""]
+    rows = [[c["name"], c["piece"], f"{c['length_3d_mm'] / 10:.2f}", f"{c['length_2d_mm'] / 10:.2f}",
+             _signed(c["length_error_pct"]), _yes_no(c["within_line_bound"])] for c in d["curves"]]
+    lines += (_table(["Curve", "Piece", "3D surface, cm", "2D pattern, cm", "Error, %", "Within line bound"], rows, 2)
+              if rows else ["No curves."])
+    lines += ["", "## Seams", "",
+              f"Flat length of each side; a seam whose sides differ by more than {SEAM_EASE_LIMIT_MM:g} mm "
+              "cannot be sewn flat without easing.", ""]
+    rows = [[s["name"], s["a"], s["b"], f"{s['length_a_mm']:.2f}", f"{s['length_b_mm']:.2f}",
+             _signed(s["difference_mm"]), "**needs easing**" if s["needs_easing"] else "ok"] for s in d["seams"]]
+    lines += (_table(["Seam", "Side a", "Side b", "Length a, mm", "Length b, mm", "a - b, mm", "Sewn flat"], rows, 3)
+              if rows else ["No seams."])
+    lines += ["", "## Strain of the flattening", "",
+              "Edge strain (2D - 3D) / 3D of the mesh edges: length-weighted RMS and largest absolute value.", ""]
+    rows = [[p["name"], str(p["triangles"]), f"{p['strain_rms_pct']:.2f}", f"{p['strain_max_pct']:.2f}"]
+            for p in report["pieces"]]
+    lines += _table(["Piece", "Triangles", "RMS strain, %", "Max strain, %"], rows)
+    return "\n".join(lines) + "\n"
+
+
+def _column_labels(reports):
+    schemes = [r["scheme"] for r in reports]
+    return [r["scheme"] if schemes.count(r["scheme"]) == 1 else f"{r['scheme']} ({r['scan']})" for r in reports]
+
+
+def _curve_cell(curve):
+    """``"33.88 → 34.93 (+3.10 %)"``: 3-D -> 2-D length in cm (error); ``*`` when outside the bound."""
+    if curve is None:
+        return "-"
+    text = (f"{curve['length_3d_mm'] / 10:.2f} → {curve['length_2d_mm'] / 10:.2f} "
+            f"({_signed(curve['length_error_pct'])} %)")
+    return text + ("" if curve["within_line_bound"] in (None, True) else " *")
+
+
+def _seam_cell(seam):
+    if seam is None:
+        return "-"
+    return (f"{_signed(seam['difference_mm'])} ({seam['name']})"
+            + (" needs easing" if seam["needs_easing"] else ""))
+
+
+def comparison_markdown(reports):
+    """Schemes side by side as Markdown text (the body of :func:`write_comparison_md`)."""
+    reports = [_validated(r, f"reports[{i}]") for i, r in enumerate(reports)]
+    if not reports:
+        raise MTMError("comparison", "no reports to compare")
+    derived = [_derive(r) for r in reports]
+    header = ["", *_column_labels(reports)]
+    rows = [["Scan", *(f"`{r['scan']}`" for r in reports)],
+            ["Pieces", *(str(len(r["pieces"])) for r in reports)],
+            ["Triangles", *(str(sum(p["triangles"] for p in r["pieces"])) for r in reports)]]
+    for label, key in (("3D surface, cm²", "area_surface_mm2"), ("3D mesh, cm²", "area_mesh_mm2"),
+                       ("2D pattern, cm²", "area_pattern_mm2")):
+        rows.append([label, *(f"{d['total'][key] / 100:.3f}" for d in derived)])
+    for label, key in (("Mesh error, cm² (%)", "mesh"), ("Pattern error, cm² (%)", "pattern")):
+        rows.append([label, *(f"{_signed(d['total'][key + '_error_mm2'] / 100, 3)} "
+                              f"({_signed(d['total'][key + '_error_pct'])})" for d in derived)])
+    rows.append(["Worst piece area error, %", *(f"{_signed(d['worst_area']['pattern_error_pct'])} "
+                                                f"({d['worst_area']['name']})" for d in derived)])
+    # One row per curve label, in order of first appearance across the schemes.
+    cells = [{c["label"]: c for c in d["curves"]} for d in derived]
+    labels = list(dict.fromkeys(label for by_label in cells for label in by_label))
+    rows += [[f"{label}, cm", *(_curve_cell(by_label.get(label)) for by_label in cells)] for label in labels]
+    rows.append(["Worst seam difference, mm", *(_seam_cell(d["worst_seam"]) for d in derived)])
+    rows.append(["Method's bounds area / line, %",
+                 *("-" if d["area_bound"] is None else f"{d['area_bound']:.2f} / {d['line_bound']:.2f}"
+                   for d in derived)])
+    rows.append(["Within the bounds", *(_yes_no(d["within"]) for d in derived)])
+    lines = ["# Cutting schemes compared", "",
+             "Areas are the totals over each scheme's pieces; errors are against the 3D surface. "
+             "A curve cell is 3D → 2D length in cm (error %); `*` marks an error outside the scheme's "
+             "line bound; `-`: the scheme has no such curve.", ""]
+    lines += _table(header, rows)
+    lines += ["", *(f"- {label}: {verdict(r)}" for label, r in zip(header[1:], reports))]
+    return "\n".join(lines) + "\n"
+
+
+# --------------------------------------------------------------------------- files
+
+def write_report_json(report, path):
+    """Write the validated report as JSON (UTF-8, indented); numbers in mm, mm^2 and %."""
+    report = _validated(report, "report")
+    try:
+        text = json.dumps(report, indent=1, ensure_ascii=False, allow_nan=False)
+    except (TypeError, ValueError) as error:
+        raise MTMError(path, f"cannot write the report as JSON: {error}") from None
+    with atomic_write(path, "w", encoding="utf-8") as handle:
+        handle.write(text + "\n")
+
+
+def _csv_value(value):
+    if value is None:
+        return ""
+    if isinstance(value, bool):
+        return "yes" if value else "no"
+    return value  # floats print as Python's shortest exact text (repr)
+
+
+def report_csv_rows(report):
+    """The CSV rows as dicts over :data:`CSV_COLUMNS`: pieces, then curves, then seams."""
+    report = _validated(report, "report")
+    d = _derive(report)
+    base = {"scan": report["scan"], "scheme": report["scheme"]}
+    rows = [{**row, **base, "table": table} for table in ("piece", "curve", "seam") for row in d[table + "s"]]
+    return [{key: _csv_value(row.get(key)) for key in CSV_COLUMNS} for row in rows]
+
+
+def write_report_csv(report, path):
+    """Write one CSV table: a ``table`` column (piece / curve / seam) and every error computed."""
+    rows = report_csv_rows(report)
+    with atomic_write(path, "w", encoding="utf-8", newline="") as handle:
+        writer = csv.DictWriter(handle, fieldnames=CSV_COLUMNS)
+        writer.writeheader()
+        writer.writerows(rows)
+
+
+def write_report_md(report, path):
+    """Write the Markdown report: Tables 1 and 2, seams, strain and the verdict."""
+    text = report_markdown(report)
+    with atomic_write(path, "w", encoding="utf-8") as handle:
+        handle.write(text)
+
+
+def write_comparison_md(reports, path):
+    """Write the schemes side by side (columns) as Markdown, like the method's Table 2."""
+    text = comparison_markdown(reports)
+    with atomic_write(path, "w", encoding="utf-8") as handle:
+        handle.write(text)
+
+
+def _reject_constant(name):
+    raise ValueError(f"{name} is not a number JSON allows")
+
+
+def read_report_json(path):
+    """Read and validate a report written by :func:`write_report_json`.
+
+    Raises
+    ------
+    MTMError
+        ``"<path>: <problem>"`` (one line) when the file cannot be read, is not JSON or is
+        not a report of the right shape.
+    """
+    try:
+        with open(path, encoding="utf-8") as handle:
+            data = json.load(handle, parse_constant=_reject_constant)
+    except OSError as error:
+        raise MTMError(path, f"cannot read: {error.strerror or error}") from None
+    except UnicodeDecodeError as error:
+        raise MTMError(path, f"not UTF-8 text: {error.reason} at byte {error.start}") from None
+    except json.JSONDecodeError as error:
+        raise MTMError(path, f"not JSON: {error.msg} at line {error.lineno} column {error.colno}") from None
+    except ValueError as error:
+        raise MTMError(path, f"not a report: {error}") from None
+    return _validated(data, path)

@@ -1,0 +1,378 @@
+"""A flat mesh piece -> a :class:`~MTMWorkbench.pattern.types.PatternPiece`.
+
+The net (sew) line is the piece's outer boundary, chained from its boundary stretches in
+the order of its landmark cycle; the cut line is the net line offset outwards by the seam
+allowance (shapely, mitred corners); the grain line, internal lines, landmarks and notches
+are carried from 3D into the plane through the flattened mesh. Entry point:
+:func:`pattern_piece`. Units are millimetres.
+"""
+
+import numpy as np
+from scipy.spatial import cKDTree
+from shapely.geometry import LineString, Point, Polygon, JOIN_STYLE
+from shapely.geometry.polygon import orient
+
+from MTMWorkbench.errors import GeometryError
+from MTMWorkbench.pattern.types import Notch, PatternPiece
+
+#: Mitre limit of the seam-allowance corners (mitre length / allowance): a right angle is
+#: mitred in full (sqrt 2), corners sharper than about 60 degrees are bevelled.
+MITRE_LIMIT = 2.0
+#: The grain line spans this fraction of the piece's extent along the grain.
+GRAIN_FRACTION = 0.6
+#: A point mapped within this distance (mm) of the net line is on it: it becomes a notch.
+NOTCH_TOLERANCE = 0.5
+#: A 3D point (landmark, internal-line point) farther than this (mm) from the mesh is not
+#: on the piece.
+OFF_MESH_TOLERANCE = 5.0
+
+
+def stretch_name(a, b):
+    """Name of the boundary stretch between landmarks ``a`` and ``b``: ``"A-B"``, sorted."""
+    return "-".join(sorted((a, b)))
+
+
+def _oriented_stretches(where, boundary_paths, corners):
+    """The stretches as vertex-index paths, each running from ``corners[i]`` to ``corners[i+1]``."""
+    names = [stretch_name(a, b) for a, b in zip(corners, corners[1:] + corners[:1])]
+    if len(set(names)) != len(names):
+        raise GeometryError(where, f"the corner cycle {'-'.join(corners)} names a stretch twice")
+    paths = []
+    for name in names:
+        if name not in boundary_paths:
+            raise GeometryError(where, f"no boundary path for the stretch {name} "
+                                f"(known: {', '.join(sorted(boundary_paths)) or 'none'})")
+        path = np.asarray(boundary_paths[name]).astype(np.int64).ravel()
+        if len(path) < 2:
+            raise GeometryError(where, f"the boundary path {name} has fewer than 2 vertices")
+        paths.append(path)
+    # The first stretch's direction is the one whose start is an end of the last stretch
+    # and whose end is an end of the second one.
+    ends_before, ends_after = {paths[-1][0], paths[-1][-1]}, {paths[1][0], paths[1][-1]}
+    first = paths[0]
+    if not (first[0] in ends_before and first[-1] in ends_after):
+        first = first[::-1]
+    if not (first[0] in ends_before and first[-1] in ends_after):
+        raise GeometryError(where, f"the boundary path {names[0]} does not chain to "
+                            f"{names[-1]} and {names[1]} (no shared end vertex)")
+    oriented = [first]
+    for name, path in zip(names[1:], paths[1:]):
+        if path[-1] == oriented[-1][-1]:
+            path = path[::-1]
+        if path[0] != oriented[-1][-1]:
+            raise GeometryError(where, f"the boundary path {name} does not start where "
+                                f"the path before it ends (vertex {oriented[-1][-1]})")
+        oriented.append(path)
+    if oriented[-1][-1] != oriented[0][0]:
+        raise GeometryError(where, f"the boundary paths do not close: {names[-1]} ends at "
+                            f"vertex {oriented[-1][-1]}, {names[0]} starts at {oriented[0][0]}")
+    return names, oriented
+
+
+def _signed_area(points):
+    """Shoelace area of a closed polygon (n, 2), positive when counter-clockwise."""
+    x, y = points[:, 0], points[:, 1]
+    return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(np.roll(x, -1), y))
+
+
+def _closest_on_triangles(points, a, b, c):
+    """Closest point of triangle (a, b, c) to each point, all of shape (k, 3).
+
+    Returns
+    -------
+    barycentric : ndarray, shape (k, 3)
+        Weights of a, b, c of the closest point.
+    distance : ndarray, shape (k,)
+    """
+    e1, e2, w = b - a, c - a, points - a
+    g11, g12, g22 = (np.einsum("ij,ij->i", p, q) for p, q in ((e1, e1), (e1, e2), (e2, e2)))
+    r1, r2 = np.einsum("ij,ij->i", e1, w), np.einsum("ij,ij->i", e2, w)
+    det = g11 * g22 - g12 * g12
+    with np.errstate(divide="ignore", invalid="ignore"):
+        s, t = (g22 * r1 - g12 * r2) / det, (g11 * r2 - g12 * r1) / det
+    inside = (s >= 0) & (t >= 0) & (s + t <= 1)
+    options = [np.stack([1 - s - t, s, t], axis=1)]
+    distances = [np.where(inside, np.linalg.norm(w - s[:, None] * e1 - t[:, None] * e2, axis=1),
+                          np.inf)]
+    # Outside the triangle (or degenerate) the closest point is on one of its sides.
+    for i, j, start, end in ((0, 1, a, b), (1, 2, b, c), (2, 0, c, a)):
+        side = end - start
+        length2 = np.einsum("ij,ij->i", side, side)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            u = np.clip(np.einsum("ij,ij->i", points - start, side) / length2, 0.0, 1.0)
+        u = np.where(length2 > 0, u, 0.0)
+        weights = np.zeros((len(points), 3))
+        weights[:, i], weights[:, j] = 1.0 - u, u
+        options.append(weights)
+        distances.append(np.linalg.norm(points - start - u[:, None] * side, axis=1))
+    best = np.argmin(np.stack(distances, axis=1), axis=1)
+    rows = np.arange(len(points))
+    return np.stack(options, axis=1)[rows, best], np.stack(distances, axis=1)[rows, best]
+
+
+class _MeshMap:
+    """Carries 3D points on a mesh to the plane by their barycentric coordinates.
+
+    Candidate triangles come from a k-d tree of triangle centroids: the closest triangle
+    of a point is within (distance to the nearest centroid + largest centroid-to-corner
+    distance) of it, so the search is exact.
+    """
+
+    def __init__(self, vertices_3d, triangles, uv):
+        self.corners = vertices_3d[triangles]
+        self.uv_corners = uv[triangles]
+        centroids = self.corners.mean(axis=1)
+        self.reach = float(np.linalg.norm(self.corners - centroids[:, None], axis=2).max())
+        self.tree = cKDTree(centroids)
+
+    def __call__(self, points):
+        """Flat positions (k, 2) and 3D distances to the mesh (k,) of points (k, 3)."""
+        points = np.asarray(points, dtype=np.float64).reshape(-1, 3)
+        nearest, _ = self.tree.query(points)
+        candidates = self.tree.query_ball_point(points, nearest + self.reach + 1e-9)
+        owner = np.repeat(np.arange(len(points)), [len(c) for c in candidates])
+        triangle = np.concatenate([np.asarray(c, dtype=np.int64) for c in candidates])
+        corners = self.corners[triangle]
+        weights, distance = _closest_on_triangles(points[owner], corners[:, 0], corners[:, 1],
+                                                  corners[:, 2])
+        # The best candidate of every point: sort by (point, distance), take each first.
+        order = np.lexsort((distance, owner))
+        first = order[np.r_[0, np.flatnonzero(np.diff(owner[order])) + 1]]
+        flat = np.einsum("ij,ijk->ik", weights[first], self.uv_corners[triangle[first]])
+        return flat, distance[first]
+
+
+def _grain_direction(where, grain_3d, vertices_3d, triangles, uv):
+    """Unit 2D image of the 3D grain, the area-weighted mean of every triangle's map."""
+    grain_3d = np.asarray(grain_3d, dtype=np.float64)
+    if grain_3d.shape != (3,) or not np.all(np.isfinite(grain_3d)) or not grain_3d.any():
+        raise ValueError(f"grain_3d must be a non-zero 3D direction, got {grain_3d!r}")
+    p, q = vertices_3d[triangles], uv[triangles]
+    edges_3d = np.stack([p[:, 1] - p[:, 0], p[:, 2] - p[:, 0]], axis=2)  # (m, 3, 2)
+    edges_2d = np.stack([q[:, 1] - q[:, 0], q[:, 2] - q[:, 0]], axis=2)  # (m, 2, 2)
+    # Jacobian of each triangle's 3D -> 2D linear map (its tangent plane onto the plane);
+    # the pseudo-inverse drops the grain's component normal to the triangle.
+    jacobian = edges_2d @ np.linalg.pinv(edges_3d)
+    image = jacobian @ (grain_3d / np.linalg.norm(grain_3d))
+    area = 0.5 * np.linalg.norm(np.cross(edges_3d[:, :, 0], edges_3d[:, :, 1]), axis=1)
+    mean = (image * area[:, None]).sum(axis=0)
+    # A unit grain in the plane of a nearly isometric map has an image of length about 1.
+    if not np.linalg.norm(mean) > 0.1 * area.sum():
+        raise GeometryError(where, "the grain direction is normal to the piece (or turns "
+                            "round it): no grain line in the plane")
+    return mean / np.linalg.norm(mean)
+
+
+def _grain_line(net_polygon, direction):
+    """Grain segment (2, 2) along ``direction`` through the centroid, clipped to the net."""
+    anchor = net_polygon.centroid
+    if not net_polygon.contains(anchor):
+        anchor = net_polygon.representative_point()
+    centre = np.array(anchor.coords[0])
+    along = np.asarray(net_polygon.exterior.coords) @ direction
+    half = 0.5 * GRAIN_FRACTION * float(along.max() - along.min())
+    segment = LineString([centre - half * direction, centre + half * direction])
+    clipped = segment.intersection(net_polygon)
+    parts = getattr(clipped, "geoms", [clipped])
+    part = min((g for g in parts if g.length > 0), key=lambda g: g.distance(anchor))
+    ends = np.asarray(part.coords)[[0, -1]]
+    return ends if (ends[1] - ends[0]) @ direction > 0 else ends[::-1]
+
+
+def _outward_normal(net, point, tolerance):
+    """Outward unit normal (2,) of the counter-clockwise net line (n, 2) at a point on it.
+
+    At a vertex (within ``tolerance``) it bisects the normals of the two sides there.
+    """
+    sides = np.roll(net, -1, axis=0) - net
+    normals = np.stack([sides[:, 1], -sides[:, 0]], axis=1)  # right of a CCW side = outside
+    normals /= np.linalg.norm(normals, axis=1)[:, None]
+    vertex_distance = np.linalg.norm(net - point, axis=1)
+    at = int(np.argmin(vertex_distance))
+    if vertex_distance[at] <= tolerance:
+        normal = normals[at] + normals[at - 1]
+    else:
+        length2 = np.einsum("ij,ij->i", sides, sides)
+        u = np.clip(np.einsum("ij,ij->i", point - net, sides) / length2, 0.0, 1.0)
+        normal = normals[int(np.argmin(np.linalg.norm(net + u[:, None] * sides - point,
+                                                      axis=1)))]
+    return normal / np.linalg.norm(normal)
+
+
+def _notch_specs(notch_points):
+    """``notch_points`` as a list of (name, corner name or 3D point)."""
+    if isinstance(notch_points, dict):
+        return list(notch_points.items())
+    specs = []
+    for item in notch_points:
+        if isinstance(item, str):
+            specs.append((item, item))
+        elif (isinstance(item, (tuple, list)) and len(item) == 2 and isinstance(item[0], str)):
+            specs.append((item[0], item[1]))
+        else:
+            specs.append(("", item))
+    return specs
+
+
+def _cut_line(where, net_polygon, seam_allowance):
+    """The net polygon offset outwards by the allowance, (m, 2), counter-clockwise."""
+    if seam_allowance == 0:
+        return np.asarray(net_polygon.exterior.coords)[:-1]
+    grown = net_polygon.buffer(seam_allowance, join_style=JOIN_STYLE.mitre,
+                               mitre_limit=MITRE_LIMIT)
+    if grown.geom_type != "Polygon" or grown.is_empty:
+        raise GeometryError(where, f"the seam allowance gives a {grown.geom_type}, "
+                            "not one polygon")
+    # An inlet narrower than twice the allowance closes into a hole: the cut line is the
+    # outer boundary only.
+    return np.asarray(orient(Polygon(grown.exterior), 1.0).exterior.coords)[:-1]
+
+
+def _fold_name(fold):
+    if fold is None or isinstance(fold, str):
+        return fold
+    return stretch_name(*fold)
+
+
+def pattern_piece(name, uv, triangles, boundary_paths, corners, vertices_3d=None,
+                  grain_3d=(0, 0, 1), internal_lines=None, notch_points=(), fold=None,
+                  cut_count=2, seam_allowance=10.0, label=()):
+    """Build the pattern piece of a flattened mesh piece.
+
+    Parameters
+    ----------
+    name : str
+        Piece name (``"front"``).
+    uv : array_like, shape (n, 2)
+        Flat vertex positions (mm), e.g. ``FlatPiece.uv``.
+    triangles : array_like, shape (m, 3), int
+        The mesh triangles, counter-clockwise in ``uv``.
+    boundary_paths : dict str -> array_like of int
+        Stretch name (``"SNP-SP"``, landmark names sorted, joined by ``-``) -> vertex
+        indices along that stretch of the outer boundary, in either direction.
+    corners : list of str
+        The landmark cycle round the piece; consecutive names (and the last with the
+        first) name its stretches. Any orientation.
+    vertices_3d : array_like, shape (n, 3), optional
+        The same mesh in 3D (mm). Needed for ``grain_3d``, internal lines and 3D notch
+        points; without it the grain is +v of ``uv`` (where the flattening puts it).
+    grain_3d : array_like, shape (3,)
+        Straight-grain direction on the body.
+    internal_lines : dict str -> array_like, shape (k, 3), optional
+        Polylines on the mesh (3D, mm), carried to the plane point by point.
+    notch_points : dict or sequence
+        Marks to carry over: ``{name: 3D point (3,) or corner name}``, or a sequence of
+        corner names, ``(name, point)`` pairs or bare 3D points. A corner, or a point
+        that lands within ``NOTCH_TOLERANCE`` mm of the net line, becomes a
+        :class:`Notch` (and a landmark); a point inside becomes a landmark.
+    fold : str or (str, str), optional
+        The stretch on the fold of the fabric (``"FNP-FWP"`` or ``("FNP", "FWP")``).
+    cut_count : int
+        How many to cut.
+    seam_allowance : float
+        mm, >= 0. The cut line is the net line offset outwards by it with mitred corners
+        (bevelled where sharper than the mitre limit ``MITRE_LIMIT``).
+    label : sequence of str
+        Text lines of the piece's label.
+
+    Returns
+    -------
+    PatternPiece
+        ``net`` counter-clockwise starting at ``corners[0]``; ``stretches`` along it;
+        ``landmarks`` with every corner.
+
+    Raises
+    ------
+    GeometryError
+        Non-finite ``uv``, missing or unchained boundary paths, a net line with fewer
+        than 3 points or crossing itself, a grain normal to the piece, a fold that is not
+        one of the stretches, points off the mesh.
+    """
+    where = f"pattern piece {name}"
+    uv = np.asarray(uv, dtype=np.float64)
+    triangles = np.asarray(triangles, dtype=np.int64)
+    if uv.ndim != 2 or uv.shape[1] != 2 or not len(uv):
+        raise GeometryError(where, f"uv must have shape (n, 2), got {uv.shape}")
+    if not np.all(np.isfinite(uv)):
+        raise GeometryError(where, f"{int(np.sum(~np.isfinite(uv).all(axis=1)))} flat "
+                            "positions are not finite")
+    if triangles.ndim != 2 or triangles.shape[1] != 3 or not len(triangles) \
+            or triangles.min() < 0 or triangles.max() >= len(uv):
+        raise GeometryError(where, "triangles must have shape (m, 3) with indices into uv")
+    if not seam_allowance >= 0 or not np.isfinite(seam_allowance):
+        raise ValueError(f"seam_allowance must be >= 0 mm, got {seam_allowance!r}")
+    corners = list(corners)
+    if len(corners) < 3:
+        raise GeometryError(where, f"needs at least 3 corners, got {len(corners)}")
+    names, paths = _oriented_stretches(where, boundary_paths, corners)
+    if any(p.min() < 0 or p.max() >= len(uv) for p in paths):
+        raise GeometryError(where, "a boundary path has vertex indices outside uv")
+
+    corner_vertex = {c: p[0] for c, p in zip(corners, paths)}
+    loop = np.concatenate([p[:-1] for p in paths])
+    if len(loop) < 3:
+        raise GeometryError(where, f"the net line has {len(loop)} points, fewer than 3")
+    if _signed_area(uv[loop]) < 0:
+        # Walk the cycle the other way; the net still starts at corners[0].
+        loop = np.roll(loop[::-1], 1)
+        paths = [p[::-1] for p in paths]
+    net = uv[loop]
+    net_polygon = Polygon(net)
+    if len(np.unique(loop)) != len(loop) or not net_polygon.is_valid \
+            or not net_polygon.area > 0:
+        raise GeometryError(where, "the net line crosses or touches itself (not a simple "
+                            "polygon)")
+    stretches = {n: uv[p] for n, p in zip(names, paths)}
+    landmarks = {c: uv[v].copy() for c, v in corner_vertex.items()}
+
+    mesh_map = None
+    if vertices_3d is not None:
+        vertices_3d = np.asarray(vertices_3d, dtype=np.float64)
+        if vertices_3d.shape != (len(uv), 3) or not np.all(np.isfinite(vertices_3d)):
+            raise GeometryError(where, f"vertices_3d must be finite with shape ({len(uv)}, 3)")
+        mesh_map = _MeshMap(vertices_3d, triangles, uv)
+        direction = _grain_direction(where, grain_3d, vertices_3d, triangles, uv)
+    else:
+        direction = np.array([0.0, 1.0])
+
+    def to_plane(what, points):
+        if mesh_map is None:
+            raise ValueError(f"{what}: 3D points need vertices_3d")
+        flat, distance = mesh_map(points)
+        if distance.max() > OFF_MESH_TOLERANCE:
+            raise GeometryError(where, f"{what} is {distance.max():.1f} mm off the piece's "
+                                f"mesh (more than {OFF_MESH_TOLERANCE} mm)")
+        return flat
+
+    lines = {line: to_plane(f"internal line {line}", points)
+             for line, points in (internal_lines or {}).items()}
+
+    scale = float(np.ptp(net, axis=0).max())
+    notches = []
+    for mark, spec in _notch_specs(notch_points):
+        if isinstance(spec, str):
+            if spec not in corner_vertex:
+                raise GeometryError(where, f"notch {mark or spec}: {spec} is not a corner "
+                                    f"({', '.join(corners)})")
+            point = landmarks[spec]
+        else:
+            point = to_plane(f"point {mark or '(unnamed)'}", spec)[0]
+            on_net = net_polygon.exterior
+            if on_net.distance(Point(point)) > NOTCH_TOLERANCE:
+                if mark:
+                    landmarks[mark] = point
+                continue
+            point = np.array(on_net.interpolate(on_net.project(Point(point))).coords[0])
+            if mark:
+                landmarks[mark] = point
+        notches.append(Notch(point.copy(), _outward_normal(net, point, 1e-9 * scale), mark))
+
+    fold = _fold_name(fold)
+    if fold is not None and fold not in stretches:
+        raise GeometryError(where, f"the fold {fold} is not a stretch of the piece "
+                            f"({', '.join(names)})")
+    return PatternPiece(
+        name=name, net=net, cut=_cut_line(where, net_polygon, float(seam_allowance)),
+        seam_allowance=float(seam_allowance), stretches=stretches, internal_lines=lines,
+        landmarks=landmarks, grain=_grain_line(net_polygon, direction), notches=notches,
+        fold=fold, cut_count=int(cut_count), label=list(label))

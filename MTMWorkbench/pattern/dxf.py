@@ -1,0 +1,253 @@
+"""AAMA / ASTM D6673-style DXF of a laid-out pattern: one BLOCK per piece, numbered layers.
+
+The file is what a cutting-room or pattern-making program (AccuMark, Optitex, Seamly2D,
+FreeCAD) imports: every piece is a block named after the piece, defined in the piece's
+own frame (its cut line's lower-left corner is the block's origin) and inserted in
+ENTITIES at that corner, so the inserted geometry lands exactly where the layout put it.
+
+Layers follow the AAMA numbering (:data:`AAMA_LAYERS`, the one table to change when a
+vendor reads the standard differently): 1 cut line and the keyed piece text, 4 notches,
+6 fold (mirror) line, 7 grain line, 8 internal lines, 14 sew (net) line, 15 annotation
+text. Units are millimetres (``$INSUNITS`` 4, ``$MEASUREMENT`` 1, and the style text
+``Units: METRIC``).
+
+The helpers :func:`validate_pattern`, :func:`notch_segment` and :func:`label_anchor` are
+shared with :mod:`MTMWorkbench.pattern.svg` so both files draw the same notches and text.
+"""
+
+import datetime
+
+import ezdxf
+import numpy as np
+from ezdxf.lldxf.validator import is_valid_block_name
+from shapely.geometry import Polygon
+
+from MTMWorkbench import __version__
+from MTMWorkbench.core.atomic import atomic_write
+from MTMWorkbench.errors import GeometryError
+
+#: Role -> AAMA layer name. Keyed piece text goes on layer 1 with the cut line, as the
+#: standard and Seamly2D's AAMA export do; free label lines are annotation text (15).
+AAMA_LAYERS = {
+    "cut": "1",
+    "piece_text": "1",
+    "style_text": "1",
+    "notch": "4",
+    "fold": "6",
+    "grain": "7",
+    "internal": "8",
+    "sew": "14",
+    "annotation": "15",
+}
+
+#: ACI colours only so the layers are told apart on screen; readers go by layer name.
+LAYER_COLOURS = {"1": 7, "4": 1, "6": 6, "7": 3, "8": 8, "14": 5, "15": 2}
+
+#: How far a notch cuts into the piece from the cut line, mm (AAMA draws a notch as a line
+#: starting on the boundary and pointing inwards; 5 mm stays inside a 1 cm allowance).
+NOTCH_DEPTH = 5.0
+
+#: Text height, mm.
+TEXT_HEIGHT = 5.0
+
+#: DXF R2000 (AC1015): ezdxf writes R12 or R2000+, not the R13 the standard names, and
+#: R12 has no $INSUNITS / $MEASUREMENT (ezdxf drops them; checked with ezdxf 0.18.1).
+DXF_VERSION = "R2000"
+
+
+def _finite(where, what, points, shape_tail):
+    array = np.asarray(points, dtype=float)
+    if array.ndim != len(shape_tail) + 1 or array.shape[1:] != shape_tail:
+        raise GeometryError(where, f"{what} has shape {array.shape}, expected (n, {', '.join(map(str, shape_tail))})")
+    if not np.isfinite(array).all():
+        raise GeometryError(where, f"{what} has NaN or infinite coordinates")
+    return array
+
+
+def validate_pattern(pattern, where):
+    """Refuse what no pattern file can hold: no pieces, clashing names, NaN coordinates.
+
+    Parameters
+    ----------
+    pattern : Pattern
+    where : str or path
+        Names the output in the error message.
+
+    Raises
+    ------
+    GeometryError
+        With a one-line message naming the piece and the problem.
+    """
+    if not pattern.pieces:
+        raise GeometryError(where, "the pattern has no pieces")
+    seen = set()
+    for piece in pattern.pieces:
+        label = f"piece {piece.name!r}"
+        if not piece.name or piece.name.lower() in seen:
+            raise GeometryError(where, f"{label}: piece names must be non-empty and unique (case-insensitive)")
+        seen.add(piece.name.lower())
+        for what, points in (("net line", piece.net), ("cut line", piece.cut)):
+            if len(_finite(where, f"{label} {what}", points, (2,))) < 3:
+                raise GeometryError(where, f"{label} {what} has fewer than 3 points")
+        _finite(where, f"{label} grain line", piece.grain, (2,))
+        for line_name, line in piece.internal_lines.items():
+            _finite(where, f"{label} internal line {line_name!r}", line, (2,))
+        for notch in piece.notches:
+            _finite(where, f"{label} notch {notch.name!r}", [notch.point, notch.direction], (2,))
+            if np.linalg.norm(notch.direction) == 0:
+                raise GeometryError(where, f"{label} notch {notch.name!r} has no direction")
+
+
+def _cross(a, b):
+    return a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
+
+
+def notch_segment(piece, notch, depth=NOTCH_DEPTH):
+    """The notch as a line from the cut line inwards, towards the net-line point.
+
+    The ray from ``notch.point`` along ``notch.direction`` leaves the cut polygon at the
+    notch's start (the point itself when the allowance is 0); the line runs ``depth``
+    back along the ray, so its extension passes through the net-line point.
+
+    Parameters
+    ----------
+    piece : PatternPiece
+    notch : Notch
+    depth : float
+        mm.
+
+    Returns
+    -------
+    ndarray, shape (2, 2)
+        Start (on the cut line) and end (inside the piece), mm.
+    """
+    origin = np.asarray(notch.point, dtype=float)
+    direction = np.asarray(notch.direction, dtype=float)
+    direction = direction / np.linalg.norm(direction)
+    corners = np.asarray(piece.cut, dtype=float)
+    edges = np.roll(corners, -1, axis=0) - corners
+    to_corner = corners - origin
+    with np.errstate(divide="ignore", invalid="ignore"):
+        denominator = _cross(direction, edges)
+        along_ray = _cross(to_corner, edges) / denominator
+        along_edge = _cross(to_corner, direction) / denominator
+    scale = max(1.0, float(np.abs(corners).max()))
+    hits = (np.abs(denominator) > 1e-12) & (along_edge >= -1e-12) & (along_edge <= 1 + 1e-12) \
+        & (along_ray >= -1e-9 * scale)
+    start = origin + max(0.0, float(along_ray[hits].min())) * direction if hits.any() else origin
+    return np.array([start, start - depth * direction])
+
+
+def label_anchor(piece):
+    """A point well inside the net line where the text block starts, mm, shape (2,).
+
+    shapely's representative point is always inside, also for L-shaped or concave pieces.
+    """
+    point = Polygon(np.asarray(piece.net, dtype=float)).representative_point()
+    return np.array([point.x, point.y])
+
+
+def default_style_name(pattern):
+    """``"<body> scheme <scheme>"``, or what of it is known."""
+    parts = [pattern.body, f"scheme {pattern.scheme}" if pattern.scheme else ""]
+    return " ".join(p for p in parts if p) or "MTM pattern"
+
+
+def piece_text(piece, pattern):
+    """The keyed AAMA piece text lines (``Piece Name:``, ``Size:``, ``Quantity:``)."""
+    lines = [f"Piece Name: {piece.name}"]
+    if pattern.body:
+        lines.append(f"Size: {pattern.body}")  # made to measure: the size is the body
+    lines.append(f"Quantity: {int(piece.cut_count)}")
+    return lines
+
+
+def style_text(pattern, style_name):
+    """The keyed AAMA style text lines, written once in ENTITIES."""
+    lines = [f"Style Name: {style_name}",
+             f"Creation Date: {datetime.date.today().isoformat()}",
+             f"Author: MTM Workbench {__version__}"]
+    if pattern.body:
+        lines.append(f"Sample Size: {pattern.body}")
+    lines.append("Units: METRIC")
+    return lines
+
+
+def _points(points, base):
+    return [(float(x), float(y)) for x, y in np.asarray(points, dtype=float) - base]
+
+
+def _add_text_lines(layout, lines, first, layer):
+    for row, line in enumerate(lines):
+        position = (float(first[0]), float(first[1] - 1.6 * TEXT_HEIGHT * row))
+        layout.add_text(line, dxfattribs={"layer": layer, "height": TEXT_HEIGHT, "insert": position})
+
+
+def _add_piece_block(doc, piece, pattern):
+    """Define the piece's block in its own frame; return the base point (insert point)."""
+    base = np.asarray(piece.cut, dtype=float).min(axis=0)
+    block = doc.blocks.new(piece.name, base_point=(0.0, 0.0))
+    block.add_polyline2d(_points(piece.cut, base), close=True, dxfattribs={"layer": AAMA_LAYERS["cut"]})
+    block.add_polyline2d(_points(piece.net, base), close=True, dxfattribs={"layer": AAMA_LAYERS["sew"]})
+    grain = np.asarray(piece.grain, dtype=float)
+    if np.linalg.norm(grain[1] - grain[0]) > 0:
+        start, end = _points(grain, base)
+        block.add_line(start, end, dxfattribs={"layer": AAMA_LAYERS["grain"]})
+    if piece.fold and piece.fold in piece.stretches:
+        block.add_polyline2d(_points(piece.stretches[piece.fold], base), dxfattribs={"layer": AAMA_LAYERS["fold"]})
+    for line in piece.internal_lines.values():
+        block.add_polyline2d(_points(line, base), dxfattribs={"layer": AAMA_LAYERS["internal"]})
+    for notch in piece.notches:
+        start, end = _points(notch_segment(piece, notch), base)
+        block.add_line(start, end, dxfattribs={"layer": AAMA_LAYERS["notch"]})
+    anchor = label_anchor(piece) - base
+    keyed = piece_text(piece, pattern)
+    _add_text_lines(block, keyed, anchor, AAMA_LAYERS["piece_text"])
+    annotation_start = anchor - (0.0, 1.6 * TEXT_HEIGHT * len(keyed))
+    _add_text_lines(block, piece.label, annotation_start, AAMA_LAYERS["annotation"])
+    return base
+
+
+def write_dxf(pattern, path, style_name=None):
+    """Write the laid-out pattern as an AAMA / ASTM D6673-style DXF, atomically.
+
+    DXF version: R2000 (AC1015) with classic POLYLINE entities (not LWPOLYLINE). The
+    standard names R13, which ezdxf cannot write; of what it can write, R12 is the
+    most conservative but cannot carry ``$INSUNITS``/``$MEASUREMENT`` (ezdxf drops them)
+    and FreeCAD 0.20's DXF importer read no block geometry from an ezdxf R12 file, while
+    R2000 POLYLINE reads in ezdxf, FreeCAD and the AAMA readers that only know POLYLINE.
+
+    Parameters
+    ----------
+    pattern : Pattern
+        Pieces already laid out (mm); each becomes a block named after the piece.
+    path : str or path
+        The .dxf file; replaced only once the whole file is written.
+    style_name : str, optional
+        The ``Style Name:`` text; default ``"<body> scheme <scheme>"``.
+
+    Raises
+    ------
+    GeometryError
+        No pieces, clashing or invalid piece names, NaN coordinates.
+    """
+    validate_pattern(pattern, path)
+    for piece in pattern.pieces:
+        if not is_valid_block_name(piece.name) or piece.name.startswith("*"):
+            raise GeometryError(path, f"piece name {piece.name!r} cannot be a DXF block name")
+    doc = ezdxf.new(DXF_VERSION)
+    doc.units = ezdxf.units.MM  # $INSUNITS = 4
+    doc.header["$MEASUREMENT"] = 1  # metric
+    for layer in dict.fromkeys(AAMA_LAYERS.values()):
+        doc.layers.add(layer, color=LAYER_COLOURS.get(layer, 7))
+    model = doc.modelspace()
+    for piece in pattern.pieces:
+        base = _add_piece_block(doc, piece, pattern)
+        model.add_blockref(piece.name, (float(base[0]), float(base[1])), dxfattribs={"layer": AAMA_LAYERS["cut"]})
+    # The style text sits above the pattern, its last line one line clear of the pieces.
+    style_lines = style_text(pattern, style_name or default_style_name(pattern))
+    xmin, _, _, ymax = pattern.bounds()
+    style_start = (xmin, ymax + 1.6 * TEXT_HEIGHT * len(style_lines))
+    _add_text_lines(model, style_lines, style_start, AAMA_LAYERS["style_text"])
+    with atomic_write(path, "wt", encoding=doc.output_encoding, errors="dxfreplace") as stream:
+        doc.write(stream)

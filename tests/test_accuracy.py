@@ -1,4 +1,4 @@
-"""The patterns of schemes A and B on every shared body, against the method's Tables 1-2."""
+"""The patterns of schemes A, B and C on every shared body, against the method's Tables 1-2."""
 
 import pytest
 
@@ -15,7 +15,7 @@ def model(request):
     return build_torso_model(prepared_body(body_scan_path(request.param)))
 
 
-@pytest.mark.parametrize("scheme", ["A", "B"])
+@pytest.mark.parametrize("scheme", ["A", "B", "C"])
 def test_pattern_areas_and_lines_within_the_methods_bounds(model, scheme):
     from MTMWorkbench.cad.flat_scheme import METHOD_BOUNDS_PCT, flatten_scheme
 

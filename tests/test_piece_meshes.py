@@ -1,4 +1,4 @@
-"""Issue 5's quality bounds on the pieces of schemes A and B of every shared body."""
+"""Issue 5's quality bounds on the pieces of schemes A, B and C of every shared body."""
 
 import numpy as np
 import pytest
@@ -16,7 +16,7 @@ def model(request):
     return build_torso_model(prepared_body(body_scan_path(request.param)))
 
 
-@pytest.mark.parametrize("scheme", ["A", "B"])
+@pytest.mark.parametrize("scheme", ["A", "B", "C"])
 def test_scheme_pieces_mesh_within_the_quality_bounds(model, scheme):
     from MTMWorkbench.cad.face_mesher import mesh_faces
     from MTMWorkbench.cad.pieces import build_pieces, load_scheme

@@ -26,7 +26,7 @@ def body_id(request):
     return request.param
 
 
-@pytest.mark.parametrize("scheme_name", ["A", "B"])
+@pytest.mark.parametrize("scheme_name", ["A", "B", "C"])
 def test_pieces_tile_the_pattern_region(body_id, scheme_name):
     from MTMWorkbench.cad.pieces import build_pieces, load_scheme, region_area, seam_lengths, surface_area
 
@@ -34,8 +34,9 @@ def test_pieces_tile_the_pattern_region(body_id, scheme_name):
     scheme = load_scheme(scheme_name)
     pieces = build_pieces(model, scheme)
     assert set(pieces) == set(scheme["pieces"])
-    total = sum(surface_area(p["face"]) for p in pieces.values())
-    region = region_area(model)
+    # 0.05 mm tessellations: at 0.2 mm the chord error alone is 0.02 % on six pieces
+    total = sum(surface_area(p["face"], 0.05) for p in pieces.values())
+    region = region_area(model, 0.05)
     assert abs(total - region) / region < 1e-4, f"{body_id} {scheme_name}: {total:.1f} vs {region:.1f} mm2"
     for name, piece in pieces.items():
         face = piece["face"]
@@ -48,6 +49,16 @@ def test_pieces_tile_the_pattern_region(body_id, scheme_name):
     faces = [p["face"] for p in pieces.values()]
     shared = sum(1 for i, f in enumerate(faces) for g in faces[i + 1:] for e in f.Edges for d in g.Edges if e.isSame(d))
     assert shared >= len(scheme["seams"])
+
+
+def test_scheme_c_is_eleven_parts_with_the_front_on_the_fold():
+    from MTMWorkbench.cad.pieces import load_scheme
+
+    pieces = load_scheme("C")["pieces"]
+    assert len(pieces) == 6
+    assert sum(spec["cut"] for spec in pieces.values()) == 11
+    assert [name for name, spec in pieces.items() if "fold" in spec] == ["front-centre"]
+    assert all(spec["cut"] == (1 if "fold" in spec else 2) for spec in pieces.values())
 
 
 def test_a_user_scheme_changes_the_pieces(tmp_path):

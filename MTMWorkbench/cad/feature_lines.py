@@ -314,6 +314,22 @@ def _point_along(shape, fraction):
     return _array(edges[-1].valueAt(edges[-1].LastParameter))
 
 
+def _length_at(shape, point, spacing=0.5):
+    """Arc length along a line's edges to the point of the line nearest ``point``, mm."""
+    travelled = 0.0
+    best = (np.inf, 0.0)
+    for edge in shape.Edges:
+        count = max(20, int(edge.Length / spacing))
+        lengths = np.linspace(0.0, edge.Length, count + 1)
+        samples = np.array([_array(edge.valueAt(edge.getParameterByLength(s))) for s in lengths])
+        distance = np.linalg.norm(samples - point, axis=1)
+        i = int(np.argmin(distance))
+        if distance[i] < best[0]:
+            best = (distance[i], travelled + lengths[i])
+        travelled += edge.Length
+    return best[1]
+
+
 def place_landmarks(geometry, body, measurements, rules=None, given=None):
     """All landmarks, exactly on the torso surface (body-frame mm).
 
@@ -395,8 +411,17 @@ def _construct(geometry, key, rule, points, rules):
         sign = 1.0 if rule.get("via") == "front" else -1.0
         points[key] = geometry.project(max(candidates, key=lambda c: sign * c[1]))[0]
     elif kind == "along":
-        line = next(r for r in rules["lines"] if r["name"] == rule["line"])
-        points[key] = _point_along(feature_line(geometry, line, points), float(rule["fraction"]))
+        line = next((r for r in rules["lines"] if r["name"] == rule["line"]), None)
+        if line is None:
+            raise GeometryError(what, f"its rule names the unknown line {rule['line']}")
+        shape = feature_line(geometry, line, points)
+        fraction = float(rule["fraction"])
+        if "between" in rule:
+            # A fraction of the stretch between two landmarks on the line (D2 halfway
+            # between P2 and SWP), whichever way the line runs.
+            start, end = (_length_at(shape, points[n]) for n in rule["between"])
+            fraction = (start + fraction * (end - start)) / sum(e.Length for e in shape.Edges)
+        points[key] = _point_along(shape, fraction)
     elif kind == "level_at_x":
         level = points[rule["level"]][2]
         target_x = points[rule["x_of"]][0]

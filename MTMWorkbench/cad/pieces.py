@@ -215,14 +215,15 @@ def build_pieces(model, scheme):
             for name, spec in scheme["pieces"].items()}
 
 
-def region_area(model):
+def region_area(model, deflection=0.2):
     """Area of the pattern region: inside the centre lines, the waistline and the neckline,
-    outside the armhole, mm^2 (what a scheme's pieces must add up to)."""
+    outside the armhole, mm^2 (what a scheme's pieces must add up to; ``deflection`` as in
+    :func:`surface_area`)."""
     builder = PieceBuilder(model)
     outer, _ = builder.boundary("outline", ["FNP", "FWP", "SWP", "BWP", "BNP", "SNP"], "region")
     hole, _ = builder.boundary("armhole", ["SP", "FAP", "SXP", "BAP"], "region")
     faces = builder.faces({"outline": (outer, None), "armhole": (hole, None)}, "region", sew=False)
-    return surface_area(faces["outline"]) - surface_area(faces["armhole"])
+    return surface_area(faces["outline"], deflection) - surface_area(faces["armhole"], deflection)
 
 
 def seam_lengths(pieces, scheme):

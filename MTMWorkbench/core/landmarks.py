@@ -53,6 +53,10 @@ LANDMARKS = {
     "P1": "princess line point on the shoulder line",
     "P2": "front princess line point on the waistline",
     "P3": "back princess line point on the waistline",
+    "C2": "front side-panel point on the armhole, halfway between FAP and SXP",
+    "B2": "back side-panel point on the armhole, halfway between BAP and SXP",
+    "D2": "front side-panel point on the waistline, halfway between P2 and SWP",
+    "D4": "back side-panel point on the waistline, halfway between P3 and SWP",
 }
 
 #: How far below the shoulder points the sternoclavicular joints (FNP) sit, mm.

@@ -1,0 +1,361 @@
+"""A pattern printed tiled on A4 or Letter at exactly 1:1, as a multi-page PDF.
+
+Every page is one tile of the laid-out pattern: a figure the size of the paper whose axes
+cover the printable area (paper less ``margin_mm`` on each side) with data limits equal to
+the tile's extent in mm, so 1 mm of pattern is 1 mm on paper. Neighbouring tiles overlap by
+``overlap_mm``; each tile owns the part of its printable area inset by half the overlap (its
+*region*), and the regions of neighbours abut exactly. Registration crosses at the region
+corners therefore fall on the same pattern point on every page that shows them: lay the
+crosses of two pages on top of each other (or trim along the dotted line) and tape.
+
+The first page also carries a 10 cm x 10 cm and a 4 in x 4 in test square, placed where no
+piece is if there is room, so the user checks the printer's scale before cutting.
+"""
+
+import io
+import math
+from dataclasses import dataclass
+
+import matplotlib
+import numpy as np
+from matplotlib.backends.backend_pdf import PdfPages
+from matplotlib.figure import Figure
+from matplotlib.patches import Circle, FancyArrowPatch, Rectangle
+from shapely.geometry import Polygon, box
+from shapely.ops import unary_union
+from shapely.prepared import prep
+
+from MTMWorkbench.core.atomic import atomic_write
+from MTMWorkbench.errors import MTMError
+
+MM_PER_INCH = 25.4
+PAPER_SIZES_MM = {"A4": (210.0, 297.0), "Letter": (215.9, 279.4)}  # portrait (width, height)
+TEST_SQUARES_MM = ((100.0, "10 cm x 10 cm"), (4 * MM_PER_INCH, "4 in x 4 in"))
+TEST_SQUARE_COLOUR = "tab:blue"
+MARK_ARM_MM = 5.0  # half length of a registration cross
+MARK_RADIUS_MM = 2.5
+# Room the page furniture takes inside the region: tile label on top, page line at the bottom.
+FURNITURE_TOP_MM = 12.0
+FURNITURE_BOTTOM_MM = 10.0
+PLACEMENT_STEP_MM = 5.0  # grid on which a free spot for a test square is searched
+PIECE_CLEARANCE_MM = 3.0
+FAR_EDGE_GAP_MM = 15.0  # pattern to the right and bottom paper edges, when there is spare paper
+NOTCH_DEPTH_MM = 5.0  # notch cut into the piece when there is no seam allowance to cross
+
+
+def paper_size_mm(paper):
+    """(width, height) in mm of a paper name (``"A4"``, ``"Letter"``, any case), portrait."""
+    for name, size in PAPER_SIZES_MM.items():
+        if str(paper).lower() == name.lower():
+            return size
+    raise MTMError("paper", f"unknown paper {paper!r}; use one of {', '.join(PAPER_SIZES_MM)}")
+
+
+@dataclass(frozen=True)
+class Tile:
+    """One page of the tiled pattern.
+
+    Attributes
+    ----------
+    row, column : int
+        1-based; row 1 is the top row of the pattern, column 1 the left column.
+    x0, y0 : float
+        Lower left corner of the printable area, in pattern mm.
+    width, height : float
+        Printable area, mm (the paper less the margins).
+    overlap : float
+        mm shared with each neighbour.
+    """
+
+    row: int
+    column: int
+    x0: float
+    y0: float
+    width: float
+    height: float
+    overlap: float
+
+    @property
+    def label(self):
+        return f"R{self.row} C{self.column}"
+
+    def region(self):
+        """(xmin, ymin, xmax, ymax), mm: the printable area inset by half the overlap."""
+        half = self.overlap / 2
+        return (self.x0 + half, self.y0 + half, self.x0 + self.width - half, self.y0 + self.height - half)
+
+
+def tile_grid(bounds, paper="A4", margin_mm=10.0, overlap_mm=10.0):
+    """The tiles, row by row from the top, that cover ``bounds`` on ``paper``.
+
+    Parameters
+    ----------
+    bounds : (xmin, ymin, xmax, ymax)
+        Extent of the pattern, mm.
+    paper : str
+        A key of :data:`PAPER_SIZES_MM`.
+    margin_mm : float
+        Unprinted border on each side of the sheet.
+    overlap_mm : float
+        How much neighbouring tiles share, mm.
+
+    Returns
+    -------
+    list of Tile
+        ``rows * columns`` tiles with ``columns = 1 + ceil((extent - printable) / (printable
+        - overlap))`` (at least 1), and the same for rows. Of the spare paper, the pattern
+        keeps ``min(spare / 2, FAR_EDGE_GAP_MM)`` from the right and bottom edges; the rest
+        goes to the top left, page 1, where the test squares want room.
+    """
+    paper_width, paper_height = paper_size_mm(paper)
+    width, height = paper_width - 2 * margin_mm, paper_height - 2 * margin_mm
+    if margin_mm < 0 or min(width, height) <= 0:
+        raise MTMError("paper", f"margin {margin_mm} mm does not fit on {paper}")
+    if not 0 <= overlap_mm < min(width, height) / 2:
+        raise MTMError("paper", f"overlap {overlap_mm} mm must be at least 0 and under half a page")
+    xmin, ymin, xmax, ymax = (float(v) for v in bounds)
+
+    def tiles_needed(extent, size):
+        # The tolerance keeps float noise from adding a page when the extent fits exactly.
+        return 1 + max(0, math.ceil((extent - size) / (size - overlap_mm) - 1e-9))
+
+    columns, rows = tiles_needed(xmax - xmin, width), tiles_needed(ymax - ymin, height)
+    step_x, step_y = width - overlap_mm, height - overlap_mm
+    spare_x = width + (columns - 1) * step_x - (xmax - xmin)
+    spare_y = height + (rows - 1) * step_y - (ymax - ymin)
+    left = xmin - spare_x + min(spare_x / 2, FAR_EDGE_GAP_MM)
+    top = ymax + spare_y - min(spare_y / 2, FAR_EDGE_GAP_MM)
+    return [Tile(row + 1, column + 1, left + column * step_x, top - row * step_y - height,
+                 width, height, float(overlap_mm))
+            for row in range(rows) for column in range(columns)]
+
+
+def _closed(points):
+    points = np.asarray(points, dtype=float)
+    return np.vstack([points, points[:1]])
+
+
+def _label_anchor(net):
+    polygon = Polygon(net)
+    centre = polygon.centroid
+    if not polygon.contains(centre):  # L-shaped or crescent pieces
+        centre = polygon.representative_point()
+    return centre.x, centre.y
+
+
+def _text_angle(polyline):
+    """Reading angle in degrees of a polyline's middle segment, kept upright."""
+    polyline = np.asarray(polyline, dtype=float)
+    middle = len(polyline) // 2
+    a, b = polyline[max(middle - 1, 0)], polyline[min(middle, len(polyline) - 1)]
+    angle = math.degrees(math.atan2(b[1] - a[1], b[0] - a[0]))
+    return angle - 180 if angle > 90 else angle + 180 if angle < -90 else angle
+
+
+def draw_pattern(ax, pattern, font_size=8.0, line_width=0.8):
+    """Draw every piece of ``pattern`` on ``ax`` in its data coordinates (mm).
+
+    Cut line solid, net (sew) line dashed, internal lines thin, grain line with an arrow
+    head at both ends, notches as short strokes across the seam allowance, landmarks as
+    small crosses, and the piece label (its text lines, how many to cut, the fold). Every
+    artist is clipped to the axes, so a tile shows only its own part. ``font_size`` and
+    ``line_width`` are points; the axes must have an equal aspect (text angles assume it).
+    """
+    text = dict(fontsize=font_size, clip_on=True, zorder=4)
+    for piece in pattern.pieces:
+        ax.plot(*_closed(piece.cut).T, color="black", lw=line_width, solid_joinstyle="miter", zorder=3)
+        if piece.seam_allowance > 0:
+            ax.plot(*_closed(piece.net).T, color="black", lw=0.6 * line_width, ls=(0, (6, 3)), zorder=3)
+        for polyline in piece.internal_lines.values():
+            polyline = np.asarray(polyline, dtype=float)
+            ax.plot(*polyline.T, color="0.3", lw=0.4 * line_width, zorder=2)
+        if piece.fold and piece.fold in piece.stretches:
+            fold = np.asarray(piece.stretches[piece.fold], dtype=float)
+            ax.plot(*fold.T, color="black", lw=0.6 * line_width, ls="-.", zorder=3)
+            x, y = fold[len(fold) // 2]
+            ax.text(x, y, "place on fold", rotation=_text_angle(fold), rotation_mode="anchor",
+                    ha="center", va="bottom", **text)
+        grain = np.asarray(piece.grain, dtype=float)
+        if np.linalg.norm(grain[1] - grain[0]) > 0:
+            ax.add_patch(FancyArrowPatch(grain[0], grain[1], arrowstyle="<|-|>", mutation_scale=1.5 * font_size,
+                                         lw=0.8 * line_width, color="black", shrinkA=0, shrinkB=0, zorder=3))
+        for notch in piece.notches:
+            point, direction = np.asarray(notch.point, float), np.asarray(notch.direction, float)
+            depth = piece.seam_allowance if piece.seam_allowance > 0 else -NOTCH_DEPTH_MM
+            ax.plot(*np.array([point, point + depth * direction]).T, color="black", lw=line_width, zorder=3)
+        for name, point in piece.landmarks.items():
+            x, y = np.asarray(point, dtype=float)
+            ax.plot([x], [y], marker="+", color="0.3", ms=0.6 * font_size, mew=0.4 * line_width, zorder=3)
+            ax.text(x, y, f" {name}", ha="left", va="bottom", color="0.3", **{**text, "fontsize": 0.75 * font_size})
+        lines = list(piece.label) or [piece.name]
+        lines.append(f"cut {piece.cut_count}" + (" on the fold" if piece.fold else ""))
+        ax.text(*_label_anchor(piece.net), "\n".join(lines), ha="center", va="center",
+                multialignment="center", **text)
+
+
+def _registration_mark(ax, x, y):
+    arm, style = MARK_ARM_MM, dict(color="black", lw=0.3, zorder=5)
+    ax.plot([x - arm, x + arm], [y, y], **style)
+    ax.plot([x, x], [y - arm, y + arm], **style)
+    ax.add_patch(Circle((x, y), MARK_RADIUS_MM, fill=False, **style))
+
+
+def _draw_furniture(ax, tile, page, pages, title):
+    xmin, ymin, xmax, ymax = tile.region()
+    ax.add_patch(Rectangle((xmin, ymin), xmax - xmin, ymax - ymin, fill=False, color="0.5", lw=0.3, ls=":",
+                           zorder=1))
+    for x in (xmin, xmax):
+        for y in (ymin, ymax):
+            _registration_mark(ax, x, y)
+    inset = MARK_ARM_MM + 1
+    ax.text(xmin + inset, ymax - 2, tile.label, ha="left", va="top", fontsize=14, weight="bold", zorder=6)
+    ax.text(xmin + inset, ymin + 2, f"page {page} of {pages}", ha="left", va="bottom", fontsize=8, zorder=6)
+    ax.text(xmax - inset, ymin + 2, title, ha="right", va="bottom", fontsize=7, zorder=6)
+
+
+def _test_square_area(tile):
+    """(xmin, ymin, xmax, ymax), mm: where test squares may go on ``tile``, clear of the marks."""
+    xmin, ymin, xmax, ymax = tile.region()
+    return (xmin + MARK_ARM_MM + 1, ymin + FURNITURE_BOTTOM_MM, xmax - MARK_ARM_MM - 1, ymax - FURNITURE_TOP_MM)
+
+
+def _stacked_spots(area):
+    """The squares one above the other at the top left of ``area`` (it always has the room)."""
+    left, top, spots = area[0], area[3], {}
+    for index, (side, _) in enumerate(TEST_SQUARES_MM):
+        spots[index] = (left, top - side)
+        top -= side + PIECE_CLEARANCE_MM
+    return spots
+
+
+def _least_covered_spot(side, pieces, placed, area):
+    """Lower left corner of a ``side`` square in ``area`` covering the least of ``pieces``.
+
+    Scans from the top left on a :data:`PLACEMENT_STEP_MM` grid; the first spot clear of
+    every piece wins. The square never overlaps a ``placed`` one; None if it cannot avoid it.
+    """
+    left, bottom, right, top = area
+    pieces_prepared, placed_prepared = prep(pieces), prep(placed)
+    best, best_cover = None, math.inf
+    for y in np.arange(top - side, bottom - 1e-9, -PLACEMENT_STEP_MM):
+        for x in np.arange(left, right - side + 1e-9, PLACEMENT_STEP_MM):
+            square = box(x, y, x + side, y + side)
+            if placed_prepared.intersects(square):
+                continue
+            if not pieces_prepared.intersects(square):
+                return (float(x), float(y))
+            cover = pieces.intersection(square).area
+            if cover < best_cover:
+                best, best_cover = (float(x), float(y)), cover
+    return best
+
+
+def _test_square_spots(tile, pattern):
+    """Lower left corners (mm) of the test squares on ``tile``, in :data:`TEST_SQUARES_MM` order.
+
+    Each goes where it covers the least of the pieces (none if there is room), the larger
+    first since it is the harder to fit; if the second cannot then avoid the first, both are
+    stacked at the top left.
+    """
+    area = _test_square_area(tile)
+    pieces = unary_union([Polygon(p.cut).buffer(PIECE_CLEARANCE_MM) for p in pattern.pieces])
+    placed, spots = Polygon(), {}
+    for index in sorted(range(len(TEST_SQUARES_MM)), key=lambda i: -TEST_SQUARES_MM[i][0]):
+        side = TEST_SQUARES_MM[index][0]
+        spot = _least_covered_spot(side, pieces, placed, area)
+        if spot is None:
+            spots = _stacked_spots(area)
+            break
+        spots[index] = spot
+        placed = placed.union(box(spot[0], spot[1], spot[0] + side, spot[1] + side).buffer(PIECE_CLEARANCE_MM))
+    return [spots[index] for index in range(len(TEST_SQUARES_MM))]
+
+
+def _draw_test_squares(ax, spots):
+    for (x, y), (side, name) in zip(spots, TEST_SQUARES_MM):
+        ax.add_patch(Rectangle((x, y), side, side, fill=False, color=TEST_SQUARE_COLOUR, lw=0.5, zorder=6))
+        ax.text(x + side / 2, y + side / 2, f"{name}\ntest square\nprint at 100 % (actual size)\n"
+                f"and measure it before cutting", ha="center", va="center", multialignment="center",
+                fontsize=8, color=TEST_SQUARE_COLOUR, zorder=6)
+
+
+def _page_figure(pattern, tile, paper_mm, margin_mm):
+    paper_width, paper_height = paper_mm
+    figure = Figure(figsize=(paper_width / MM_PER_INCH, paper_height / MM_PER_INCH))
+    ax = figure.add_axes([margin_mm / paper_width, margin_mm / paper_height,
+                          tile.width / paper_width, tile.height / paper_height])
+    ax.set_axis_off()
+    draw_pattern(ax, pattern)
+    # Limits last and explicit: autoscaling must not move them, they are what makes it 1:1.
+    ax.set_xlim(tile.x0, tile.x0 + tile.width)
+    ax.set_ylim(tile.y0, tile.y0 + tile.height)
+    return figure, ax
+
+
+def pattern_title(pattern):
+    """One line naming the pattern: scheme and body, when known."""
+    parts = [f"scheme {pattern.scheme}" if pattern.scheme else "", pattern.body]
+    return " - ".join(p for p in parts if p) or "pattern"
+
+
+def write_bytes(path, data):
+    """Write ``data`` to ``path`` atomically; an unwritable path is an :class:`MTMError`."""
+    try:
+        with atomic_write(path, "wb") as handle:
+            handle.write(data)
+    except OSError as error:
+        raise MTMError(path, f"cannot write: {error.strerror or error}") from None
+
+
+def write_tiled_pdf(pattern, path, paper="A4", margin_mm=10.0, overlap_mm=10.0, compress=True):
+    """Write ``pattern`` as a multi-page PDF tiled at exactly 1:1.
+
+    Parameters
+    ----------
+    pattern : Pattern
+        Laid-out pieces, mm.
+    path : str or os.PathLike
+        The PDF; written atomically (a failure leaves any earlier file untouched).
+    paper : str
+        ``"A4"`` (210 x 297 mm) or ``"Letter"`` (215.9 x 279.4 mm), portrait.
+    margin_mm : float
+        Unprinted border on each side of the sheet.
+    overlap_mm : float
+        How much neighbouring tiles share.
+    compress : bool
+        Deflate the page streams (``False`` leaves them readable, for checks and debugging).
+
+    Returns
+    -------
+    list of Tile
+        The pages in order (row by row from the top); see :func:`tile_grid`.
+
+    Raises
+    ------
+    MTMError
+        No pieces, an unknown paper, margins or overlap that leave no room, or a path that
+        cannot be written.
+    """
+    if not pattern.pieces:
+        raise MTMError(path, "the pattern has no pieces to print")
+    paper_mm = paper_size_mm(paper)
+    tiles = tile_grid(pattern.bounds(), paper, margin_mm, overlap_mm)
+    left, bottom, right, top = _test_square_area(tiles[0])
+    sides = [side for side, _ in TEST_SQUARES_MM]
+    if right - left < max(sides) or top - bottom < sum(sides) + PIECE_CLEARANCE_MM:
+        raise MTMError("paper", f"margin {margin_mm} mm and overlap {overlap_mm} mm on {paper} leave no room "
+                       "for the test squares")
+    title = f"{pattern_title(pattern)} - {paper} at 1:1"
+    buffer = io.BytesIO()
+    metadata = {"Title": pattern_title(pattern), "Creator": "MTM Workbench", "CreationDate": None}
+    # Inside the context only: the caller's rcParams stay as they were.
+    with matplotlib.rc_context({"pdf.compression": 6 if compress else 0}):
+        with PdfPages(buffer, metadata=metadata) as pdf:
+            for page, tile in enumerate(tiles, start=1):
+                figure, ax = _page_figure(pattern, tile, paper_mm, margin_mm)
+                _draw_furniture(ax, tile, page, len(tiles), title)
+                if page == 1:
+                    _draw_test_squares(ax, _test_square_spots(tile, pattern))
+                pdf.savefig(figure)
+    write_bytes(path, buffer.getvalue())
+    return tiles

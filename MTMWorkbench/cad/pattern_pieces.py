@@ -49,12 +49,16 @@ class PatternPieces(StatelessProxy):
         self.setup_properties(obj)
 
     def execute(self, obj):
-        import Part
-
         if obj.Landmarks is None:
             raise ValueError("Pattern pieces: no Landmarks linked")
         scheme = load_scheme(obj.Scheme or "A")
-        pieces = build_pieces(model_of_landmarks(obj.Landmarks), scheme)
+        self.store(obj, build_pieces(model_of_landmarks(obj.Landmarks), scheme), scheme)
+
+    @staticmethod
+    def store(obj, pieces, scheme):
+        """Set the results from pieces already built (:func:`build_pieces`) for ``scheme``."""
+        import Part
+
         obj.Shape = Part.makeCompound([p["face"] for p in pieces.values()])
         obj.PieceNames = list(pieces)
         obj.PieceAreas = [surface_area(p["face"]) for p in pieces.values()]
@@ -90,15 +94,23 @@ class PatternPiece(StatelessProxy):
         obj.SurfaceArea = obj.Pieces.PieceAreas[index]
 
 
-def make_pattern_pieces(doc, landmarks_obj, scheme="A"):
-    """Add a Pattern pieces object and one coloured child per piece; returns (parent, children)."""
+def make_pattern_pieces(doc, landmarks_obj, scheme="A", pieces=None):
+    """Add a Pattern pieces object and one coloured child per piece; returns (parent, children).
+
+    ``pieces`` (from :func:`build_pieces` on the same landmarks) are stored as the
+    object's result instead of building them again.
+    """
     parent = doc.addObject("Part::FeaturePython", "PatternPieces")
     PatternPieces(parent)
     parent.Landmarks = landmarks_obj
     parent.Scheme = scheme
     parent.Label = f"Pattern pieces {load_scheme(scheme)['name']}"
     attach_icon(parent, "ApplyScheme.svg", Visibility=False)
-    doc.recompute()
+    if pieces is None:
+        doc.recompute()
+    else:
+        PatternPieces.store(parent, pieces, load_scheme(scheme))
+        parent.purgeTouched()
     if "Invalid" in parent.State:
         return parent, []
     group = doc.addObject("App::DocumentObjectGroup", "Pieces")

@@ -79,7 +79,7 @@ class PieceMesh(StatelessProxy):
         obj.setEditorMode("BoundaryJson", 2)  # hidden: for scripts
 
     def execute(self, obj):
-        from MTMWorkbench.cad.face_mesher import join_meshes, mesh_faces
+        from MTMWorkbench.cad.face_mesher import mesh_faces
 
         faces = source_faces(obj.Source)
         h = float(obj.TargetEdgeLength)
@@ -87,6 +87,13 @@ class PieceMesh(StatelessProxy):
             raise GeometryError(obj.Label, "the target edge length must be positive")
         meshes = list(mesh_faces(faces, h=h, size_function="curvature" if obj.Sizing == "curvature" else None)
                       .values())
+        self.store(obj, meshes)
+
+    @staticmethod
+    def store(obj, meshes):
+        """Set the results from PieceMesh results already made (:func:`mesh_faces`)."""
+        from MTMWorkbench.cad.face_mesher import join_meshes
+
         vertices, triangles, boundary = join_meshes(meshes)
         obj.Mesh = mesh_of(vertices, triangles)
         angles = np.concatenate([_min_angles(m) for m in meshes])

@@ -1,0 +1,426 @@
+"""The whole run: a scan file in, pattern files and the error report out, per scheme.
+
+Stages (each reported to ``progress``): read the scan and cut its sections, skin the
+torso and place the landmarks and lines (once, in one FreeCAD document shared by every
+scheme), then per scheme: split the surface into pieces, mesh and flatten them, build the
+pattern pieces and lay them out, write the files, and save the document with the
+scheme's objects as ``model.FCStd``. A scheme's folder appears only when all its files
+are written (they are made in a hidden folder that is renamed at the end), so a failure
+never leaves a partial ``DIR/<scheme>/``.
+"""
+
+import os
+import shutil
+import tempfile
+import time
+from dataclasses import dataclass, field
+from types import SimpleNamespace
+from typing import Dict
+
+import numpy as np
+
+from MTMWorkbench.cad.flat_scheme import DEFAULT_STRUCTURE_STIFFNESS, METHOD_BOUNDS_PCT, flatten_scheme
+from MTMWorkbench.cad.pieces import build_pieces, load_scheme
+from MTMWorkbench.errors import GeometryError, MTMError
+from MTMWorkbench.pattern.layout import layout
+from MTMWorkbench.pattern.piece import pattern_piece, stretch_name
+
+ALL_SCHEMES = ("A", "B", "C")
+DEFAULT_SEAM_ALLOWANCE_MM = 10.0
+#: How far a user's landmark may lie off the torso surface before it is refused, mm.
+LANDMARK_REACH_MM = 30.0
+#: Sampling of feature lines carried into the pattern as construction lines, mm.
+INTERNAL_LINE_STEP_MM = 10.0
+
+FILES = ("model.FCStd", "pattern.dxf", "pattern.svg", "pattern-A4.pdf", "pattern-Letter.pdf",
+         "torso.step", "pieces.step", "layout.png", "report.json", "report.md", "report.csv")
+
+
+@dataclass
+class SchemeRun:
+    """What the run made for one scheme.
+
+    Attributes
+    ----------
+    scheme : str
+    folder : str
+        ``DIR/<scheme>``.
+    files : list of str
+        Every file written there.
+    report : dict
+        The ``report.json`` content.
+    pattern : Pattern
+        The laid-out pattern pieces.
+    """
+
+    scheme: str
+    folder: str
+    files: list
+    report: dict
+    pattern: object
+
+
+@dataclass
+class PipelineRun:
+    """The result of :func:`run_pipeline`: one :class:`SchemeRun` per scheme, the side-by-side
+    report and the seconds each stage took."""
+
+    schemes: Dict[str, SchemeRun]
+    comparison: str
+    seconds: Dict[str, float] = field(default_factory=dict)
+
+
+class _Stages:
+    """Times stages and tells ``progress`` (stage name, what it does) as each one starts."""
+
+    def __init__(self, progress):
+        self.progress = progress
+        self.seconds = {}
+        self._current = None
+
+    def start(self, name, text):
+        self.stop()
+        self._current = (name, time.perf_counter())
+        if self.progress is not None:
+            self.progress(name, text)
+
+    def stop(self):
+        if self._current is not None:
+            name, started = self._current
+            self.seconds[name] = self.seconds.get(name, 0.0) + time.perf_counter() - started
+            self._current = None
+
+
+def scheme_names(choice):
+    """``"all"`` -> A, B, C; ``"A,B"`` -> A, B; a scheme file stays as it is."""
+    if choice in (None, "", "all"):
+        return list(ALL_SCHEMES)
+    if isinstance(choice, str):
+        return [c.strip() for c in choice.split(",") if c.strip()]
+    return list(choice)
+
+
+def run_pipeline(scan, out, schemes="all", landmarks_file=None, seam_allowance=DEFAULT_SEAM_ALLOWANCE_MM,
+                 h=10.0, progress=None, unit=None, up=None, front=None):
+    """Scan -> pattern files and report for each scheme (FreeCAD App only; no GUI needed).
+
+    Parameters
+    ----------
+    scan : str
+        Scan file (any format :func:`MTMWorkbench.core.readers.read_scan` reads).
+    out : str
+        Output folder; ``out/<scheme>/`` gets the files of :data:`FILES` plus
+        ``strain-<piece>.png``; ``out/report.md`` compares the schemes.
+    schemes : str or list
+        ``"all"``, ``"A,B"``, a list of names or scheme files.
+    landmarks_file : str, optional
+        JSON landmarks (mm, the scan's axes) overriding the detected ones.
+    seam_allowance : float
+        mm around the net line; 0 gives the net prototype.
+    h : float
+        Target mesh edge length, mm.
+    progress : callable(stage, text), optional
+        Told when each stage starts.
+    unit, up, front : optional overrides of the detected unit and axes.
+
+    Returns
+    -------
+    PipelineRun
+
+    Raises
+    ------
+    MTMError
+        Bad input, one line naming the file or stage; nothing is left in ``out`` for the
+        scheme that failed (schemes finished before it keep their folders).
+    """
+    import FreeCAD
+
+    from MTMWorkbench.cad.import_scan import add_torso_model, import_scan
+    from MTMWorkbench.pattern.report import comparison_markdown, write_comparison_md
+
+    if not seam_allowance >= 0:
+        raise MTMError("--seam-allowance", f"must be 0 or more mm, got {seam_allowance}")
+    names = scheme_names(schemes)
+    scheme_data = [load_scheme(name) for name in names]  # unknown schemes fail before any work
+    stages = _Stages(progress)
+    doc = FreeCAD.newDocument("MTMRun")
+    try:
+        stages.start("scan", f"reading {os.path.basename(scan)} and cutting its torso sections")
+        _points, sections = import_scan(scan, doc, unit=unit, up=up, front=front)
+        stages.start("torso", "skinning the torso surface; landmarks and feature lines")
+        surface_obj, landmarks_obj, line_objs = add_torso_model(doc, sections, landmarks_file=landmarks_file)
+        model = _model_of(surface_obj, landmarks_obj, line_objs, landmarks_file)
+        body_name = _body_name(scan)
+        os.makedirs(out, exist_ok=True)
+        runs = {}
+        for scheme in scheme_data:
+            runs[scheme["name"]] = _run_scheme(doc, model, scheme, surface_obj, landmarks_obj, out, body_name,
+                                               scan, seam_allowance, h, stages)
+        stages.start("compare", "comparing the schemes")
+        reports = [r.report for r in runs.values()]
+        write_comparison_md(reports, os.path.join(out, "report.md"))
+        stages.stop()
+        return PipelineRun(schemes=runs, comparison=comparison_markdown(reports), seconds=stages.seconds)
+    finally:
+        stages.stop()
+        FreeCAD.closeDocument(doc.Name)
+
+
+def _body_name(scan):
+    name = os.path.basename(scan)
+    for suffix in (".gz", ".wrl", ".ply", ".obj", ".stl", ".xyz", ".asc", ".txt"):
+        if name.lower().endswith(suffix):
+            name = name[: -len(suffix)]
+    return name
+
+
+def _model_of(surface_obj, landmarks_obj, line_objs, landmarks_file):
+    """What build_pieces and flatten_scheme need, from the document's computed objects."""
+    from MTMWorkbench.cad.landmark_objects import geometry_of, landmark_points, parse_point
+
+    geometry = geometry_of(surface_obj)
+    for name, text in dict(landmarks_obj.Given).items():
+        point = parse_point(text, name)
+        off = float(np.linalg.norm(geometry.project(point)[0] - point))
+        if off > LANDMARK_REACH_MM:
+            raise GeometryError(landmarks_file or "landmarks",
+                                f"landmark {name} lies {off:.0f} mm off the torso surface (outside the body?)")
+    return SimpleNamespace(surface=geometry.surface, geometry=geometry, landmarks=landmark_points(landmarks_obj),
+                           lines={obj.LineName: obj.Shape for obj in line_objs})
+
+
+def _run_scheme(doc, model, scheme, surface_obj, landmarks_obj, out, body_name, scan, seam_allowance, h, stages):
+    name = scheme["name"]
+    stages.start(f"{name}: pieces", f"scheme {name}: cutting the surface into pieces")
+    pieces = build_pieces(model, scheme)
+    stages.start(f"{name}: mesh+flatten", f"scheme {name}: meshing and flattening {len(pieces)} pieces")
+    results = flatten_scheme(model, scheme, h=h, pieces=pieces)
+    stages.start(f"{name}: pattern", f"scheme {name}: pattern pieces, seam allowance {seam_allowance:g} mm")
+    flat_pieces = [_pattern_piece(piece_name, results[piece_name], scheme, model, body_name, seam_allowance)
+                   for piece_name in pieces]
+    pattern = layout(flat_pieces, gap=30.0, scheme=name, body=body_name)
+    report = scheme_report(scan, scheme, pieces, results)
+    final = os.path.join(out, _folder_name(name))
+    staging = tempfile.mkdtemp(prefix=f".{_folder_name(name)}-", dir=out)
+    try:
+        stages.start(f"{name}: files", f"scheme {name}: DXF, SVG, PDF, STEP, strain maps, report")
+        files = _write_files(staging, pattern, report, results, pieces, surface_obj)
+        stages.start(f"{name}: model", f"scheme {name}: the FreeCAD model (sketches, report sheet)")
+        files.append(_save_model(doc, staging, landmarks_obj, scheme, pieces, results, pattern, report))
+        _replace_folder(staging, final)
+    except BaseException:
+        shutil.rmtree(staging, ignore_errors=True)
+        raise
+    return SchemeRun(scheme=name, folder=final, files=sorted(os.path.join(final, os.path.basename(f)) for f in files),
+                     report=report, pattern=pattern)
+
+
+def _folder_name(scheme_name):
+    return "".join(c if c.isalnum() or c in "-_" else "_" for c in scheme_name)
+
+
+def _replace_folder(staging, final):
+    """Put the finished folder in place; an older run's folder goes only once the new one is whole."""
+    old = None
+    if os.path.exists(final):
+        old = final + ".old-" + next(tempfile._get_candidate_names())
+        os.rename(final, old)
+    os.rename(staging, final)
+    os.chmod(final, 0o777 & ~_umask())
+    if old:
+        shutil.rmtree(old, ignore_errors=True)
+
+
+def _umask():
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
+# --- pattern pieces --------------------------------------------------------------------------
+
+def _seam_corners(piece_name, scheme):
+    """Corners of a piece that lie on one of its seams (they get notches)."""
+    spec = scheme["pieces"][piece_name]
+    cycle = list(spec["boundary"])
+    corners = set()
+    for seam in scheme.get("seams", []):
+        if piece_name in (seam["a"], seam["b"]):
+            corners.update(_seam_path(cycle, seam["from"], seam["to"], _shared_stretches(scheme, seam)))
+    return corners
+
+
+def _shared_stretches(scheme, seam):
+    def stretches(piece):
+        cycle = list(scheme["pieces"][piece]["boundary"])
+        return {stretch_name(a, b) for a, b in zip(cycle, cycle[1:] + cycle[:1])}
+
+    return stretches(seam["a"]) & stretches(seam["b"])
+
+
+def _seam_path(cycle, start, end, shared):
+    """Landmarks from ``start`` to ``end`` round a piece's cycle, the way along shared stretches."""
+    if start not in cycle or end not in cycle:
+        raise GeometryError("scheme", f"seam end {start if start not in cycle else end} is not a corner of its piece")
+    n = len(cycle)
+    for step in (1, -1):
+        path = [start]
+        i = cycle.index(start)
+        while cycle[i] != end:
+            i = (i + step) % n
+            path.append(cycle[i])
+        if all(stretch_name(a, b) in shared for a, b in zip(path, path[1:])):
+            return path
+    raise GeometryError("scheme", f"the seam {start}-{end} is not a shared edge of its two pieces")
+
+
+def _internal_lines(face, model, boundary_lines):
+    """Feature lines (parts of them) running inside a piece: name -> (k, 3) polyline."""
+    import FreeCAD
+
+    lines = {}
+    box = face.BoundBox
+    low, high = np.array([box.XMin, box.YMin, box.ZMin]) - 1.0, np.array([box.XMax, box.YMax, box.ZMax]) + 1.0
+    for name, shape in model.lines.items():
+        if name in boundary_lines:
+            continue
+        samples = np.array([tuple(p) for p in shape.discretize(Distance=INTERNAL_LINE_STEP_MM)])
+        # the bounding box first: most lines miss most pieces, and isInside is slow
+        inside = np.all((samples >= low) & (samples <= high), axis=1)
+        if not inside.any():
+            continue
+        inside[inside] = [face.isInside(FreeCAD.Vector(*p), 0.5, True) for p in samples[inside]]
+        # maximal runs of samples on the piece, each long enough to draw
+        edges = np.flatnonzero(np.diff(np.concatenate([[0], inside.astype(int), [0]])))
+        for k, (i, j) in enumerate(zip(edges[::2], edges[1::2])):
+            if j - i >= 3:
+                lines[name if k == 0 else f"{name}.{k}"] = samples[i:j]
+    return lines
+
+
+def _pattern_piece(piece_name, result, scheme, model, body_name, seam_allowance):
+    import FreeCAD
+
+    piece, mesh, flat = result["piece"], result["mesh"], result["flat"]
+    spec = scheme["pieces"][piece_name]
+    face = piece["face"]
+    corners = list(spec["boundary"])
+    marks = {c: c for c in _seam_corners(piece_name, scheme)}
+    for name, point in model.landmarks.items():
+        if name not in corners and name in _landmark_names() and face.isInside(FreeCAD.Vector(*point), 0.5, True):
+            marks[name] = point
+    fold = spec.get("fold")
+    cut_count = int(spec.get("cut", 1 if fold else 2))
+    label = [piece_name, f"scheme {scheme['name']}", body_name]
+    return pattern_piece(piece_name, flat.uv, flat.triangles, mesh.boundary_nodes, corners,
+                         vertices_3d=mesh.vertices, grain_3d=spec.get("grain", (0, 0, 1)),
+                         internal_lines=_internal_lines(face, model, set(piece["lines"])), notch_points=marks,
+                         fold=tuple(fold) if fold else None, cut_count=cut_count,
+                         seam_allowance=seam_allowance, label=label)
+
+
+def _landmark_names():
+    from MTMWorkbench.core.landmarks import LANDMARKS
+
+    return LANDMARKS
+
+
+# --- the report ------------------------------------------------------------------------------
+
+def scheme_report(scan, scheme, pieces, results):
+    """The ``report.json`` dict of one scheme from :func:`flatten_scheme`'s results."""
+    from MTMWorkbench.pattern.report import make_report
+
+    piece_rows, curve_rows, seam_rows = [], [], []
+    for name, r in results.items():
+        mesh, flat = r["mesh"], r["flat"]
+        piece_rows.append({"name": name, "area_surface_mm2": float(mesh.stats["face_area"]),
+                           "area_mesh_mm2": float(mesh.stats["area"]), "area_pattern_mm2": float(flat.area_2d),
+                           "triangles": int(len(flat.triangles)), "strain_rms_pct": float(flat.rms_strain_pct),
+                           "strain_max_pct": float(flat.max_strain_pct)})
+        cycle = pieces[name]["boundary"]
+        totals = {}
+        for (a, b), line in zip(zip(cycle, cycle[1:] + cycle[:1]), pieces[name]["lines"]):
+            length_3d, length_2d = r["lines"][stretch_name(a, b)]
+            t = totals.setdefault(line, [0.0, 0.0])
+            t[0] += length_3d
+            t[1] += length_2d
+        for line, (length_3d, length_2d) in totals.items():
+            curve_rows.append({"name": line, "piece": name, "length_3d_mm": length_3d, "length_2d_mm": length_2d})
+    for seam in scheme.get("seams", []):
+        shared = _shared_stretches(scheme, seam)
+        row = {"name": seam["name"], "a": seam["a"], "b": seam["b"]}
+        for side in ("a", "b"):
+            piece = seam[side]
+            path = _seam_path(list(scheme["pieces"][piece]["boundary"]), seam["from"], seam["to"], shared)
+            row[f"length_{side}_mm"] = sum(results[piece]["lines"][stretch_name(p, q)][1]
+                                           for p, q in zip(path, path[1:]))
+        seam_rows.append(row)
+    return make_report(os.path.basename(scan), scheme["name"], piece_rows, curve_rows, seam_rows,
+                       bounds=METHOD_BOUNDS_PCT.get(scheme["name"]))
+
+
+# --- files -----------------------------------------------------------------------------------
+
+def _write_files(folder, pattern, report, results, pieces, surface_obj):
+    from MTMWorkbench.cad.torso_surface import export_step
+    from MTMWorkbench.pattern.dxf import write_dxf
+    from MTMWorkbench.pattern.pdf import write_tiled_pdf
+    from MTMWorkbench.pattern.report import write_report_csv, write_report_json, write_report_md
+    from MTMWorkbench.pattern.strain_map import write_layout_png, write_strain_png
+    from MTMWorkbench.pattern.svg import write_svg
+
+    def path(name):
+        return os.path.join(folder, name)
+
+    write_dxf(pattern, path("pattern.dxf"))
+    write_svg(pattern, path("pattern.svg"))
+    write_tiled_pdf(pattern, path("pattern-A4.pdf"), paper="A4")
+    write_tiled_pdf(pattern, path("pattern-Letter.pdf"), paper="Letter")
+    export_step([surface_obj.Shape], path("torso.step"))
+    export_step([p["face"] for p in pieces.values()], path("pieces.step"))
+    write_layout_png(pattern, path("layout.png"))
+    strain = []
+    for name, r in results.items():
+        flat = r["flat"]
+        strain.append(path(f"strain-{name}.png"))
+        write_strain_png(flat.uv, flat.triangles, flat.edges, flat.edge_strain, strain[-1],
+                         title=f"{name}: edge strain (scheme {report['scheme']})")
+    write_report_json(report, path("report.json"))
+    write_report_md(report, path("report.md"))
+    write_report_csv(report, path("report.csv"))
+    return [path(f) for f in FILES if f != "model.FCStd"] + strain
+
+
+def _save_model(doc, folder, landmarks_obj, scheme, pieces, results, pattern, report):
+    """Add the scheme's objects (holding the results already computed), save a copy, take them out."""
+    from MTMWorkbench.cad.flat_piece import FlatPiece, make_flat_piece
+    from MTMWorkbench.cad.pattern_pieces import make_pattern_pieces
+    from MTMWorkbench.cad.pattern_sketch import make_pattern_sketches
+    from MTMWorkbench.cad.piece_mesh import PieceMesh, make_piece_mesh
+    from MTMWorkbench.cad.report_sheet import make_report_sheet
+
+    before = {o.Name for o in doc.Objects}
+    try:
+        _parent, children = make_pattern_pieces(doc, landmarks_obj, scheme["name"], pieces=pieces)
+        flats = {}
+        for child in children:
+            r = results[child.PieceName]
+            mesh_obj = make_piece_mesh(doc, child)
+            PieceMesh.store(mesh_obj, [r["mesh"]])
+            mesh_obj.purgeTouched()
+            flat_obj = make_flat_piece(doc, mesh_obj, StructureStiffness=DEFAULT_STRUCTURE_STIFFNESS,
+                                       GrainDirection=tuple(scheme["pieces"][child.PieceName].get("grain", (0, 0, 1))))
+            FlatPiece._store(flat_obj, r["flat"], len(r["mesh"].vertices))
+            flat_obj.purgeTouched()
+            flats[child.PieceName] = flat_obj
+        make_pattern_sketches(doc, pattern, group_name=f"Pattern_{_folder_name(scheme['name'])}", sources=flats)
+        make_report_sheet(doc, report, name=f"Report_{_folder_name(scheme['name'])}")
+        doc.recompute()
+        path = os.path.join(folder, "model.FCStd")
+        doc.saveCopy(path)
+        return path
+    finally:
+        for obj in list(doc.Objects):
+            if obj.Name not in before:
+                doc.removeObject(obj.Name)

@@ -13,7 +13,7 @@ import sys
 from MTMWorkbench import __version__
 from MTMWorkbench.errors import MTMError
 
-COMMANDS = ("info", "measure", "sections", "landmarks", "pieces", "mesh", "flatten")
+COMMANDS = ("info", "measure", "sections", "landmarks", "pieces", "mesh", "flatten", "run")
 
 EXIT_USER_ERROR = 2
 

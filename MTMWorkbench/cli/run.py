@@ -1,0 +1,61 @@
+"""``run SCAN --scheme A|B|C|all --out DIR``: every stage, from the scan to the pattern files."""
+
+import json
+import sys
+import time
+
+from MTMWorkbench.cli._options import add_scan_arguments, scan_overrides
+from MTMWorkbench.errors import MTMError
+
+HELP = "the whole run: pattern files (DXF, SVG, tiled PDF, STEP, FCStd) and the error report per scheme"
+
+
+def add_arguments(parser):
+    add_scan_arguments(parser)
+    parser.add_argument("--scheme", default="all",
+                        help="A, B, C, all (default), a comma list, or a scheme file (.json)")
+    parser.add_argument("--out", "-o", required=True, help="output folder; DIR/<scheme>/ per scheme, DIR/report.md")
+    parser.add_argument("--landmarks", metavar="FILE", help="JSON landmarks (mm, scan axes) overriding the detected ones")
+    parser.add_argument("--seam-allowance", type=float, default=10.0, metavar="MM",
+                        help="seam allowance around the net line, mm (default 10; 0: the net prototype)")
+    parser.add_argument("--h", type=float, default=10.0, metavar="MM", help="target mesh edge length, mm (default 10)")
+
+
+def run(args):
+    try:
+        from MTMWorkbench.cad.freecad_env import ensure_freecad
+
+        ensure_freecad()
+    except ImportError:
+        raise MTMError("FreeCAD", "not importable: the run needs Debian's freecad-python3") from None
+    from MTMWorkbench.cad.pipeline import run_pipeline
+
+    if not args.h > 0:
+        raise MTMError("--h", f"the target edge length must be positive, not {args.h}")
+    started = time.perf_counter()
+
+    def progress(stage, text):
+        # progress goes to stderr, so that --json output stays one object on stdout
+        print(f"[{time.perf_counter() - started:5.1f} s] {text}", file=sys.stderr, flush=True)
+
+    result = run_pipeline(args.scan, args.out, schemes=args.scheme, landmarks_file=args.landmarks,
+                          seam_allowance=args.seam_allowance, h=args.h, progress=progress, **scan_overrides(args))
+    summary = {"out": args.out, "seconds": {k: round(v, 2) for k, v in result.seconds.items()},
+               "schemes": {name: {"folder": r.folder, "files": r.files,
+                                  "pieces": [p["name"] for p in r.report["pieces"]]}
+                           for name, r in result.schemes.items()}}
+    if args.json:
+        print(json.dumps(summary, indent=1))
+        return 0
+    for name, r in result.schemes.items():
+        pieces = r.report["pieces"]
+        surface = sum(p["area_surface_mm2"] for p in pieces)
+        pattern = sum(p["area_pattern_mm2"] for p in pieces)
+        worst = max((abs(c["length_2d_mm"] - c["length_3d_mm"]) / c["length_3d_mm"] * 100.0, c["name"])
+                    for c in r.report["curves"])
+        print(f"scheme {name}: {len(pieces)} pieces, pattern area {100.0 * (pattern - surface) / surface:+.3f} % "
+              f"of the surface, worst line {worst[1]} {worst[0]:.2f} % -> {r.folder}/")
+        for path in r.files:
+            print(f"  {path}")
+    print(f"compared in {args.out}/report.md ({time.perf_counter() - started:.0f} s in all)")
+    return 0

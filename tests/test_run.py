@@ -1,0 +1,185 @@
+"""The whole run, as a user starts it: files of every scheme, read back by other tools."""
+
+import json
+import os
+import subprocess
+import textwrap
+import xml.etree.ElementTree as ET
+
+import numpy as np
+import pytest
+
+from conftest import ROOT, SAMPLE, freecad_available, run_cli
+
+pytestmark = [pytest.mark.freecad, pytest.mark.slow,
+              pytest.mark.skipif(not freecad_available(), reason="FreeCAD not importable")]
+
+SCHEMES = ("A", "B", "C")
+PER_SCHEME = ("model.FCStd", "pattern.dxf", "pattern.svg", "pattern-A4.pdf", "pattern-Letter.pdf",
+              "torso.step", "pieces.step", "layout.png", "report.json", "report.md", "report.csv")
+
+
+@pytest.fixture(scope="module")
+def run_all(tmp_path_factory):
+    out = tmp_path_factory.mktemp("run") / "out"
+    run = run_cli("run", SAMPLE, "--scheme", "all", "--out", out, "--json")
+    assert run.returncode == 0, run.stderr
+    return out, json.loads(run.stdout)
+
+
+def shoelace(points):
+    x, y = np.asarray(points, dtype=float)[:, :2].T
+    return 0.5 * abs(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1)))
+
+
+def test_every_scheme_gets_every_file_and_nothing_half_written(run_all):
+    out, summary = run_all
+    assert set(summary["schemes"]) == set(SCHEMES)
+    for scheme in SCHEMES:
+        folder = out / scheme
+        report = json.loads((folder / "report.json").read_text())
+        for name in PER_SCHEME + tuple(f"strain-{p['name']}.png" for p in report["pieces"]):
+            assert (folder / name).stat().st_size > 0, f"{scheme}/{name}"
+    assert not [p for p in os.listdir(out) if p.startswith(".")], "staging folders left behind"
+    comparison = (out / "report.md").read_text()
+    assert all(f" {s} |" in comparison for s in SCHEMES)
+
+
+@pytest.mark.parametrize("scheme", SCHEMES)
+def test_report_is_within_the_methods_bounds(run_all, scheme):
+    from MTMWorkbench.cad.flat_scheme import METHOD_BOUNDS_PCT
+    from MTMWorkbench.pattern.report import read_report_json
+
+    out, _ = run_all
+    report = read_report_json(out / scheme / "report.json")
+    bounds = METHOD_BOUNDS_PCT[scheme]
+    assert report["scheme"] == scheme and report["scan"] == SAMPLE.name
+    surface = sum(p["area_surface_mm2"] for p in report["pieces"])
+    pattern = sum(p["area_pattern_mm2"] for p in report["pieces"])
+    assert abs(pattern - surface) / surface * 100.0 <= bounds["area"]
+    for curve in report["curves"]:
+        error = abs(curve["length_2d_mm"] - curve["length_3d_mm"]) / curve["length_3d_mm"] * 100.0
+        assert error <= bounds["line"], curve
+    names = {c["name"] for c in report["curves"]}
+    assert {"FNP-FWP", "BNP-BWP", "SXP-SWP", "SNP-SP", "SNP-FNP", "SNP-BNP", "FWP-SWP", "BWP-SWP",
+            "SP-SXP-front", "SP-SXP-back"} <= names
+    if scheme == "B":
+        assert {"P1-P2", "P1-P3"} <= names
+    for seam in report["seams"]:
+        # both sides of a seam are the same 3-D edge: flat, they differ by the strain only
+        assert abs(seam["length_a_mm"] - seam["length_b_mm"]) < 1.0, seam
+
+
+@pytest.mark.parametrize("scheme", SCHEMES)
+def test_dxf_blocks_hold_the_pieces(run_all, scheme):
+    import ezdxf
+
+    out, _ = run_all
+    report = json.loads((out / scheme / "report.json").read_text())
+    doc = ezdxf.readfile(out / scheme / "pattern.dxf")
+    assert not doc.audit().has_errors
+    for piece in report["pieces"]:
+        block = doc.blocks.get(piece["name"])
+        assert block is not None, piece["name"]
+        cut = [e for e in block if e.dxftype() == "POLYLINE" and e.dxf.layer == "1"]
+        net = [e for e in block if e.dxftype() == "POLYLINE" and e.dxf.layer == "14"]
+        assert len(cut) == 1 and cut[0].is_closed and len(net) == 1
+        net_area = shoelace([v.dxf.location for v in net[0].vertices])
+        # the net line is the flat mesh's boundary: its area is the pattern's
+        assert net_area == pytest.approx(piece["area_pattern_mm2"], rel=1e-6)
+        assert shoelace([v.dxf.location for v in cut[0].vertices]) > net_area
+
+
+def test_svg_is_one_to_one_in_mm(run_all):
+    out, _ = run_all
+    root = ET.parse(out / "B" / "pattern.svg").getroot()
+    width, height = root.get("width"), root.get("height")
+    assert width.endswith("mm") and height.endswith("mm")
+    box = [float(v) for v in root.get("viewBox").split()]
+    assert box[2] == pytest.approx(float(width[:-2])) and box[3] == pytest.approx(float(height[:-2]))
+
+
+def test_step_files_read_back_with_the_same_areas(run_all):
+    import Part
+
+    out, _ = run_all
+    report = json.loads((out / "C" / "report.json").read_text())
+    pieces = Part.read(str(out / "C" / "pieces.step"))
+    assert len(pieces.Faces) == len(report["pieces"]) == 6
+    surface = sum(p["area_surface_mm2"] for p in report["pieces"])
+    assert pieces.Area == pytest.approx(surface, rel=2e-3)  # OCC's quadrature vs the exact area
+    torso = Part.read(str(out / "C" / "torso.step"))
+    assert torso.Area > surface
+
+
+def test_model_reopens_with_every_object(run_all):
+    import FreeCAD
+
+    out, _ = run_all
+    doc = FreeCAD.openDocument(str(out / "B" / "model.FCStd"))
+    try:
+        kinds = [o.TypeId for o in doc.Objects]
+        assert kinds.count("Sketcher::SketchObject") == 4
+        assert "Spreadsheet::Sheet" in kinds
+        flats = [o for o in doc.Objects if "Area2D" in o.PropertiesList]
+        assert len(flats) == 4 and all(o.Mesh.CountFacets > 1000 for o in flats)
+        labels = {o.Label for o in doc.Objects}
+        assert {"Torso sections", "Torso surface", "Landmarks"} <= labels
+        assert not [o.Label for o in doc.Objects if "Invalid" in o.State]
+    finally:
+        FreeCAD.closeDocument(doc.Name)
+
+
+SCRIPT = textwrap.dedent(
+    """
+    import json
+    from MTMWorkbench.cad.pipeline import run_pipeline
+    result = run_pipeline({scan!r}, {out!r}, schemes="A", seam_allowance=0)
+    with open({summary!r}, "w") as f:
+        json.dump({{name: r.files for name, r in result.schemes.items()}}, f)
+    """
+)
+
+
+def test_one_function_call_from_a_freecadcmd_script(tmp_path):
+    out, summary = tmp_path / "out", tmp_path / "summary.json"
+    script = tmp_path / "run.py"
+    script.write_text(SCRIPT.format(scan=str(SAMPLE), out=str(out), summary=str(summary)))
+    run = subprocess.run(["freecadcmd", str(script), "-M", str(ROOT)], capture_output=True, text=True,
+                         timeout=600, env=dict(os.environ, HOME=str(tmp_path)))
+    assert summary.exists(), run.stdout + run.stderr
+    files = json.loads(summary.read_text())["A"]
+    assert (out / "A" / "pattern.dxf").exists() and len(files) >= len(PER_SCHEME) + 2
+    # seam allowance 0: the cut line is the net line
+    import ezdxf
+
+    block = ezdxf.readfile(out / "A" / "pattern.dxf").blocks.get("front")
+    lines = {e.dxf.layer: shoelace([v.dxf.location for v in e.vertices]) for e in block if e.dxftype() == "POLYLINE"}
+    assert lines["1"] == pytest.approx(lines["14"], rel=1e-9)
+
+
+@pytest.mark.parametrize("args, message", [
+    (("--landmarks", "{far}"), "off the torso surface"),
+    (("--scheme", "Z"), "no scheme"),
+    (("--seam-allowance", "-5"), "seam-allowance"),
+])
+def test_bad_input_stops_with_one_line_and_no_scheme_folder(tmp_path, args, message):
+    far = tmp_path / "far.json"
+    far.write_text(json.dumps({"format": "MTMWorkbench.Landmarks", "units": "mm",
+                               "landmarks": {"BP": [0.0, 5000.0, 0.0]}}))
+    out = tmp_path / "out"
+    run = run_cli("run", SAMPLE, "--out", out, *[a.format(far=far) for a in args])
+    assert run.returncode == 2
+    lines = run.stderr.strip().splitlines()
+    assert lines[-1].startswith("error:") and message in lines[-1] and "Traceback" not in run.stderr
+    assert not any((out / s).exists() for s in SCHEMES)
+
+
+def test_a_scan_that_is_not_a_body_stops_cleanly(tmp_path):
+    scan = tmp_path / "box.xyz"
+    grid = np.stack(np.meshgrid(np.linspace(0, 100, 30), np.linspace(0, 100, 30), np.linspace(0, 100, 30)), -1)
+    np.savetxt(scan, grid.reshape(-1, 3))
+    run = run_cli("run", scan, "--out", tmp_path / "out")
+    assert run.returncode == 2 and "Traceback" not in run.stderr
+    assert run.stderr.strip().splitlines()[-1].startswith("error:")
+    assert not (tmp_path / "out" / "A").exists()

@@ -329,3 +329,16 @@ def test_split_half_torso_meshes_conform_along_the_cut(torso_face, origin, norma
     assert counts.max() == 2
     whole = sum(m.stats["face_area"] for m in meshes.values())
     assert whole == pytest.approx(area_by_simpson(torso_face.Surface), rel=1e-5)
+
+
+def test_graded_sizes_equal_the_brute_force_lower_envelope():
+    from scipy.spatial import cKDTree
+
+    from MTMWorkbench.cad.face_mesher import _graded
+
+    rng = np.random.default_rng(7)
+    points = rng.uniform(0.0, 80.0, (600, 3))
+    sizes = np.minimum(10.0, rng.uniform(0.2, 14.0, 600))
+    distances = np.linalg.norm(points[:, None] - points[None], axis=2)
+    expected = np.min(sizes[None, :] + 0.3 * distances, axis=1)
+    assert np.allclose(_graded(cKDTree(points), sizes, 10.0, 0.3), expected, rtol=0, atol=1e-12)

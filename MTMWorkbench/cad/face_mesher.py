@@ -530,16 +530,35 @@ def curvature_size_function(faces_and_surfaces, h=10.0, max_area_error=DEFAULT_M
     return size
 
 
-def _graded(tree, sizes, largest, grading):
-    """Sizes lowered to min_j (size_j + grading * distance_ij) over the samples of a tree."""
+def _graded(tree, sizes, largest, grading, near=4.0):
+    """Sizes lowered to min_j (size_j + grading * distance_ij) over the samples of a tree.
+
+    Exact, and cheaper than taking every pair within the largest reach: a sample j lowered
+    by a neighbour k (size_k + grading d_kj < size_j) lowers no sample i below what k
+    does (triangle inequality), so only the samples no neighbour within ``near`` mm
+    lowers are spread over the full reach.
+    """
     reach = (largest - sizes.min()) / grading
     if reach <= 0:
         return sizes
-    pairs = tree.sparse_distance_matrix(tree, reach, output_type="ndarray")
-    limit = sizes[pairs["j"]] + grading * pairs["v"]
     graded = sizes.copy()
-    np.minimum.at(graded, pairs["i"], limit)
+    pairs = tree.sparse_distance_matrix(tree, min(near, reach), output_type="ndarray")
+    _lower(graded, pairs["i"], sizes[pairs["j"]] + grading * pairs["v"])
+    sources = np.flatnonzero((graded >= sizes) & (sizes < largest))
+    if len(sources):
+        pairs = tree.sparse_distance_matrix(cKDTree(tree.data[sources]), reach, output_type="ndarray")
+        _lower(graded, pairs["i"], sizes[sources[pairs["j"]]] + grading * pairs["v"])
     return graded
+
+
+def _lower(values, index, limits):
+    """values[index[k]] = min(values[index[k]], limits[k]) for every k (np.minimum.at, faster)."""
+    if not len(index):
+        return
+    order = np.argsort(index, kind="stable")
+    index, limits = index[order], limits[order]
+    starts = np.flatnonzero(np.r_[True, index[1:] != index[:-1]])
+    values[index[starts]] = np.minimum(values[index[starts]], np.minimum.reduceat(limits, starts))
 
 
 def _geodesic_curvature(face, edge, surface, n):

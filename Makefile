@@ -21,20 +21,9 @@ deps:
 	fi
 
 demo: deps
-	@mkdir -p $(OUT)
 	$(PYTHON) -m MTMWorkbench info $(SAMPLE)
 	$(PYTHON) -m MTMWorkbench measure $(SAMPLE)
-	$(PYTHON) -m MTMWorkbench measure $(SAMPLE) --json > $(OUT)/measurements.json
-	$(PYTHON) -m MTMWorkbench sections $(SAMPLE) --out $(OUT)/sections.json
-	$(PYTHON) -m MTMWorkbench landmarks $(SAMPLE) --out $(OUT)/landmarks.json
-	for scheme in A B; do \
-	  $(PYTHON) -m MTMWorkbench pieces $(SAMPLE) --scheme $$scheme --out $(OUT)/$$scheme || exit 1; \
-	  $(PYTHON) -m MTMWorkbench mesh $(SAMPLE) --scheme $$scheme --out $(OUT)/$$scheme/meshes || exit 1; \
-	  for obj in $(OUT)/$$scheme/meshes/*.obj; do \
-	    $(PYTHON) -m MTMWorkbench flatten $$obj $${obj%.obj}-flat.obj || exit 1; \
-	  done; \
-	done
-	@echo "wrote $(OUT)/: measurements, sections, landmarks; per scheme pieces.step, meshes and flat pieces"
+	$(PYTHON) -m MTMWorkbench run $(SAMPLE) --scheme all --out $(OUT)
 
 test: deps
 	$(PYTHON) -m pytest -q

@@ -30,7 +30,9 @@ DEFAULT_SEAM_ALLOWANCE_MM = 10.0
 #: How far a user's landmark may lie off the torso surface before it is refused, mm.
 LANDMARK_REACH_MM = 30.0
 #: Sampling of feature lines carried into the pattern as construction lines, mm.
-INTERNAL_LINE_STEP_MM = 10.0
+INTERNAL_LINE_STEP_MM = 5.0
+#: A point this close to a piece's mesh is on the piece, mm (the mesh's chords are finer).
+ON_PIECE_MM = 0.5
 
 FILES = ("model.FCStd", "pattern.dxf", "pattern.svg", "pattern-A4.pdf", "pattern-Letter.pdf",
          "torso.step", "pieces.step", "layout.png", "report.json", "report.md", "report.csv")
@@ -101,7 +103,7 @@ def scheme_names(choice):
 
 
 def run_pipeline(scan, out, schemes="all", landmarks_file=None, seam_allowance=DEFAULT_SEAM_ALLOWANCE_MM,
-                 h=10.0, progress=None, unit=None, up=None, front=None):
+                 h=10.0, progress=None, unit=None, up=None, front=None, parallel=None):
     """Scan -> pattern files and report for each scheme (FreeCAD App only; no GUI needed).
 
     Parameters
@@ -122,6 +124,9 @@ def run_pipeline(scan, out, schemes="all", landmarks_file=None, seam_allowance=D
     progress : callable(stage, text), optional
         Told when each stage starts.
     unit, up, front : optional overrides of the detected unit and axes.
+    parallel : bool, optional
+        Run the schemes in forked processes, one per core (default: when there is more
+        than one core, more than one scheme and no GUI; a forked GUI process is unsafe).
 
     Returns
     -------
@@ -152,10 +157,9 @@ def run_pipeline(scan, out, schemes="all", landmarks_file=None, seam_allowance=D
         model = _model_of(surface_obj, landmarks_obj, line_objs, landmarks_file)
         body_name = _body_name(scan)
         os.makedirs(out, exist_ok=True)
-        runs = {}
-        for scheme in scheme_data:
-            runs[scheme["name"]] = _run_scheme(doc, model, scheme, surface_obj, landmarks_obj, out, body_name,
-                                               scan, seam_allowance, h, stages)
+        jobs = [(doc, model, scheme, surface_obj, landmarks_obj, out, body_name, scan, seam_allowance, h)
+                for scheme in scheme_data]
+        runs = _run_schemes(jobs, stages, parallel)
         stages.start("compare", "comparing the schemes")
         reports = [r.report for r in runs.values()]
         write_comparison_md(reports, os.path.join(out, "report.md"))
@@ -164,6 +168,55 @@ def run_pipeline(scan, out, schemes="all", landmarks_file=None, seam_allowance=D
     finally:
         stages.stop()
         FreeCAD.closeDocument(doc.Name)
+
+
+# Set just before the worker processes fork, so they inherit the document and the model.
+_FORKED_JOBS = []
+
+
+def _run_schemes(jobs, stages, parallel):
+    """Each job's scheme, in forked workers when that helps; name -> SchemeRun."""
+    import multiprocessing
+
+    import FreeCAD
+
+    order = [job[2]["name"] for job in jobs]
+    workers = min(len(jobs), os.cpu_count() or 1)
+    if parallel is None:
+        parallel = workers > 1 and not FreeCAD.GuiUp and "fork" in multiprocessing.get_all_start_methods()
+    if not parallel or workers < 2:
+        return {job[2]["name"]: _run_scheme(*job, stages) for job in jobs}
+    stages.stop()
+    # the schemes with most pieces take longest: start them first
+    jobs = sorted(jobs, key=lambda job: -len(job[2]["pieces"]))
+    _FORKED_JOBS[:] = [(job, stages.progress) for job in jobs]
+    try:
+        with multiprocessing.get_context("fork").Pool(workers) as pool:
+            outcomes = pool.map(_forked_scheme, range(len(jobs)), chunksize=1)
+    finally:
+        _FORKED_JOBS.clear()
+    runs = {}
+    for kind, payload, seconds in sorted(outcomes, key=lambda o: o[0] != "error"):
+        for stage, value in seconds.items():
+            stages.seconds[stage] = stages.seconds.get(stage, 0.0) + value
+        if kind == "error":
+            error_type, where, problem = payload
+            raise error_type(where, problem)
+        runs[payload.scheme] = payload
+    return {job[2]["name"]: runs[job[2]["name"]] for job in sorted(jobs, key=lambda job: order.index(job[2]["name"]))}
+
+
+def _forked_scheme(index):
+    """One scheme in a worker: its SchemeRun, or the user error it met, and its stage times."""
+    job, progress = _FORKED_JOBS[index]
+    stages = _Stages(progress)
+    try:
+        return "run", _run_scheme(*job, stages), stages.seconds
+    except MTMError as exc:
+        # MTMError's (where, problem) does not survive pickling as an exception
+        return "error", (type(exc), exc.where, exc.problem), stages.seconds
+    finally:
+        stages.stop()
 
 
 def _body_name(scan):
@@ -274,22 +327,17 @@ def _seam_path(cycle, start, end, shared):
     raise GeometryError("scheme", f"the seam {start}-{end} is not a shared edge of its two pieces")
 
 
-def _internal_lines(face, model, boundary_lines):
-    """Feature lines (parts of them) running inside a piece: name -> (k, 3) polyline."""
-    import FreeCAD
+def _internal_lines(on_mesh, model, boundary_lines):
+    """Feature lines (parts of them) running inside a piece: name -> (k, 3) polyline.
 
+    ``on_mesh(points (k, 3)) -> (k,) bool`` tells which points lie on the piece.
+    """
     lines = {}
-    box = face.BoundBox
-    low, high = np.array([box.XMin, box.YMin, box.ZMin]) - 1.0, np.array([box.XMax, box.YMax, box.ZMax]) + 1.0
     for name, shape in model.lines.items():
         if name in boundary_lines:
             continue
         samples = np.array([tuple(p) for p in shape.discretize(Distance=INTERNAL_LINE_STEP_MM)])
-        # the bounding box first: most lines miss most pieces, and isInside is slow
-        inside = np.all((samples >= low) & (samples <= high), axis=1)
-        if not inside.any():
-            continue
-        inside[inside] = [face.isInside(FreeCAD.Vector(*p), 0.5, True) for p in samples[inside]]
+        inside = on_mesh(samples)
         # maximal runs of samples on the piece, each long enough to draw
         edges = np.flatnonzero(np.diff(np.concatenate([[0], inside.astype(int), [0]])))
         for k, (i, j) in enumerate(zip(edges[::2], edges[1::2])):
@@ -298,23 +346,35 @@ def _internal_lines(face, model, boundary_lines):
     return lines
 
 
-def _pattern_piece(piece_name, result, scheme, model, body_name, seam_allowance):
-    import FreeCAD
+def _on_mesh(mesh, flat):
+    """A test: which 3-D points lie on a piece's mesh (within ``ON_PIECE_MM``)."""
+    from MTMWorkbench.pattern.piece import _MeshMap
 
+    mapper = _MeshMap(mesh.vertices, flat.triangles, flat.uv)
+
+    def on_mesh(points):
+        points = np.asarray(points, dtype=float).reshape(-1, 3)
+        return mapper(points)[1] < ON_PIECE_MM if len(points) else np.zeros(0, bool)
+
+    return on_mesh
+
+
+def _pattern_piece(piece_name, result, scheme, model, body_name, seam_allowance):
     piece, mesh, flat = result["piece"], result["mesh"], result["flat"]
     spec = scheme["pieces"][piece_name]
-    face = piece["face"]
     corners = list(spec["boundary"])
     marks = {c: c for c in _seam_corners(piece_name, scheme)}
-    for name, point in model.landmarks.items():
-        if name not in corners and name in _landmark_names() and face.isInside(FreeCAD.Vector(*point), 0.5, True):
-            marks[name] = point
+    on_mesh = _on_mesh(mesh, flat)
+    inner = [n for n in model.landmarks if n not in corners and n in _landmark_names()]
+    for name, inside in zip(inner, on_mesh([model.landmarks[n] for n in inner])):
+        if inside:
+            marks[name] = model.landmarks[name]
     fold = spec.get("fold")
     cut_count = int(spec.get("cut", 1 if fold else 2))
     label = [piece_name, f"scheme {scheme['name']}", body_name]
     return pattern_piece(piece_name, flat.uv, flat.triangles, mesh.boundary_nodes, corners,
                          vertices_3d=mesh.vertices, grain_3d=spec.get("grain", (0, 0, 1)),
-                         internal_lines=_internal_lines(face, model, set(piece["lines"])), notch_points=marks,
+                         internal_lines=_internal_lines(on_mesh, model, set(piece["lines"])), notch_points=marks,
                          fold=tuple(fold) if fold else None, cut_count=cut_count,
                          seam_allowance=seam_allowance, label=label)
 

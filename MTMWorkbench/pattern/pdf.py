@@ -27,6 +27,7 @@ from shapely.prepared import prep
 
 from MTMWorkbench.core.atomic import atomic_write
 from MTMWorkbench.errors import MTMError
+from MTMWorkbench.pattern.types import Pattern
 
 MM_PER_INCH = 25.4
 PAPER_SIZES_MM = {"A4": (210.0, 297.0), "Letter": (215.9, 279.4)}  # portrait (width, height)
@@ -285,7 +286,12 @@ def _page_figure(pattern, tile, paper_mm, margin_mm):
     ax = figure.add_axes([margin_mm / paper_width, margin_mm / paper_height,
                           tile.width / paper_width, tile.height / paper_height])
     ax.set_axis_off()
-    draw_pattern(ax, pattern)
+    # Only the pieces that reach into the tile: drawing (and clipping) the others is most
+    # of the time of a many-page pattern.
+    x0, y0, x1, y1 = tile.x0, tile.y0, tile.x0 + tile.width, tile.y0 + tile.height
+    visible = [p for p in pattern.pieces
+               if not (p.bounds()[0] > x1 or p.bounds()[2] < x0 or p.bounds()[1] > y1 or p.bounds()[3] < y0)]
+    draw_pattern(ax, Pattern(pieces=visible, scheme=pattern.scheme, body=pattern.body))
     # Limits last and explicit: autoscaling must not move them, they are what makes it 1:1.
     ax.set_xlim(tile.x0, tile.x0 + tile.width)
     ax.set_ylim(tile.y0, tile.y0 + tile.height)

@@ -1,6 +1,6 @@
 """Accuracy of the whole chain against the method's Tables 1 and 2.
 
-For each shared body and schemes A and B: pieces -> advancing-front meshes (h = 10 mm,
+For each shared body and schemes A, B and C: pieces -> advancing-front meshes (h = 10 mm,
 curvature size) -> energy-model flattening with stiff structure lines (every boundary
 stretch of every piece) -> the area error of each piece (3-D surface vs 2-D pattern) and
 the length error of every boundary stretch (3-D vs 2-D), next to the method's bounds.
@@ -31,7 +31,7 @@ def main():
           + ", ".join(f"{k} {v['area']}/{v['line']}" for k, v in METHOD_BOUNDS_PCT.items()))
     for path in bodies:
         model = build_torso_model(load_body(path))
-        for scheme in ("A", "B"):
+        for scheme in ("A", "B", "C"):
             bounds = METHOD_BOUNDS_PCT[scheme]
             start = time.perf_counter()
             result = flatten_scheme(model, scheme, structure_stiffness=stiffness)

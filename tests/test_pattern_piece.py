@@ -244,6 +244,161 @@ def test_fold_cut_count_and_label():
         rectangle_piece(fold="A-C")
 
 
+# ------------------------------------------------------------------- on the fold
+
+
+def folded_rectangle(left_side, seam_allowance=10.0, turn_deg=0.0, rows=11):
+    """The 100 x 50 grid with its left side (A-D, on the fold) moved to x = left_side(y).
+
+    The shift fades linearly to 0 at the right side, so only the left side changes; the
+    whole piece is then turned by ``turn_deg`` about the origin.
+    """
+    uv, triangles, _, paths = rectangle(rows=rows)
+    uv[:, 0] += (1.0 - uv[:, 0] / 100.0) * left_side(uv[:, 1])
+    a = np.radians(turn_deg)
+    uv = uv @ np.array([[np.cos(a), -np.sin(a)], [np.sin(a), np.cos(a)]]).T
+    return pattern_piece("front", uv, triangles, paths, GRID_CORNERS, fold="A-D",
+                         seam_allowance=seam_allowance, cut_count=1)
+
+
+def chord_frame(piece):
+    """Fold stretch (k, 2), its start, unit direction and the unit normal into the piece."""
+    fold = piece.stretches[piece.fold]
+    along = (fold[-1] - fold[0]) / np.linalg.norm(fold[-1] - fold[0])
+    return fold, fold[0], along, np.array([-along[1], along[0]])
+
+
+def assert_cut_on_the_fold(piece):
+    """The invariants of a fold piece's cut line, checked vertex by vertex."""
+    net, cut = Polygon(piece.net), Polygon(piece.cut)
+    assert cut.is_valid and signed_area(piece.cut) > 0 and not cut.interiors
+    # Never inside the net.
+    assert net.difference(cut).area <= 1e-9
+    fold, start, along, inward = chord_frame(piece)
+    np.testing.assert_array_equal(piece.cut[0], fold[0])
+    assert np.linalg.norm(piece.cut - fold[-1], axis=1).min() < 1e-9
+    # Signed distance from the fold line (the chord), + on the piece's side.
+    side = (piece.cut - start) @ inward
+    on_chord, beyond, inside = np.abs(side) <= 1e-9, side < -1e-9, side > 1e-9
+    assert on_chord.sum() >= 2
+    # Beyond the chord the cut line is the net line; on the piece's side it is a full
+    # allowance away from the net.
+    net_ring = net.exterior
+    assert all(net_ring.distance(Point(p)) <= 1e-9 for p in piece.cut[beyond])
+    assert all(net.distance(Point(p)) >= piece.seam_allowance - 1e-9 for p in piece.cut[inside])
+    # Fold points bulging out lie on the cut line; those bulging in are the chord's
+    # distance inside it.
+    fold_side = (fold - start) @ inward
+    for point, depth in zip(fold, fold_side):
+        distance = cut.exterior.distance(Point(point))
+        if depth <= 0:
+            assert distance <= 1e-6
+        else:
+            assert distance == pytest.approx(depth, abs=1e-9)
+    return fold_side
+
+
+def test_no_allowance_along_a_straight_fold():
+    piece = folded_rectangle(lambda y: 0.0 * y)
+    assert (piece.fold, piece.cut_count) == ("A-D", 1)
+    assert signed_area(piece.cut) == pytest.approx(110.0 * 70.0, rel=1e-12)
+    # The cut's left edge is the fold, x = 0, from the bottom band to the top one.
+    np.testing.assert_allclose(piece.bounds(), (0, -10, 110, 60), atol=1e-12)
+    left = piece.cut[piece.cut[:, 0] < 50.0]
+    assert {tuple(p) for p in left[left[:, 0] == 0.0]} >= {(0.0, -10.0), (0.0, 60.0)}
+    np.testing.assert_array_equal(piece.cut[0], (0.0, 50.0))  # D, the fold's start
+    assert_cut_on_the_fold(piece)
+    # Elsewhere the allowance is the mitred one of the piece without the fold.
+    plain = rectangle_piece(seam_allowance=10.0)
+    right = Polygon([(50, -100), (200, -100), (200, 200), (50, 200)])
+    assert Polygon(piece.cut).symmetric_difference(Polygon(plain.cut)).intersection(right).area == 0.0
+
+
+def test_fold_on_a_slanted_side_clips_the_neighbours_at_the_fold_line():
+    # D moves to (-20, 50): the fold line is x = -0.4 y; the bottom band (y = -10) meets it
+    # at (4, -10), past A along the fold line, and the top band (y = 60) at (-24, 60).
+    piece = folded_rectangle(lambda y: -0.4 * y)
+    np.testing.assert_array_equal(piece.landmarks["D"], (-20.0, 50.0))
+    assert signed_area(piece.cut) == pytest.approx(70.0 * (106.0 + 134.0) / 2, rel=1e-12)
+    for corner in ((4.0, -10.0), (110.0, -10.0), (110.0, 60.0), (-24.0, 60.0)):
+        assert np.linalg.norm(piece.cut - corner, axis=1).min() < 1e-9
+    assert_cut_on_the_fold(piece)
+
+
+@pytest.mark.parametrize("turn_deg", [0.0, 37.0])
+def test_fold_bulging_out_keeps_the_net_as_the_cut_line(turn_deg):
+    bulge = 0.8  # mm past the chord, the flattened centre front's order of magnitude
+    piece = folded_rectangle(lambda y: -bulge * np.sin(np.pi * y / 50.0), turn_deg=turn_deg)
+    fold_side = assert_cut_on_the_fold(piece)
+    assert fold_side.min() == pytest.approx(-bulge, rel=1e-12) and fold_side.max() <= 1e-12
+    fold = piece.stretches["A-D"]
+    beyond_chord = Polygon(fold).area  # the fold stretch closed by its chord
+    assert beyond_chord > 0
+    assert signed_area(piece.cut) == pytest.approx(110.0 * 70.0 + beyond_chord, rel=1e-12)
+
+
+@pytest.mark.parametrize("bulge", [0.8, 15.0])  # 15: deeper than the allowance
+def test_fold_bulging_in_cuts_along_the_chord(bulge):
+    piece = folded_rectangle(lambda y: bulge * np.sin(np.pi * y / 50.0))
+    fold_side = assert_cut_on_the_fold(piece)
+    assert fold_side.max() == pytest.approx(bulge, rel=1e-12)
+    # The pocket between stretch and chord is cut with the piece: the cut is the box.
+    assert signed_area(piece.cut) == pytest.approx(110.0 * 70.0, rel=1e-12)
+    np.testing.assert_allclose(piece.bounds(), (0, -10, 110, 60), atol=1e-12)
+    assert signed_area(piece.net) == pytest.approx(5000.0 - Polygon(piece.stretches["A-D"]).area,
+                                                   rel=1e-12)
+
+
+def test_s_shaped_fold_and_a_fold_with_no_allowance():
+    wave = lambda y: 0.5 * np.sin(2 * np.pi * y / 50.0)  # noqa: E731
+    piece = folded_rectangle(wave, rows=21)
+    fold_side = assert_cut_on_the_fold(piece)
+    assert fold_side.min() < -0.4 and fold_side.max() > 0.4
+    # Only the net's part past the chord (x < 0, the upper half) adds to the box.
+    past_chord = Polygon(piece.net).intersection(Polygon([(-50, -50), (0, -50), (0, 100), (-50, 100)]))
+    assert 0 < past_chord.area < 50.0
+    assert signed_area(piece.cut) == pytest.approx(7700.0 + past_chord.area, rel=1e-12)
+    flat = folded_rectangle(wave, seam_allowance=0.0)
+    np.testing.assert_array_equal(flat.cut, flat.net)
+
+
+def test_fold_on_a_flattened_cylinder_ruling():
+    rows, cols = 15, 20
+    vertices, triangles = cylinder_patch(radius=150.0, angle=np.pi / 2, height=200.0,
+                                         n_around=cols, n_up=rows)
+    flat = flatten(vertices, triangles)
+    piece = pattern_piece("cyl", flat.uv, flat.triangles, grid_paths(rows, cols), GRID_CORNERS,
+                          vertices_3d=vertices, fold="A-D", seam_allowance=10.0)
+    assert_cut_on_the_fold(piece)
+    plain = pattern_piece("cyl", flat.uv, flat.triangles, grid_paths(rows, cols), GRID_CORNERS,
+                          vertices_3d=vertices, seam_allowance=10.0)
+    # A cylinder flattens to a rectangle: the fold's band and its two 10 x 10 mitred
+    # corners are gone.
+    fold = piece.stretches["A-D"]
+    length = np.linalg.norm(np.diff(fold, axis=0), axis=1).sum()
+    saved = signed_area(plain.cut) - signed_area(piece.cut)
+    assert saved == pytest.approx(length * 10.0 + 2 * 10.0 * 10.0, rel=1e-9)
+
+
+def test_fold_piece_goes_into_the_dxf_with_a_closed_cut_line(tmp_path):
+    import ezdxf
+
+    from MTMWorkbench.pattern.dxf import AAMA_LAYERS, write_dxf
+
+    piece = folded_rectangle(lambda y: 0.6 * np.sin(2 * np.pi * y / 50.0), rows=21, turn_deg=20.0)
+    pattern = layout([piece], scheme="A", body="t01")
+    placed = pattern.pieces[0]
+    write_dxf(pattern, tmp_path / "fold.dxf")
+    block = ezdxf.readfile(tmp_path / "fold.dxf").blocks.get("front")
+    lines = {e.dxf.layer: e for e in block if e.dxftype() == "POLYLINE"}
+    cut = np.array([tuple(v.dxf.location)[:2] for v in lines[AAMA_LAYERS["cut"]].vertices])
+    assert lines[AAMA_LAYERS["cut"]].is_closed and len(cut) == len(placed.cut)
+    # The block is in the piece's frame: same polygon, moved.
+    assert signed_area(cut) == pytest.approx(signed_area(placed.cut), rel=1e-12)
+    fold = np.array([tuple(v.dxf.location)[:2] for v in lines[AAMA_LAYERS["fold"]].vertices])
+    np.testing.assert_allclose(fold - cut[0], placed.stretches["A-D"] - placed.cut[0], atol=1e-9)
+
+
 # -------------------------------------------------------------------------- errors
 
 

@@ -2,15 +2,16 @@
 
 The net (sew) line is the piece's outer boundary, chained from its boundary stretches in
 the order of its landmark cycle; the cut line is the net line offset outwards by the seam
-allowance (shapely, mitred corners); the grain line, internal lines, landmarks and notches
-are carried from 3D into the plane through the flattened mesh. Entry point:
-:func:`pattern_piece`. Units are millimetres.
+allowance (shapely, mitred corners), with none along a stretch on the fold; the grain
+line, internal lines, landmarks and notches are carried from 3D into the plane through
+the flattened mesh. Entry point: :func:`pattern_piece`. Units are millimetres.
 """
 
 import numpy as np
 from scipy.spatial import cKDTree
 from shapely.geometry import LineString, Point, Polygon, JOIN_STYLE
 from shapely.geometry.polygon import orient
+from shapely.ops import polygonize, unary_union
 
 from MTMWorkbench.errors import GeometryError
 from MTMWorkbench.pattern.types import Notch, PatternPiece
@@ -25,6 +26,9 @@ NOTCH_TOLERANCE = 0.5
 #: A 3D point (landmark, internal-line point) farther than this (mm) from the mesh is not
 #: on the piece.
 OFF_MESH_TOLERANCE = 5.0
+#: The cut line of a piece on the fold runs through the fold's corners within this fraction
+#: of the piece's extent (a check on the clipping, not a tolerance the user sees).
+FOLD_TOLERANCE = 1e-9
 
 
 def stretch_name(a, b):
@@ -214,18 +218,67 @@ def _notch_specs(notch_points):
     return specs
 
 
-def _cut_line(where, net_polygon, seam_allowance):
-    """The net polygon offset outwards by the allowance, (m, 2), counter-clockwise."""
+def _cut_line(where, net_polygon, seam_allowance, fold_points=None):
+    """The net polygon offset outwards by the allowance, (m, 2), counter-clockwise.
+
+    With ``fold_points`` (the fold stretch (k, 2) along the counter-clockwise net) there is
+    no allowance along the fold (see :func:`_clip_at_fold`) and the cut line starts at the
+    fold's first corner.
+    """
     if seam_allowance == 0:
         return np.asarray(net_polygon.exterior.coords)[:-1]
     grown = net_polygon.buffer(seam_allowance, join_style=JOIN_STYLE.mitre,
                                mitre_limit=MITRE_LIMIT)
+    if fold_points is not None:
+        grown = _clip_at_fold(where, net_polygon, grown, fold_points)
     if grown.geom_type != "Polygon" or grown.is_empty:
         raise GeometryError(where, f"the seam allowance gives a {grown.geom_type}, "
                             "not one polygon")
     # An inlet narrower than twice the allowance closes into a hole: the cut line is the
     # outer boundary only.
-    return np.asarray(orient(Polygon(grown.exterior), 1.0).exterior.coords)[:-1]
+    cut = np.asarray(orient(Polygon(grown.exterior), 1.0).exterior.coords)[:-1]
+    if fold_points is None:
+        return cut
+    scale = float(np.ptp(cut, axis=0).max())
+    to_start = np.linalg.norm(cut - fold_points[0], axis=1)
+    to_end = np.linalg.norm(cut - fold_points[-1], axis=1)
+    if max(to_start.min(), to_end.min()) > FOLD_TOLERANCE * scale:
+        raise GeometryError(where, "the cut line does not run through the fold's corners "
+                            "(a neighbouring stretch crosses the fold line?)")
+    return np.roll(cut, -int(np.argmin(to_start)), axis=0)
+
+
+def _clip_at_fold(where, net_polygon, grown, fold_points):
+    """The grown net with no seam allowance along the fold stretch, a shapely geometry.
+
+    The fold of the fabric is the straight line through the fold stretch's two corners (the
+    chord): the allowance is cut off there, so the neighbouring stretches' allowance ends on
+    that line extended, and the cut line runs along the chord between the corners. The
+    flattened fold stretch is nearly straight but not exactly, and the cut line must never
+    cut into the net: where the stretch bulges out past the chord the net itself is the cut
+    line (the cut runs through the stretch's points); where it bulges in, the pocket
+    between stretch and chord is filled and the cut follows the chord, the fold itself (a
+    cut inside the chord would cut the folded fabric through).
+
+    Limits: at a fold corner sharper than about 30 degrees the mitre limit's bevel ends
+    the neighbour's allowance before the fold line; a net part past the fold line (a
+    corner of more than 180 degrees there, which no piece cut on the fold has) keeps no
+    allowance, the cut line runs along the net.
+    """
+    start, end = fold_points[0], fold_points[-1]
+    length = float(np.linalg.norm(end - start))
+    if not length > 0:
+        raise GeometryError(where, "the fold stretch starts and ends at the same point")
+    along = (end - start) / length
+    inward = np.array([-along[1], along[0]])  # the net is counter-clockwise: inside is left
+    bounds = np.asarray(grown.bounds).reshape(2, 2)
+    reach = 4.0 * float(np.linalg.norm(bounds[1] - bounds[0]) + length)
+    # The piece's side of the chord; the corners are vertices so the clip runs through them.
+    half_plane = Polygon([start - reach * along, start, end, end + reach * along,
+                          end + reach * (along + inward), start + reach * (inward - along)])
+    fold_line = LineString(fold_points)
+    pockets = polygonize(unary_union([fold_line, LineString([end, start])]))
+    return unary_union([grown.intersection(half_plane), net_polygon, *pockets])
 
 
 def _fold_name(fold):
@@ -266,12 +319,16 @@ def pattern_piece(name, uv, triangles, boundary_paths, corners, vertices_3d=None
         that lands within ``NOTCH_TOLERANCE`` mm of the net line, becomes a
         :class:`Notch` (and a landmark); a point inside becomes a landmark.
     fold : str or (str, str), optional
-        The stretch on the fold of the fabric (``"FNP-FWP"`` or ``("FNP", "FWP")``).
+        The stretch on the fold of the fabric (``"FNP-FWP"`` or ``("FNP", "FWP")``). It gets
+        no seam allowance: the cut line runs along the fold line (the straight line through
+        the stretch's two corners), or along the stretch where it bulges out past that
+        line, and the neighbouring stretches' allowance ends on the fold line. The cut line
+        then starts at the stretch's first corner (``cut[0] == stretches[fold][0]``).
     cut_count : int
         How many to cut.
     seam_allowance : float
         mm, >= 0. The cut line is the net line offset outwards by it with mitred corners
-        (bevelled where sharper than the mitre limit ``MITRE_LIMIT``).
+        (bevelled where sharper than the mitre limit ``MITRE_LIMIT``), except along the fold.
     label : sequence of str
         Text lines of the piece's label.
 
@@ -286,7 +343,7 @@ def pattern_piece(name, uv, triangles, boundary_paths, corners, vertices_3d=None
     GeometryError
         Non-finite ``uv``, missing or unchained boundary paths, a net line with fewer
         than 3 points or crossing itself, a grain normal to the piece, a fold that is not
-        one of the stretches, points off the mesh.
+        one of the stretches (or whose cut line misses its corners), points off the mesh.
     """
     where = f"pattern piece {name}"
     uv = np.asarray(uv, dtype=np.float64)
@@ -371,8 +428,10 @@ def pattern_piece(name, uv, triangles, boundary_paths, corners, vertices_3d=None
     if fold is not None and fold not in stretches:
         raise GeometryError(where, f"the fold {fold} is not a stretch of the piece "
                             f"({', '.join(names)})")
+    cut = _cut_line(where, net_polygon, float(seam_allowance),
+                    None if fold is None else stretches[fold])
     return PatternPiece(
-        name=name, net=net, cut=_cut_line(where, net_polygon, float(seam_allowance)),
+        name=name, net=net, cut=cut,
         seam_allowance=float(seam_allowance), stretches=stretches, internal_lines=lines,
         landmarks=landmarks, grain=_grain_line(net_polygon, direction), notches=notches,
         fold=fold, cut_count=int(cut_count), label=list(label))

@@ -265,6 +265,116 @@ def test_pattern_group_holds_one_sketch_per_piece_with_sources(doc):
         make_pattern_sketches(doc, pattern, sources=[None])
 
 
+#: The fold piece lies here (laid out), its left side on the fold.
+FOLD_OFFSET = np.array([-300.0, 120.0])
+
+
+def fold_piece(seam_allowance=SEAM):
+    """200 x 300 mm grid piece from :func:`pattern_piece`, its left side (A-D) on the fold.
+
+    The fold stretch is an S, x = 0.6 sin(2 pi y / 300) mm: the lower half bulges into the
+    piece (the cut runs along the chord x = 0), the upper half out of it (the cut runs along
+    the net there, sharing its vertices). Notches at the fold's corners.
+    """
+    from MTMWorkbench.pattern.piece import pattern_piece
+    from tests.meshes import grid_triangles
+
+    rows, cols = 16, 11
+    u, v = np.meshgrid(np.linspace(0, 200, cols), np.linspace(0, 300, rows))
+    uv = np.stack([u.ravel(), v.ravel()], axis=1)
+    uv[:, 0] += (1 - uv[:, 0] / 200) * 0.6 * np.sin(2 * np.pi * uv[:, 1] / 300)
+    paths = {"A-B": np.arange(cols), "B-C": np.arange(rows) * cols + cols - 1,
+             "C-D": (rows - 1) * cols + np.arange(cols), "A-D": np.arange(rows) * cols}
+    return pattern_piece("centre-front", uv + FOLD_OFFSET, grid_triangles(rows, cols), paths, ["A", "B", "C", "D"],
+                         fold="A-D", cut_count=1, seam_allowance=seam_allowance, notch_points=["A", "D"],
+                         label=["front", "on the fold"])
+
+
+def pinned_cut_vertices(piece):
+    from scipy.spatial import cKDTree
+
+    distance, _ = cKDTree(piece.net).query(piece.cut)
+    return int(np.sum(distance <= 1e-6))
+
+
+def test_fold_piece_keeps_the_net_wire_and_draws_the_cut_as_construction(doc):
+    import Part
+    from shapely.geometry import Polygon
+
+    from MTMWorkbench.cad.pattern_sketch import make_pattern_sketch, outline_wires
+
+    piece = fold_piece()
+    net_area, cut_area = shoelace(piece.net), shoelace(piece.cut)
+    assert cut_area > net_area > 0
+    sketch = make_pattern_sketch(doc, piece, scheme="A", body="t01")
+    assert sketch.State == ["Up-to-date"] and sketch.solve() == 0
+    # The Shape is the net alone: one closed wire, every net side, the exact area.
+    assert len(sketch.Shape.Wires) == 1 and sketch.Shape.Wires[0].isClosed()
+    assert len(sketch.Shape.Edges) == len(piece.net)
+    assert Part.Face(sketch.Shape.Wires[0]).Area == pytest.approx(net_area, rel=1e-12)
+    layout = json.loads(sketch.GeometryJson)
+    assert sketch.CutStorage == layout["cut_storage"] == "construction"
+    n, m = len(piece.net), len(piece.cut)
+    assert list(sketch.NetRange) == [0, n] and list(sketch.CutRange) == layout["cut"] == [n, n + m]
+    assert all(sketch.getConstruction(i) for i in range(n, n + m))
+    assert not any(sketch.getConstruction(i) for i in range(n))
+    # Cut vertices on net vertices (the fold's corners, the upper half of the fold) are
+    # pinned; the lower half runs along the chord, off the net.
+    pins = pinned_cut_vertices(piece)
+    fold = piece.stretches["A-D"]
+    assert len(fold) + 1 > pins > len(fold) // 2
+    assert sketch.ConstraintCount == n + m + pins + 4  # + the 4 corner landmarks
+    net, cut = outline_wires(sketch)
+    assert Part.Face(net).Area == pytest.approx(net_area, rel=1e-12)
+    assert cut.isClosed() and Part.Face(cut).Area == pytest.approx(cut_area, rel=1e-12)
+    assert Polygon([(v.X, v.Y) for v in cut.Vertexes]).equals_exact(Polygon(piece.cut), 1e-9)
+    # The segments along the fold run from its first corner (D) to its last (A).
+    start, stop = layout["cut_fold"]
+    assert start == n
+    along = sketch.Geometry[start:stop]
+    assert tuple(along[0].StartPoint)[:2] == tuple(fold[0]) and tuple(along[-1].EndPoint)[:2] == tuple(fold[-1])
+    x = np.array([g.EndPoint.x for g in along]) - FOLD_OFFSET[0]
+    assert x.min() >= -0.6 - 1e-9 and x.max() <= 1e-9  # on the chord or on the outward bulge
+    assert sketch.Label2 == "front | on the fold | cut 1 on the fold A-D"
+
+
+def test_dragging_a_fold_corner_moves_the_cut_with_it(doc):
+    import FreeCAD
+    import Part
+
+    from MTMWorkbench.cad.pattern_sketch import make_pattern_sketch, outline_wires
+
+    piece = fold_piece()
+    sketch = make_pattern_sketch(doc, piece, annotate=False)
+    corner = int(np.argmin(np.linalg.norm(piece.net - piece.stretches["A-D"][0], axis=1)))  # D
+    target = piece.net[corner] + (-15.0, 25.0)
+    sketch.movePoint(corner, 1, FreeCAD.Vector(*target, 0.0))
+    doc.recompute()
+    cut_start = sketch.Geometry[sketch.CutRange[0]].StartPoint
+    assert (cut_start.x, cut_start.y) == pytest.approx(tuple(target))
+    assert len(sketch.Shape.Wires) == 1 and sketch.Shape.Wires[0].isClosed()
+    moved = piece.net.copy()
+    moved[corner] = target
+    net, cut = outline_wires(sketch)
+    assert Part.Face(net).Area == pytest.approx(shoelace(moved), rel=1e-6)
+    assert cut.isClosed() and Part.Face(cut).Area > Part.Face(net).Area
+
+
+def test_fold_piece_with_no_allowance_and_touching_cut_without_fold(doc):
+    from MTMWorkbench.cad.pattern_sketch import make_pattern_sketch, outline_wires
+    from MTMWorkbench.errors import GeometryError
+
+    flat = make_pattern_sketch(doc, fold_piece(seam_allowance=0.0), annotate=False)
+    assert flat.CutStorage == "net" and list(flat.CutRange) == list(flat.NetRange)
+    assert len(flat.Shape.Wires) == 1 and flat.solve() == 0
+    net, cut = outline_wires(flat)
+    assert net.isSame(cut)
+    unfolded = fold_piece()
+    unfolded.fold = None
+    with pytest.raises(GeometryError, match="touches the net line .* has no fold"):
+        make_pattern_sketch(doc, unfolded)
+
+
 def report():
     return {
         "scan": "t01", "scheme": "T",
@@ -339,6 +449,11 @@ REOPEN = textwrap.dedent(
     def construction(sketch):
         return sum(sketch.getConstruction(i) for i in range(sketch.GeometryCount))
 
+    def construction_cuts(sketch):
+        start, stop = sketch.CutRange
+        wire = Part.Wire([g.toShape() for g in sketch.Geometry[start:stop]])
+        return [sketch.CutStorage, wire.isClosed() and Part.Face(wire).Area]
+
     sketches = [o for o in doc.Objects if o.TypeId == "Sketcher::SketchObject"]
     result = {{"opened": {{s.PieceName: areas(s) for s in sketches}},
                "states": {{o.Name: o.State for o in doc.Objects if o.State != ["Up-to-date"]}},
@@ -347,6 +462,7 @@ REOPEN = textwrap.dedent(
                                              s.Source.Name if "Source" in s.PropertiesList else None]
                               for s in sketches}},
                "construction": {{s.PieceName: construction(s) for s in sketches}},
+               "cuts": {{s.PieceName: construction_cuts(s) for s in sketches}},
                "group": [o.Name for o in doc.getObject("Pattern").Group]}}
     for s in sketches:
         s.touch()
@@ -356,6 +472,7 @@ REOPEN = textwrap.dedent(
     doc.recompute()
     result["states_after"] = {{o.Name: o.State for o in doc.Objects if o.State != ["Up-to-date"]}}
     result["recomputed"] = {{s.PieceName: areas(s) for s in sketches}}
+    result["cuts_after"] = {{s.PieceName: construction_cuts(s) for s in sketches}}
     result["solve"] = [s.solve() for s in sketches]
     result["error_after"] = sheet.get("I5")
     result["total_after"] = sheet.total_area_pattern
@@ -371,8 +488,9 @@ def test_sketches_and_sheet_reopen_and_recompute_in_a_fresh_process(doc, tmp_pat
     from MTMWorkbench.pattern.types import Pattern
 
     source = doc.addObject("Part::Box", "FlatFront")
-    make_pattern_sketches(doc, Pattern([rectangle_piece(), l_piece()], scheme="T", body="t01"),
-                          sources=[source, None])
+    folded = fold_piece()
+    make_pattern_sketches(doc, Pattern([rectangle_piece(), l_piece(), folded], scheme="T", body="t01"),
+                          sources=[source, None, None])
     make_report_sheet(doc, report())
     doc.recompute()  # the box standing in for a source
     path = str(tmp_path / "pattern.FCStd")
@@ -383,16 +501,22 @@ def test_sketches_and_sheet_reopen_and_recompute_in_a_fresh_process(doc, tmp_pat
                          env=dict(os.environ, HOME=str(tmp_path)), cwd=str(ROOT))
     assert out.exists(), run.stdout[-3000:] + run.stderr[-3000:]
     result = json.loads(out.read_text())
-    expected = {"front": [60000.0, 70400.0], "back-side": [L_AREA, L_CUT_AREA]}
+    # The fold piece keeps only its net in the Shape.
+    expected = {"front": [60000.0, 70400.0], "back-side": [L_AREA, L_CUT_AREA],
+                "centre-front": [shoelace(folded.net)]}
     for when in ("opened", "recomputed"):
         for piece, areas in expected.items():
             assert result[when][piece] == pytest.approx(areas, rel=1e-9), (when, piece)
+        cuts = result["cuts" if when == "opened" else "cuts_after"]
+        assert [cuts[name][0] for name in ("front", "back-side", "centre-front")] == ["wire", "wire", "construction"]
+        assert cuts["centre-front"][1] == pytest.approx(shoelace(folded.cut), rel=1e-9)
     assert result["states"] == result["states_after"] == {}
-    assert result["solve"] == [0, 0]
-    assert result["construction"] == {"front": 10, "back-side": 12}
+    assert result["solve"] == [0, 0, 0]
+    # Fold piece: its cut, 4 landmarks, 2 notches and the grain.
+    assert result["construction"] == {"front": 10, "back-side": 12, "centre-front": len(folded.cut) + 4 + 2 + 1}
     assert result["properties"]["front"] == ["T", "t01", 2, SEAM, "front T t01", [0, 6], [6, 10],
                                              ["front", "scheme T", "body t01", "cut 2"], "FlatFront"]
     assert result["properties"]["back-side"][2:4] == [1, SEAM] and result["properties"]["back-side"][-1] is None
-    assert len(result["group"]) == 4
+    assert len(result["group"]) == 6
     assert result["saved_error"] == pytest.approx(-0.5, abs=1e-12)
     assert result["error_after"] == pytest.approx(-0.25, abs=1e-12) and result["total_after"] == 401.25

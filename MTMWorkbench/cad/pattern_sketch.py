@@ -6,7 +6,8 @@ geometry at the piece's laid-out coordinates (mm), in this order:
 * the net (sew) line: one line segment per polygon side, consecutive sides joined by
   ``Coincident`` constraints (normal geometry, a closed wire of the sketch's Shape);
 * the cut line (normal geometry, the second closed wire); left out when it is the net line
-  (no seam allowance), because equal edges would be joined into one broken wire;
+  (no seam allowance), because equal edges would be joined into one broken wire; on the
+  fold, construction geometry (below);
 * notches, internal lines, stretches (optional), the grain line and the landmarks as
   construction geometry; internal lines are joined like the net, landmarks and internal-line
   ends lying on a net vertex are pinned to it.
@@ -18,9 +19,21 @@ branched one (checked on FreeCAD 0.20.2). The pattern files draw notches from th
 PatternPiece itself (:func:`MTMWorkbench.pattern.dxf.notch_segment`, the same segment as
 here).
 
+A piece cut on the fold has no seam allowance along the fold: its cut line runs through the
+net's fold corners (and along the net where the fold stretch bulges out). Any normal cut
+geometry then shares vertices with the net, and Sketcher chains it into the net's wire: a
+closed net and an open cut line ending on two of its vertices came out as one open,
+branched wire of all their edges (checked on FreeCAD 0.20.2, in either geometry order), and
+only a gap between them would keep them apart. So there the whole cut line is one closed
+construction polyline (the piece's cut polygon, starting at the fold's first corner), its
+vertices on net vertices pinned to them by ``Coincident`` constraints; the sketch's Shape
+is the net wire alone, and :func:`outline_wires` builds the cut wire from the construction
+segments. ``CutStorage`` says which of the three ways a sketch stores its cut line.
+
 Where each part lies is stored on the sketch: ``NetRange`` and ``CutRange`` (geometry index
-``[start, stop)``) and ``GeometryJson`` (every part by name). The sketch solves with no
-conflicting or redundant constraint; it is not fully constrained (the net can be dragged).
+``[start, stop)``) and ``GeometryJson`` (every part by name; for a construction cut,
+``cut_fold`` is the ``[start, stop)`` of its segments along the fold). The sketch solves with
+no conflicting or redundant constraint; it is not fully constrained (the net can be dragged).
 """
 
 import json
@@ -34,6 +47,9 @@ from MTMWorkbench.errors import GeometryError
 MERGE_TOLERANCE = 1e-6
 #: Cut and net vertices closer than this (mm) would be chained into one wire by Sketcher.
 TOUCH_TOLERANCE = 1e-4
+#: ``CutStorage`` values: the cut is its own closed wire, is the net's wire (no seam
+#: allowance), or is construction geometry (it touches the net along the fold).
+CUT_WIRE, CUT_IS_NET, CUT_CONSTRUCTION = "wire", "net", "construction"
 
 
 def _distinct(points, closed):
@@ -101,9 +117,9 @@ class _SketchBuilder:
         sketch.addConstraint(self.constraints)
 
 
-def _net_vertex_at(net, point):
-    """Index of the net vertex at ``point`` (within ``MERGE_TOLERANCE``), or None."""
-    distance = np.linalg.norm(net - np.asarray(point, dtype=np.float64), axis=1)
+def _vertex_at(points, point):
+    """Index of the vertex of ``points`` (k, 2) at ``point`` (within ``MERGE_TOLERANCE``), or None."""
+    distance = np.linalg.norm(points - np.asarray(point, dtype=np.float64), axis=1)
     at = int(np.argmin(distance))
     return at if distance[at] <= MERGE_TOLERANCE else None
 
@@ -112,15 +128,45 @@ def _cut_is_net(net, cut):
     return cut.shape == net.shape and np.allclose(cut, net, rtol=0.0, atol=MERGE_TOLERANCE)
 
 
-def _check_cut(where, net, cut):
+def _cut_storage(where, piece, net, cut):
+    """How the sketch draws the cut line: ``CUT_WIRE``, ``CUT_IS_NET`` or ``CUT_CONSTRUCTION``."""
     from scipy.spatial import cKDTree
 
+    if _cut_is_net(net, cut):
+        return CUT_IS_NET
     distance, _ = cKDTree(net).query(cut)
     closest = int(np.argmin(distance))
-    if distance[closest] <= TOUCH_TOLERANCE:
-        x, y = cut[closest]
-        raise GeometryError(where, f"the cut line touches the net line at ({x:.3f}, {y:.3f}) mm: "
-                            "the sketch could not keep them as two closed wires")
+    if distance[closest] > TOUCH_TOLERANCE:
+        return CUT_WIRE
+    if piece.fold:
+        return CUT_CONSTRUCTION
+    x, y = cut[closest]
+    raise GeometryError(where, f"the cut line touches the net line at ({x:.3f}, {y:.3f}) mm and the piece "
+                        "has no fold: the sketch could not keep them as two closed wires")
+
+
+def _construction_cut(builder, piece, net, net_start, cut):
+    """The cut line as a closed construction polyline pinned to the net; its layout entries.
+
+    The polygon is turned to start at the fold's first corner, so the segments along the
+    fold are the first ones, up to the vertex at the fold's last corner.
+    """
+    fold = piece.stretches.get(piece.fold)
+    first = last = None
+    if fold is not None and len(fold) > 1:
+        first, last = _vertex_at(cut, fold[0]), _vertex_at(cut, fold[-1])
+    if first is not None:
+        cut = np.roll(cut, -first, axis=0)
+        last = None if last is None else (last - first) % len(cut)
+    else:
+        last = None
+    start, stop = builder.polyline(cut, closed=True, construction=True)
+    for i, point in enumerate(cut):
+        vertex = _vertex_at(net, point)
+        if vertex is not None:
+            builder.pin(start + i, 1, net_start, vertex)
+    fold_range = [start, start + last] if last else None
+    return [start, stop], fold_range
 
 
 def label_lines(piece, scheme="", body=""):
@@ -148,9 +194,15 @@ def _add_properties(sketch, piece, scheme, body, source, layout):
     add("App::PropertyIntegerList", "CutRange", group,
         "Geometry indices [start, stop) of the cut line segments (the net's when there is no allowance)",
         list(layout["cut"]))
+    add("App::PropertyString", "CutStorage", group,
+        "How the cut line is stored: 'wire' = CutRange is its own closed wire of the Shape; 'net' = no "
+        "seam allowance, the cut is the net's wire; 'construction' = cut on the fold, it shares the net's "
+        "fold corners, so (as Sketcher would chain it into the net's wire) CutRange is a closed "
+        "construction polyline pinned to the net, its segments along the fold at GeometryJson's cut_fold, "
+        "and the Shape holds the net wire alone", layout["cut_storage"])
     add("App::PropertyString", "GeometryJson", group,
         "Where every part lies: name -> geometry index [start, stop) or index (JSON)", json.dumps(layout))
-    for name in ("PieceName", "NetRange", "CutRange", "GeometryJson"):
+    for name in ("PieceName", "NetRange", "CutRange", "CutStorage", "GeometryJson"):
         sketch.setEditorMode(name, 1)
     if source is not None:
         add("App::PropertyLink", "Source", group, "Object the piece was made from", source)
@@ -192,14 +244,17 @@ def make_pattern_sketch(doc, piece, name=None, source=None, scheme="", body="", 
     -------
     Sketcher::SketchObject
         Its Shape holds the net and cut lines as closed wires (one wire when there is no
-        seam allowance).
+        seam allowance). A cut line touching the net line (a piece on the fold) is
+        construction geometry and the Shape is the net wire alone (``CutStorage`` is
+        ``"construction"``; see the module's notes).
 
     Raises
     ------
     GeometryError
         A net or cut line with fewer than 3 distinct points, a cut line touching the net
-        line (Sketcher would chain them into one wire), a notch without direction, an
-        internal line without points. Nothing is added to ``doc`` then.
+        line of a piece with no fold (Sketcher would chain them into one wire), a notch
+        without direction, an internal line without points. Nothing is added to ``doc``
+        then.
     """
     from MTMWorkbench.pattern.dxf import notch_segment
 
@@ -209,9 +264,7 @@ def make_pattern_sketch(doc, piece, name=None, source=None, scheme="", body="", 
     for line, points in (("net", net), ("cut", cut)):
         if len(points) < 3:
             raise GeometryError(where, f"the {line} line has {len(points)} distinct points, fewer than 3")
-    with_cut = not _cut_is_net(net, cut)
-    if with_cut:
-        _check_cut(where, net, cut)
+    storage = _cut_storage(where, piece, net, cut)
     for notch in piece.notches:
         if not np.linalg.norm(notch.direction) > 0:
             raise GeometryError(where, f"notch {notch.name!r} has no direction")
@@ -220,8 +273,13 @@ def make_pattern_sketch(doc, piece, name=None, source=None, scheme="", body="", 
             raise GeometryError(where, f"internal line {line!r} has no points")
 
     builder = _SketchBuilder()
-    layout = {"net": builder.polyline(net, closed=True, construction=False)}
-    layout["cut"] = builder.polyline(cut, closed=True, construction=False) if with_cut else layout["net"]
+    layout = {"net": builder.polyline(net, closed=True, construction=False), "cut_storage": storage}
+    if storage == CUT_WIRE:
+        layout["cut"] = builder.polyline(cut, closed=True, construction=False)
+    elif storage == CUT_IS_NET:
+        layout["cut"] = layout["net"]
+    else:
+        layout["cut"], layout["cut_fold"] = _construction_cut(builder, piece, net, layout["net"][0], cut)
     notch_start = len(builder.geometry)
     for notch in piece.notches:
         builder.polyline(notch_segment(piece, notch), closed=False, construction=True)
@@ -240,7 +298,7 @@ def make_pattern_sketch(doc, piece, name=None, source=None, scheme="", body="", 
     layout["landmarks"] = {}
     for mark, point in piece.landmarks.items():
         index = builder.point(point)
-        vertex = _net_vertex_at(net, point)
+        vertex = _vertex_at(net, point)
         if vertex is not None:
             builder.pin(index, 1, layout["net"][0], vertex)
         layout["landmarks"][mark] = index
@@ -268,7 +326,7 @@ def _internal_line(builder, net, net_start, points):
     start, stop = builder.polyline(points[:-1] if closed else points, closed=closed, construction=True)
     if not closed:
         for geometry, position, point in ((start, 1, points[0]), (stop - 1, 2, points[-1])):
-            vertex = _net_vertex_at(net, point)
+            vertex = _vertex_at(net, point)
             if vertex is not None:
                 builder.pin(geometry, position, net_start, vertex)
     return [start, stop]
@@ -315,24 +373,32 @@ def make_pattern_sketches(doc, pattern, group_name="Pattern", sources=None, **op
 
 
 def outline_wires(sketch):
-    """The net and cut wires of a pattern sketch's Shape, found by their vertices.
+    """The net and cut wires of a pattern sketch, found in its Shape by their vertices.
+
+    A construction cut line (``CutStorage`` ``"construction"``, a piece on the fold) is not
+    in the Shape: its wire is built from the ``CutRange`` segments, placed like the Shape.
 
     Returns
     -------
     net, cut : Part.Wire
-        ``cut`` is ``net`` when the piece has no seam allowance.
+        Closed. ``cut`` is ``net`` when the piece has no seam allowance.
 
     Raises
     ------
     GeometryError
-        No closed wire of the Shape runs through the net (or cut) line's points.
+        No closed wire of the Shape runs through the net (or cut) line's points, or the
+        construction cut segments do not close.
     """
     def corners(start, stop):
         return np.array([[g.StartPoint.x, g.StartPoint.y] for g in sketch.Geometry[start:stop]])
 
     wires = [w for w in sketch.Shape.Wires if w.isClosed()]
+    lines = [("net", sketch.NetRange), ("cut", sketch.CutRange)]
+    construction_cut = getattr(sketch, "CutStorage", CUT_WIRE) == CUT_CONSTRUCTION
+    if construction_cut:
+        lines.pop()
     found = []
-    for line, (start, stop) in (("net", sketch.NetRange), ("cut", sketch.CutRange)):
+    for line, (start, stop) in lines:
         expected = corners(start, stop)
         for wire in wires:
             points = np.array([[v.X, v.Y] for v in wire.Vertexes])
@@ -341,7 +407,20 @@ def outline_wires(sketch):
                 break
         else:
             raise GeometryError(sketch.Label, f"no closed wire of the sketch runs along its {line} line")
+    if construction_cut:
+        found.append(_construction_wire(sketch, *sketch.CutRange))
     return tuple(found)
+
+
+def _construction_wire(sketch, start, stop):
+    """The closed wire of the sketch's segments ``[start, stop)``, placed like its Shape."""
+    import Part
+
+    wire = Part.Wire([segment.toShape() for segment in sketch.Geometry[start:stop]])
+    if not wire.isClosed():
+        raise GeometryError(sketch.Label, "the construction cut line of the sketch does not close")
+    wire.Placement = sketch.Placement
+    return wire
 
 
 def _same_points(a, b):

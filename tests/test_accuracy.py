@@ -19,8 +19,24 @@ def model(request):
 def test_pattern_areas_and_lines_within_the_methods_bounds(model, scheme):
     from MTMWorkbench.cad.flat_scheme import METHOD_BOUNDS_PCT, flatten_scheme
 
+    from MTMWorkbench.cad.pieces import load_scheme
+    from MTMWorkbench.cad.pipeline import scheme_report
+
     bounds = METHOD_BOUNDS_PCT[scheme]
-    for name, result in flatten_scheme(model, scheme).items():
+    results = flatten_scheme(model, scheme)
+    # the report's numbers (what report.json says) within the method's bounds too
+    report = scheme_report("scan", load_scheme(scheme), {n: r["piece"] for n, r in results.items()}, results)
+    surface = sum(p["area_surface_mm2"] for p in report["pieces"])
+    pattern = sum(p["area_pattern_mm2"] for p in report["pieces"])
+    assert 100.0 * abs(pattern - surface) / surface <= bounds["area"]
+    for curve in report["curves"]:
+        assert 100.0 * abs(curve["length_2d_mm"] / curve["length_3d_mm"] - 1.0) <= bounds["line"], curve
+    for seam in report["seams"]:
+        # both sides are one 3-D edge: flat, they differ by at most the line bound (the
+        # report flags those over 1 mm, which need easing: f02's bust princess seams)
+        length = max(seam["length_a_mm"], seam["length_b_mm"])
+        assert abs(seam["length_a_mm"] - seam["length_b_mm"]) <= bounds["line"] / 100.0 * length, seam
+    for name, result in results.items():
         flat, mesh = result["flat"], result["mesh"]
         assert flat.flips == 0, name
         assert abs(100.0 * mesh.stats["area_error"]) < 0.05, name  # 3-D mesh vs surface

@@ -147,3 +147,30 @@ def test_pattern_pieces_object_follows_a_landmark(tmp_path):
         assert sum(after.values()) == pytest.approx(sum(before.values()), rel=1e-4)
     finally:
         FreeCAD.closeDocument(doc.Name)
+
+
+def test_changing_the_scheme_of_pattern_pieces_rebuilds_its_children():
+    from MTMWorkbench.cad.freecad_env import ensure_freecad
+
+    FreeCAD = ensure_freecad()
+    from MTMWorkbench.cad.import_scan import add_torso_model, import_scan
+    from MTMWorkbench.cad.pattern_pieces import make_pattern_pieces, piece_children
+
+    doc = FreeCAD.newDocument("SchemeSwitch")
+    try:
+        _, sections = import_scan(str(SAMPLE), doc=doc)
+        _, landmarks, _ = add_torso_model(doc, sections)
+        parent, children = make_pattern_pieces(doc, landmarks, "A")
+        area_a = sum(c.SurfaceArea.Value for c in children)
+        parent.Scheme = "C"
+        doc.recompute()
+        children = piece_children(parent)
+        assert [c.PieceName for c in children] == ["front-centre", "front-middle", "front-side",
+                                                   "back-centre", "back-middle", "back-side"]
+        assert not [o for o in doc.Objects if getattr(o, "PieceName", None) in ("front", "back")]
+        assert all("Invalid" not in c.State for c in children)
+        # the same region, cut another way
+        assert sum(c.SurfaceArea.Value for c in children) == pytest.approx(area_a, rel=2e-4)
+        assert parent.Label == "Pattern pieces C"
+    finally:
+        FreeCAD.closeDocument(doc.Name)

@@ -39,14 +39,22 @@ class PatternPieces(StatelessProxy):
     def setup_properties(obj):
         add = property_adder(obj)
         add("App::PropertyLink", "Landmarks", "Scheme", "Landmarks object of the torso")
-        add("App::PropertyString", "Scheme", "Scheme", "Cutting scheme: A, B or a scheme file (.json)", "A",
-            read_only=True)  # the children are the scheme's pieces: apply another scheme anew
+        add("App::PropertyString", "Scheme", "Scheme", "Cutting scheme: A, B, C or a scheme file (.json)", "A")
+        # a name, not a link: the group links the children, which link this object
+        add("App::PropertyString", "PiecesGroup", "Scheme", "Name of the group holding one child per piece")
+        obj.setEditorMode("PiecesGroup", 2)
         add("App::PropertyStringList", "PieceNames", "Result", "Piece names, in the scheme's order", read_only=True)
         add("App::PropertyFloatList", "PieceAreas", "Result", "Piece surface areas (mm^2)", read_only=True)
         add("App::PropertyString", "SeamsJson", "Result", "Seam lengths on both sides (JSON)", read_only=True)
 
     def onDocumentRestored(self, obj):
         self.setup_properties(obj)
+
+    def onChanged(self, obj, prop):
+        # Another scheme has other pieces: one child per piece of the new scheme (children
+        # of pieces both schemes have are kept, so links to them survive).
+        if prop == "Scheme" and "Restoring" not in obj.State and _group(obj) is not None:
+            _sync_children(obj, list(load_scheme(obj.Scheme or "A")["pieces"]))
 
     def execute(self, obj):
         if obj.Landmarks is None:
@@ -94,6 +102,41 @@ class PatternPiece(StatelessProxy):
         obj.SurfaceArea = obj.Pieces.PieceAreas[index]
 
 
+def _group(parent):
+    name = getattr(parent, "PiecesGroup", "")
+    return parent.Document.getObject(name) if name and parent.Document else None
+
+
+def piece_children(parent):
+    """The child objects of a Pattern pieces object, in its group's order."""
+    group = _group(parent)
+    return [o for o in (group.Group if group else []) if getattr(o, "Pieces", None) == parent]
+
+
+def _sync_children(parent, names):
+    """Make the parent's children exactly one per name, in order; returns them."""
+    doc, group = parent.Document, _group(parent)
+    existing = {c.PieceName: c for c in piece_children(parent)}
+    for name, child in existing.items():
+        if name not in names:
+            doc.removeObject(child.Name)
+    children = []
+    for i, name in enumerate(names):
+        child = existing.get(name)
+        if child is None:
+            child = doc.addObject("Part::FeaturePython", "Piece")
+            PatternPiece(child)
+            child.Pieces = parent
+            child.PieceName = name
+            child.Label = name
+            attach_icon(child, "ApplyScheme.svg", ShapeColor=PALETTE[i % len(PALETTE)], LineWidth=2.0)
+        children.append(child)
+    group.Group = children
+    group.Label = f"Pieces {load_scheme(parent.Scheme or 'A')['name']}"
+    parent.Label = f"Pattern pieces {load_scheme(parent.Scheme or 'A')['name']}"
+    return children
+
+
 def make_pattern_pieces(doc, landmarks_obj, scheme="A", pieces=None):
     """Add a Pattern pieces object and one coloured child per piece; returns (parent, children).
 
@@ -115,15 +158,7 @@ def make_pattern_pieces(doc, landmarks_obj, scheme="A", pieces=None):
         return parent, []
     group = doc.addObject("App::DocumentObjectGroup", "Pieces")
     group.Label = f"Pieces {load_scheme(scheme)['name']}"
-    children = []
-    for i, name in enumerate(parent.PieceNames):
-        child = doc.addObject("Part::FeaturePython", "Piece")
-        PatternPiece(child)
-        child.Pieces = parent
-        child.PieceName = name
-        child.Label = name
-        attach_icon(child, "ApplyScheme.svg", ShapeColor=PALETTE[i % len(PALETTE)], LineWidth=2.0)
-        group.addObject(child)
-        children.append(child)
+    parent.PiecesGroup = group.Name
+    children = _sync_children(parent, list(parent.PieceNames))
     doc.recompute()
     return parent, children

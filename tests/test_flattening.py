@@ -379,3 +379,89 @@ def test_small_pieces_and_holes_flatten_exactly_and_a_tube_is_refused():
                          for t in angle])
     with pytest.raises(GeometryError, match="cut open"):
         flatten(cylinder, np.array(tube))
+
+
+def distance_to_chord(uv, path):
+    """Largest distance (mm) of a path's flat nodes to the line through its two ends."""
+    p = uv[path]
+    chord = (p[-1] - p[0]) / np.linalg.norm(p[-1] - p[0])
+    offset = p - p[0]
+    return float(np.abs(offset[:, 0] * chord[1] - offset[:, 1] * chord[0]).max())
+
+
+def cone_base_arc():
+    """Cone patch (a quarter turn) and the nodes of its base circle, an arc when flat."""
+    vertices, triangles = cone_patch(angle=np.pi / 2, n_around=20, n_along=12)
+    return vertices, triangles, 11 * 20 + np.arange(20)
+
+
+def cap_rim_arc():
+    """Spherical cap and a third of its rim."""
+    vertices, triangles = sphere_cap(radius=100.0, half_angle_deg=60.0, n_rings=12)
+    rim = len(vertices) - 6 * 12 + np.arange(6 * 12 // 3 + 1)
+    return vertices, triangles, rim
+
+
+@pytest.mark.parametrize("make", [cone_base_arc, cap_rim_arc], ids=["cone", "cap"])
+@pytest.mark.parametrize("method", ["newton", "relax"])
+def test_straight_path_comes_out_on_one_line(make, method):
+    vertices, triangles, path = make()
+    free = flatten(vertices, triangles, method=method)
+    straight = flatten(vertices, triangles, method=method, straight_paths=[path])
+    size = np.ptp(straight.uv, axis=0).max()
+    assert distance_to_chord(free.uv, path) > 10.0
+    assert distance_to_chord(straight.uv, path) < 1e-9 * size
+    # In order along the line (no node folded back over another).
+    along = (straight.uv[path] - straight.uv[path[0]]) @ (straight.uv[path[-1]]
+                                                          - straight.uv[path[0]])
+    assert np.all(np.diff(along) > 0)
+    assert straight.energy > 1.5 * free.energy
+    assert abs(straight.area_error_pct) <= 100 * 1e-4 * (1 + 1e-9)
+    assert straight.flips == 0 and np.all(flat_areas(straight) > 0)
+
+
+def test_straight_path_with_every_other_option():
+    vertices, triangles, path = cap_rim_arc()
+    options = dict(structure_stiffness=50.0, grain=(1.0, 0.0, 0.0), warp_weft=(2.0, 1.0),
+                   area_tolerance=1e-3, initial="bfs")
+    for method in ("newton", "relax"):
+        soft = flatten(vertices, triangles, method=method, straight_paths=[path], **options)
+        stiff = flatten(vertices, triangles, method=method, straight_paths=[path],
+                        structure_edges=[path], **options)
+        length_3d = edge_lengths(vertices, np.stack([path[:-1], path[1:]], 1)).sum()
+        for piece in (soft, stiff):
+            assert distance_to_chord(piece.uv, path) < 1e-9 * np.ptp(piece.uv, axis=0).max()
+            assert abs(piece.area_error_pct) <= 0.1 * (1 + 1e-9)
+            assert piece.flips == 0
+        if method == "newton":  # (node by node, stiff lines relax too slowly to tell)
+            # The line still stretches or shrinks as the energy asks: a structure line on
+            # it keeps its length better.
+            errors = [abs(np.linalg.norm(np.diff(p.uv[path], axis=0), axis=1).sum()
+                          - length_3d) for p in (soft, stiff)]
+            assert errors[1] < 0.5 * errors[0]
+
+
+def test_straight_paths_already_straight_keep_a_developable_piece_exact():
+    # The bottom circle and a ruling of a cylinder unroll straight: the constraint costs
+    # nothing there, and two paths may share their corner.
+    vertices, triangles = cylinder_patch(n_around=20, n_up=10)
+    bottom, ruling = np.arange(20), np.arange(0, 200, 20)
+    for method in ("newton", "relax"):
+        piece = flatten(vertices, triangles, method=method, straight_paths=[bottom, ruling])
+        assert np.abs(piece.edge_strain).max() < 1e-6 and piece.flips == 0
+        for path in (bottom, ruling):
+            assert distance_to_chord(piece.uv, path) < 1e-9 * np.ptp(piece.uv, axis=0).max()
+
+
+def test_two_vertex_straight_paths_change_nothing_and_bad_paths_raise():
+    vertices, triangles, path = cap_rim_arc()
+    free = flatten(vertices, triangles)
+    assert np.array_equal(flatten(vertices, triangles, straight_paths=[path[:2]]).uv, free.uv)
+    bad = {"not joined by a mesh edge": [[path[0], path[2]]],
+           "visits a vertex twice": [[path[0], path[1], path[0]]],
+           "more than two straight paths": [path[:3], path[1:4], path[:4][::-1]],
+           "share more than one vertex": [path[:4], path[2:6]]}
+    for expected, paths in bad.items():
+        with pytest.raises(GeometryError, match=expected) as error:
+            flatten(vertices, triangles, straight_paths=paths)
+        assert "\n" not in str(error.value)

@@ -3,7 +3,8 @@
 Every boundary stretch of every piece (the feature lines, split at landmarks) is a
 structure line: its mesh edges get ``structure_stiffness`` times the fabric's EA, after
 the method's first principle ("the length of key structure lines should be kept the same
-as much as possible").
+as much as possible"). A piece cut on the fold (its spec's ``fold``, a pair of landmarks)
+has that stretch laid out exactly straight: the fabric is folded along a straight line.
 """
 
 import numpy as np
@@ -11,6 +12,7 @@ import numpy as np
 from MTMWorkbench.cad.face_mesher import mesh_faces
 from MTMWorkbench.cad.pieces import build_pieces, load_scheme, stretch_edges
 from MTMWorkbench.core.flattening import flatten
+from MTMWorkbench.errors import GeometryError
 
 #: Bounds reached by Yang & Zhang (Tables 1 and 2): worst area error and worst
 #: structure-line length error of the 2-D pattern against the 3-D surface, %.
@@ -30,12 +32,24 @@ def stretch_names(pieces):
     return names
 
 
+def _fold_path(piece_name, fold, boundary_nodes):
+    """The fold stretch's mesh nodes as the one straight path of a piece, or None."""
+    if not fold:
+        return None
+    stretch = "-".join(sorted(fold))
+    if stretch not in boundary_nodes:
+        raise GeometryError(f"piece {piece_name}", f"the fold {fold[0]}-{fold[1]} is not a stretch of its "
+                            f"boundary (stretches: {', '.join(sorted(boundary_nodes))})")
+    return [np.asarray(boundary_nodes[stretch])]
+
+
 def flatten_scheme(model, scheme, h=10.0, structure_stiffness=DEFAULT_STRUCTURE_STIFFNESS, pieces=None):
     """Mesh and flatten a scheme's pieces on a torso model.
 
     Returns
     -------
-    dict name -> {"mesh": PieceMesh, "flat": FlatPiece, "lines": {stretch: (length_3d, length_2d)}}
+    dict name -> {"mesh": PieceMesh, "flat": FlatPiece, "lines": {stretch: (length_3d, length_2d)}, "piece": piece}
+        A piece with a ``fold`` in its spec has its fold stretch exactly straight in ``flat.uv``.
     """
     scheme = load_scheme(scheme) if isinstance(scheme, str) else scheme
     pieces = pieces or build_pieces(model, scheme)
@@ -44,7 +58,9 @@ def flatten_scheme(model, scheme, h=10.0, structure_stiffness=DEFAULT_STRUCTURE_
     result = {}
     for name, mesh in meshes.items():
         paths = [np.asarray(nodes) for nodes in mesh.boundary_nodes.values()]
-        flat = flatten(mesh.vertices, mesh.triangles, structure_edges=paths, structure_stiffness=structure_stiffness)
+        straight = _fold_path(name, pieces[name]["spec"].get("fold"), mesh.boundary_nodes)
+        flat = flatten(mesh.vertices, mesh.triangles, structure_edges=paths, structure_stiffness=structure_stiffness,
+                       straight_paths=straight)
         lines = {}
         for line, nodes in mesh.boundary_nodes.items():
             nodes = np.asarray(nodes)

@@ -17,6 +17,9 @@ strut with energy ``W = 1/2 EA (l2d - l3d)**2 / l3d`` (eq. 1).
    preconditioned by the factorised spring Laplacian; exact flip bound on each step; a
    barrier on squeezed triangles; the area bound as an active set).
 
+Straight paths (a piece cut on the fold): exact linear constraints, every solver step
+kept in the subspace where each path lies on one line (:class:`_StraightLines`).
+
 Materials: EA per edge, orthotropic fabric (warp / weft along a grain, after McCartney,
 Hinds & Chong 2005) and stiffer structure lines. Entry point: :func:`flatten`.
 Lengths are millimetres (any unit works; energies are in ``EA x length``). Memory is
@@ -461,8 +464,12 @@ class _LaplacianSolver:
 def _factor_pinned(laplacian):
     """Sparse LU of a connected graph Laplacian with its first node pinned (the rest is
     positive definite, so the solve is exact, with no regularising shift)."""
-    reduced = laplacian.tocsc()[1:, 1:]
-    return splu(reduced.tocsc(), permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0,
+    return _factor_definite(laplacian.tocsc()[1:, 1:])
+
+
+def _factor_definite(matrix):
+    """Sparse LU of a symmetric positive definite matrix, in symmetric mode."""
+    return splu(matrix.tocsc(), permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0,
                 options=dict(SymmetricMode=True))
 
 
@@ -550,6 +557,118 @@ def _flip_roots(side1, side2, direction1, direction2):
         quad_root = np.where(disc >= 0, np.minimum(r1, r2), np.inf)
         roots = np.where(linear, lin_root, quad_root)
     return np.where(c0 > 0, roots, np.inf)
+
+
+# ------------------------------------------------------------------- straight paths
+
+
+def _straight_paths(straight_paths, edges, n):
+    """Checked straight paths as vertex arrays; two-vertex paths (always straight) dropped."""
+    paths = []
+    for number, path in enumerate(straight_paths):
+        label = f"straight path {number}"
+        path = _path_edges(path, label, edges, n)[0]
+        if len(np.unique(path)) < len(path):
+            raise GeometryError(STAGE, f"{label} visits a vertex twice")
+        if len(path) > 2:
+            paths.append(path)
+    return paths
+
+
+class _StraightLines:
+    """Flat positions with each straight path on one line: the subspace ``x = Z z``.
+
+    A path keeps the direction d of its chord in the start ``uv``; its nodes slide along
+    the line (one coordinate each) and the line may shift across (one offset for the
+    path), so that scaling and translating the piece stay in the subspace (the area bound
+    scales). A vertex on two paths sits where their lines cross. Solves with
+    ``Z (Z^T L Z)^-1 Z^T`` (L the spring Laplacian on both axes, two translation
+    coordinates pinned): the preconditioner of the constrained minimisation, and with
+    :meth:`project` the nearest start on the lines.
+
+    Attributes
+    ----------
+    slide : ndarray, shape (n, 2)
+        Direction a vertex may move along: its line's for a vertex on one path, zero
+        elsewhere.
+    paths_at : ndarray, shape (n,), int
+        Number of straight paths through each vertex (0, 1 or 2).
+    """
+
+    def __init__(self, paths, uv, laplacian):
+        n = len(uv)
+        chords = np.array([uv[path[-1]] - uv[path[0]] for path in paths])
+        chord_lengths = np.linalg.norm(chords, axis=1)
+        if not np.all(chord_lengths > 0):
+            raise GeometryError(STAGE, f"straight path {int(np.argmin(chord_lengths))} "
+                                "starts and ends at one point")
+        direction = chords / chord_lengths[:, None]
+        normal = np.stack([-direction[:, 1], direction[:, 0]], axis=1)
+        self.paths_at = np.zeros(n, dtype=np.int64)
+        through = np.full((n, 2), -1)  # the (up to two) paths through each vertex
+        for number, path in enumerate(paths):
+            self.paths_at[path] += 1
+            crowded = path[self.paths_at[path] > 2]
+            if len(crowded):
+                raise GeometryError(STAGE, f"vertex {crowded[0]} lies on more than two "
+                                    "straight paths")
+            through[path, self.paths_at[path] - 1] = number
+        free = np.flatnonzero(self.paths_at == 0)
+        single = np.flatnonzero(self.paths_at == 1)
+        crossing = np.flatnonzero(self.paths_at == 2)
+        p, q = through[crossing, 0], through[crossing, 1]
+        if len(np.unique(p * len(paths) + q)) < len(crossing):
+            raise GeometryError(STAGE, "two straight paths share more than one vertex")
+        # Where lines p and q cross: the point x with n_p . x = c_p and n_q . x = c_q.
+        rows = np.stack([normal[p], normal[q]], axis=1)  # (c, 2, 2)
+        det = np.linalg.det(rows) if len(crossing) else np.zeros(0)
+        if np.any(np.abs(det) < 1e-6):
+            raise GeometryError(STAGE, f"straight paths {p[np.argmin(np.abs(det))]} and "
+                                f"{q[np.argmin(np.abs(det))]} meet at a vertex but are parallel")
+        crossing_map = np.linalg.inv(rows) if len(crossing) else np.zeros((0, 2, 2))
+        # Columns of Z: (u, v) of every free vertex, the slide of every vertex on one
+        # path, then one offset per path. Rows: uv.ravel() (u0, v0, u1, v1, ...).
+        slide_col = 2 * len(free) + np.arange(len(single))
+        offset_col = 2 * len(free) + len(single) + np.arange(len(paths))
+        line = through[single, 0]
+        entries = [
+            (2 * free, 2 * np.arange(len(free)), np.ones(len(free))),
+            (2 * free + 1, 2 * np.arange(len(free)) + 1, np.ones(len(free)))]
+        for axis in (0, 1):
+            entries += [(2 * single + axis, slide_col, direction[line, axis]),
+                        (2 * single + axis, offset_col[line], normal[line, axis]),
+                        (2 * crossing + axis, offset_col[p], crossing_map[:, axis, 0]),
+                        (2 * crossing + axis, offset_col[q], crossing_map[:, axis, 1])]
+        rows_z, cols_z, values = (np.concatenate(part) for part in zip(*entries))
+        self.basis = sp.csr_matrix((values, (rows_z, cols_z)),
+                                   shape=(2 * n, offset_col[-1] + 1))
+        self.slide = np.zeros((n, 2))
+        self.slide[single] = direction[line]
+        # Translations are free: pin two coordinates they move independently.
+        if len(free):
+            pinned = [0, 1]
+        elif len(single):
+            pinned = [slide_col[0], offset_col[line[0]]]
+        else:
+            raise GeometryError(STAGE, "every vertex lies where two straight paths cross")
+        both_axes = sp.kron(laplacian, sp.identity(2), format="csr")
+        reduced = (self.basis.T @ both_axes @ self.basis).tocsc()
+        self.keep = np.setdiff1d(np.arange(reduced.shape[0]), pinned)
+        self.lu = _factor_definite(reduced[self.keep][:, self.keep])
+        self.laplacian = laplacian
+
+    def __call__(self, rhs):
+        """``Z (Z^T L Z)^-1 Z^T rhs`` for rhs (n, 2), mean removed: a point of the subspace."""
+        reduced_rhs = self.basis.T @ rhs.ravel()
+        z = np.zeros(len(reduced_rhs))
+        z[self.keep] = self.lu.solve(np.ascontiguousarray(reduced_rhs[self.keep]))
+        x = (self.basis @ z).reshape(-1, 2)
+        return x - x.mean(axis=0)
+
+    def project(self, uv):
+        """The point of the subspace nearest uv (n, 2) in the spring Laplacian's norm: the
+        smoothest correction that puts the paths on their lines."""
+        return self(self.laplacian @ uv)
 
 
 # --------------------------------------------------------------------- solvers
@@ -867,25 +986,31 @@ def _orthotropic_factor(tangent_grain, vertices, triangles, triangle_edges, edge
     return warp * mean_cos2 + weft * (1.0 - mean_cos2)
 
 
+def _path_edges(path, label, edges, n):
+    """A path of vertex indices checked against the mesh: returns the path (p,) int64 and
+    the index in ``edges`` of each of its p - 1 edges; GeometryError naming ``label``."""
+    path = np.asarray(path, dtype=np.int64).ravel()
+    if len(path) < 2:
+        raise GeometryError(STAGE, f"{label} has fewer than two vertices")
+    if path.min() < 0 or path.max() >= n:
+        raise GeometryError(STAGE, f"{label} has vertices outside 0..{n - 1}")
+    keys = edges[:, 0] * n + edges[:, 1]
+    a, b = np.minimum(path[:-1], path[1:]), np.maximum(path[:-1], path[1:])
+    where = np.searchsorted(keys, a * n + b)
+    found = (where < len(keys)) & (keys[np.minimum(where, len(keys) - 1)] == a * n + b)
+    if not found.all():
+        bad = int(np.argmax(~found))
+        raise GeometryError(STAGE, f"{label}: vertices {a[bad]} and {b[bad]} are not joined "
+                            "by a mesh edge")
+    return path, where
+
+
 def _structure_mask(structure_edges, edges, n):
     """Edges along the structure lines: each item a path of vertex indices (an edge
     list is a list of two-vertex paths). Returns a boolean mask (k,)."""
     mask = np.zeros(len(edges), dtype=bool)
-    keys = edges[:, 0] * n + edges[:, 1]
     for number, path in enumerate(structure_edges):
-        path = np.asarray(path, dtype=np.int64).ravel()
-        if len(path) < 2:
-            raise GeometryError(STAGE, f"structure line {number} has fewer than two vertices")
-        if path.min() < 0 or path.max() >= n:
-            raise GeometryError(STAGE, f"structure line {number} has vertices outside 0..{n - 1}")
-        a, b = np.minimum(path[:-1], path[1:]), np.maximum(path[:-1], path[1:])
-        where = np.searchsorted(keys, a * n + b)
-        found = (where < len(keys)) & (keys[np.minimum(where, len(keys) - 1)] == a * n + b)
-        if not found.all():
-            bad = int(np.argmax(~found))
-            raise GeometryError(STAGE, f"structure line {number}: vertices {a[bad]} and "
-                                f"{b[bad]} are not joined by a mesh edge")
-        mask[where] = True
+        mask[_path_edges(path, f"structure line {number}", edges, n)[1]] = True
     return mask
 
 
@@ -923,15 +1048,18 @@ def _independent_sets(edges, n):
     return classes, colour
 
 
-def _relax_nodes(uv, springs, triangles, boundary, band, max_sweeps, tol, move_bound):
+def _relax_nodes(uv, springs, triangles, boundary, band, max_sweeps, tol, move_bound,
+                 lines=None):
     """The method's node-wise energy relaxation (eq. 3 and 4), vectorised.
 
     Each node moves to lower its own energy W_i (eq. 3, its incident edges) by a
     projected 2x2 Newton step, at most ``move_bound`` long, halved until W_i drops and
     none of its triangles flips; the global area stays inside ``band`` (moves that push
     it out are shortened). Nodes of one independent set move together (they share no
-    edge, so their moves do not interact: Gauss-Seidel by colour). Returns uv, sweeps,
-    converged.
+    edge, so their moves do not interact: Gauss-Seidel by colour). With ``lines``
+    (:class:`_StraightLines`) a node on a straight path takes the 1D Newton step along its
+    line and a node where two lines cross stays (a node cannot shift a whole line).
+    Returns uv, sweeps, converged.
     """
     n = len(uv)
     edges = np.stack([springs.i, springs.j], axis=1)
@@ -984,6 +1112,12 @@ def _relax_nodes(uv, springs, triangles, boundary, band, max_sweeps, tol, move_b
             h00, h11 = h00 * (1 + 1e-9), h11 * (1 + 1e-9)
             det = h00 * h11 - h01 * h01
             step = -np.stack([h11 * g0 - h01 * g1, h00 * g1 - h01 * g0], axis=1) / det[:, None]
+            if lines is not None:
+                on_lines = lines.paths_at[members]
+                d = lines.slide[members]
+                curvature = h00 * d[:, 0] ** 2 + 2 * h01 * d[:, 0] * d[:, 1] + h11 * d[:, 1] ** 2
+                along = -(g0 * d[:, 0] + g1 * d[:, 1]) / np.where(on_lines == 1, curvature, 1.0)
+                step = np.where(on_lines[:, None] == 0, step, along[:, None] * d)
             size = np.linalg.norm(step, axis=1)
             step *= np.minimum(1.0, move_bound / np.maximum(size, 1e-300))[:, None]
             before = node_energy(p, plan)
@@ -1082,13 +1216,14 @@ def _turn_upright(uv, vertices, triangles, triangle_areas, up):
 def flatten(vertices, triangles, *, edge_stiffness=None, grain=None, warp_weft=(1.0, 1.0),
             structure_edges=None, structure_stiffness=10.0, seed_triangle=None,
             method="newton", move_bound=None, area_tolerance=DEFAULT_AREA_TOLERANCE,
-            max_iterations=None, tol=DEFAULT_TOL, initial="rotation"):
+            max_iterations=None, tol=DEFAULT_TOL, initial="rotation", straight_paths=None):
     """Flatten a triangle mesh piece into the plane by the energy model.
 
     Every edge is a strut of stiffness EA with energy ``1/2 EA (l2d - l3d)^2 / l3d``
     (eq. 1 of the method). The piece is laid flat triangle by triangle from a seed
     triangle, then its total energy W is relaxed with the area error held within
-    ``area_tolerance`` and no triangle flipped.
+    ``area_tolerance`` and no triangle flipped (and every path of ``straight_paths`` on
+    one straight line).
 
     Parameters
     ----------
@@ -1138,6 +1273,17 @@ def flatten(vertices, triangles, *, edge_stiffness=None, grain=None, warp_weft=(
         where it folds triangles the default ``"rotation"`` is used instead, with a
         warning. ``"rotation"``: triangles flattened one by one and assembled by least
         squares with a smoothed rotation field (:func:`_rotation_field_flattening`).
+    straight_paths : list of paths, optional
+        Paths that must come out straight, such as the edge of a piece cut on the fold:
+        each a sequence of vertex indices (p,) joined by mesh edges, usually along the
+        boundary. An exact constraint, not a penalty: the nodes of each path are put on
+        a line in the direction of its chord in the initial flattening (the rest of the
+        piece follows by the smoothest correction) and then move only along it, so the
+        path can still stretch or shrink. With ``method="newton"`` the line may also shift sideways
+        (several paths: their directions relative to each other stay those of the
+        initial flattening; two paths may share a vertex, which stays where their lines
+        cross); with ``"relax"`` the lines stay put. In the result every path's nodes lie
+        on the line through its two ends to rounding.
 
     Returns
     -------
@@ -1147,7 +1293,9 @@ def flatten(vertices, triangles, *, edge_stiffness=None, grain=None, warp_weft=(
     ------
     GeometryError
         Empty, non-finite, degenerate, non-manifold, disconnected, closed or
-        non-orientable meshes, bad structure lines, or a start that cannot be unfolded.
+        non-orientable meshes, bad structure lines or straight paths (not along mesh
+        edges, a repeated vertex, a vertex on three paths, two paths sharing two
+        vertices), or a start that cannot be unfolded.
     """
     started = time.perf_counter()
     if method not in METHODS:
@@ -1176,7 +1324,8 @@ def flatten(vertices, triangles, *, edge_stiffness=None, grain=None, warp_weft=(
     area_3d = float(triangle_areas.sum())
     band = _AreaBand(area_3d, area_tolerance)
     springs = _Springs(edges, rest, stiffness, n)
-    solve_laplacian = _LaplacianSolver(springs.laplacian())
+    laplacian = springs.laplacian()
+    solve_laplacian = _LaplacianSolver(laplacian)
     warnings = []
     uv = None
     if initial == "bfs":
@@ -1191,16 +1340,26 @@ def flatten(vertices, triangles, *, edge_stiffness=None, grain=None, warp_weft=(
                                         solve_laplacian, springs.k_over_rest)
     if max_iterations is None:
         max_iterations = DEFAULT_MAX_ITERATIONS[method]
+    lines = None
+    precondition = solve_laplacian
+    paths = _straight_paths(straight_paths, edges, n) if straight_paths is not None else []
+    if paths:
+        # L-BFGS stays in the subspace of straight paths (every step is an image of the
+        # preconditioner, a combination of earlier steps, or a scaling); the node
+        # relaxation moves path nodes along their lines.
+        lines = _StraightLines(paths, uv, laplacian)
+        uv = lines.project(uv)
+        precondition = lines
     folded = int(np.sum(_signed_double_areas(uv, topo.triangles) <= 0))
     if folded:
-        uv, untangled = _untangle(uv, springs, topo, triangle_areas, solve_laplacian, band)
+        uv, untangled = _untangle(uv, springs, topo, triangle_areas, precondition, band)
         if not untangled:
             raise GeometryError(STAGE, f"could not unfold {folded} triangles of the initial "
                                 "flattening (a fold or pleat in the piece?)")
         warnings.append(f"unfolded {folded} triangles of the initial flattening")
     if method == "newton":
         objective = _Objective(springs, topo.triangles, topo.triangle_edges, triangle_areas)
-        uv, iterations, converged = _solve_global(uv, objective, solve_laplacian,
+        uv, iterations, converged = _solve_global(uv, objective, precondition,
                                                   topo.boundary_halfedges, band,
                                                   max_iterations, tol, move_bound)
     else:
@@ -1210,7 +1369,7 @@ def flatten(vertices, triangles, *, edge_stiffness=None, grain=None, warp_weft=(
             move_bound = 0.25 * float(np.median(rest))
         uv, iterations, converged = _relax_nodes(uv, springs, topo.triangles,
                                                  topo.boundary_halfedges, band,
-                                                 max_iterations, tol, move_bound)
+                                                 max_iterations, tol, move_bound, lines)
     uv = _turn_upright(uv, vertices, topo.triangles, triangle_areas,
                        (0.0, 0.0, 1.0) if grain is None else grain)
     length = springs.lengths(uv)[1]

@@ -183,3 +183,27 @@ def test_a_scan_that_is_not_a_body_stops_cleanly(tmp_path):
     assert run.returncode == 2 and "Traceback" not in run.stderr
     assert run.stderr.strip().splitlines()[-1].startswith("error:")
     assert not (tmp_path / "out" / "A").exists()
+
+
+@pytest.mark.parametrize("scheme", SCHEMES)
+def test_fold_lines_are_straight_and_on_the_grain(run_all, scheme):
+    import ezdxf
+
+    out, _ = run_all
+    doc = ezdxf.readfile(out / scheme / "pattern.dxf")
+    folds = 0
+    for block in doc.blocks:
+        fold = [e for e in block if e.dxf.layer == "6" and e.dxftype() == "POLYLINE"]
+        grain = [e for e in block if e.dxf.layer == "7" and e.dxftype() == "LINE"]
+        if not fold:
+            continue
+        folds += 1
+        points = np.array([v.dxf.location for v in fold[0].vertices])[:, :2]
+        chord = (points[-1] - points[0]) / np.linalg.norm(points[-1] - points[0])
+        off = np.abs(np.cross(chord, points - points[0]))
+        assert off.max() < 1e-6, f"{block.name}: the fold bows {off.max():.3f} mm"
+        # the fold is on the straight grain, and the layout stands the grain upright
+        assert abs(chord[0]) < 1e-9
+        g = np.array(grain[0].dxf.end)[:2] - np.array(grain[0].dxf.start)[:2]
+        assert abs(g[0]) < 1e-9 * np.linalg.norm(g)
+    assert folds == (1 if scheme == "C" else 2)

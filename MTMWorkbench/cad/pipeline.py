@@ -372,11 +372,27 @@ def _pattern_piece(piece_name, result, scheme, model, body_name, seam_allowance)
     fold = spec.get("fold")
     cut_count = int(spec.get("cut", 1 if fold else 2))
     label = [piece_name, f"scheme {scheme['name']}", body_name]
-    return pattern_piece(piece_name, flat.uv, flat.triangles, mesh.boundary_nodes, corners,
-                         vertices_3d=mesh.vertices, grain_3d=spec.get("grain", (0, 0, 1)),
-                         internal_lines=_internal_lines(on_mesh, model, set(piece["lines"])), notch_points=marks,
-                         fold=tuple(fold) if fold else None, cut_count=cut_count,
-                         seam_allowance=seam_allowance, label=label)
+    result = pattern_piece(piece_name, flat.uv, flat.triangles, mesh.boundary_nodes, corners,
+                           vertices_3d=mesh.vertices, grain_3d=spec.get("grain", (0, 0, 1)),
+                           internal_lines=_internal_lines(on_mesh, model, set(piece["lines"])), notch_points=marks,
+                           fold=tuple(fold) if fold else None, cut_count=cut_count,
+                           seam_allowance=seam_allowance, label=label)
+    if result.fold:
+        _grain_along_fold(result)
+    return result
+
+
+def _grain_along_fold(piece):
+    """A piece on the fold has its straight grain along the fold (the fabric's fold is a
+    warp thread): the grain line turned parallel to the fold's chord, same centre and length."""
+    fold = np.asarray(piece.stretches[piece.fold], dtype=float)
+    direction = fold[-1] - fold[0]
+    direction /= np.linalg.norm(direction)
+    grain = np.asarray(piece.grain, dtype=float)
+    if np.dot(grain[1] - grain[0], direction) < 0:
+        direction = -direction
+    centre, half = grain.mean(axis=0), 0.5 * np.linalg.norm(grain[1] - grain[0])
+    piece.grain = np.array([centre - half * direction, centre + half * direction])
 
 
 def _landmark_names():

@@ -50,7 +50,7 @@ def apply_scheme_in_active_document(scheme):
 class ApplySchemeCommand:
     def GetResources(self):
         return {"Pixmap": icon("ApplyScheme.svg"), "MenuText": "Apply cutting scheme",
-                "ToolTip": "Cut the half torso into the pattern pieces of a scheme (A, B or a scheme file)"}
+                "ToolTip": "Cut the half torso into the pattern pieces of a scheme (A, B, C or a scheme file)"}
 
     def IsActive(self):
         return FreeCAD.ActiveDocument is not None

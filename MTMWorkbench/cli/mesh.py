@@ -28,7 +28,7 @@ def add_arguments(parser):
                         help="curvature (default): finer where flat triangles or straight chords would lose "
                              "more than about 0.05 %% of the area; uniform: h everywhere")
     parser.add_argument("--scheme", metavar="NAME",
-                        help="cutting scheme (A, B or a scheme file): mesh its pieces, neighbours conforming "
+                        help="cutting scheme (A, B, C or a scheme file): mesh its pieces, neighbours conforming "
                              "along their seams (default: the whole half torso as one piece)")
     parser.add_argument("--landmarks", metavar="FILE", help="JSON landmarks (mm, scan axes) overriding the detected ones")
 

@@ -1,4 +1,4 @@
-"""``pieces SCAN --scheme A|B --out DIR``: the 3-D pattern pieces of a cutting scheme."""
+"""``pieces SCAN --scheme A|B|C --out DIR``: the 3-D pattern pieces of a cutting scheme."""
 
 import json
 import os
@@ -11,7 +11,7 @@ HELP = "cut the half-torso surface into a scheme's pattern pieces; write them as
 
 def add_arguments(parser):
     add_scan_arguments(parser)
-    parser.add_argument("--scheme", default="A", help="built-in scheme name (A, B) or a scheme file (.json)")
+    parser.add_argument("--scheme", default="A", help="built-in scheme name (A, B, C) or a scheme file (.json)")
     parser.add_argument("--landmarks", metavar="FILE", help="JSON landmarks (mm, scan axes) overriding the detected ones")
     parser.add_argument("--out", "-o", required=True, help="folder for pieces.step")
 

@@ -175,6 +175,21 @@ def test_bad_input_stops_with_one_line_and_no_scheme_folder(tmp_path, args, mess
     assert not any((out / s).exists() for s in SCHEMES)
 
 
+def test_a_scheme_whose_lines_do_not_meet_stops_naming_it(tmp_path):
+    from MTMWorkbench.cad.pieces import load_scheme
+
+    scheme = load_scheme("A")
+    scheme["name"] = "broken"
+    scheme["pieces"]["front"]["boundary"] = ["FNP", "SWP", "SNP"]  # no line joins FNP and SWP
+    path = tmp_path / "broken.json"
+    path.write_text(json.dumps(scheme))
+    run = run_cli("run", SAMPLE, "--scheme", path, "--out", tmp_path / "out")
+    assert run.returncode == 2 and "Traceback" not in run.stderr
+    last = run.stderr.strip().splitlines()[-1]
+    assert last.startswith("error:") and "broken" in last and "FNP" in last
+    assert not (tmp_path / "out" / "broken").exists()
+
+
 def test_a_scan_that_is_not_a_body_stops_cleanly(tmp_path):
     scan = tmp_path / "box.xyz"
     grid = np.stack(np.meshgrid(np.linspace(0, 100, 30), np.linspace(0, 100, 30), np.linspace(0, 100, 30)), -1)

@@ -14,8 +14,10 @@ class MTMWorkbenchGui(Gui.Workbench):
 
     def Initialize(self):
         import commands  # noqa: F401  registers the commands
+        from commands.run_pipeline import RunPipelineCommand
 
-        names = commands.COMMAND_NAMES
+        Gui.addCommand("MTM_RunPipeline", RunPipelineCommand())
+        names = commands.COMMAND_NAMES + ["Separator", "MTM_RunPipeline"]
         self.appendToolbar("MTM", names)
         self.appendMenu("&MTM", names)
 

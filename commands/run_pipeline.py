@@ -1,0 +1,258 @@
+"""Command "Run the whole pipeline": scan -> pattern files, report and model of each scheme.
+
+The command asks for four things in one small dialog (the scan, the schemes, the output
+folder, the seam allowance), then calls :func:`run_pipeline_command`, which calls the
+same function a script calls, :func:`MTMWorkbench.cad.pipeline.run_pipeline`. That works
+in its own document and writes ``out/<scheme>/``; the active document is not modified
+(so there is no transaction to open or undo). When it is done, the first scheme's
+``model.FCStd`` is opened.
+
+Scripts and tests call :func:`run_pipeline_command` directly; the dialog is opened with
+``QDialog.open()`` (modal, but without a nested event loop), so a macro can also fill in
+:data:`active_dialog` and accept it.
+"""
+
+import os
+import time
+import traceback
+
+import FreeCAD
+import FreeCADGui as Gui
+
+import commands.common as common
+from commands.common import Progress
+from commands.import_scan import SCAN_FILTER
+from MTMWorkbench.cad.view_providers import icon
+from MTMWorkbench.errors import MTMError
+
+TITLE = "Run the whole pipeline"
+#: Stages ``run_pipeline`` reports per scheme (pieces, mesh+flatten, pattern, files, model);
+#: scan and torso come before them, the comparison after. More stages only fill the bar early.
+STAGES_PER_SCHEME = 5
+SCHEME_CHOICES = ("A", "B", "C", "all")
+
+#: What the dialog shows first (the active document's Scan points file comes before
+#: "scan"); it keeps the last accepted values.
+defaults = {"scan": None, "schemes": "all", "out": None, "seam_allowance": 10.0}
+#: The open dialog, for macros and tests.
+active_dialog = None
+#: The last run's :class:`~MTMWorkbench.cad.pipeline.PipelineRun` (None if it failed).
+last_run = None
+
+
+def active_scan_file():
+    """The scan file of the active document's Scan points object, if it still exists."""
+    doc = FreeCAD.ActiveDocument
+    for obj in doc.Objects if doc is not None else ():
+        source = getattr(obj, "SourceFile", "") if obj.TypeId == "Points::Feature" else ""
+        if source and os.path.isfile(source):
+            return source
+    return None
+
+
+def default_out_folder(scan):
+    """``~/MTM/<scan name without its extensions>``: a folder of its own for each body."""
+    return os.path.join(os.path.expanduser("~"), "MTM", os.path.basename(scan).split(".")[0] or "body")
+
+
+def _say(text):
+    """One line in the report view and the status bar (repainted: the run blocks the GUI)."""
+    FreeCAD.Console.PrintMessage(text + "\n")
+    window = Gui.getMainWindow()
+    if window is not None:
+        window.statusBar().showMessage(text)
+        Gui.updateGui()
+
+
+def open_model(path):
+    """Open ``path`` in the GUI; a clean copy already open (an older run's) is reopened."""
+    target = os.path.realpath(path)
+    for doc in list(FreeCAD.listDocuments().values()):
+        if doc.FileName and os.path.realpath(doc.FileName) == target:
+            gui_doc = Gui.getDocument(doc.Name)
+            if gui_doc is not None and gui_doc.Modified:
+                FreeCAD.Console.PrintWarning(f"{doc.Label} has unsaved changes: not reopened from {path}\n")
+                return doc
+            FreeCAD.closeDocument(doc.Name)
+    doc = FreeCAD.openDocument(path)
+    if Gui.ActiveDocument is not None:
+        Gui.ActiveDocument.ActiveView.viewIsometric()
+        Gui.SendMsgToActiveView("ViewFit")
+    return doc
+
+
+def run_pipeline_command(scan, out, schemes="all", seam_allowance=10.0):
+    """What the command does once the four values are known.
+
+    Runs :func:`MTMWorkbench.cad.pipeline.run_pipeline` with FreeCAD's progress bar (one
+    step per stage, the stage's text in the status bar and the report view), then opens
+    the first scheme's ``model.FCStd`` and lists the folders written. The active document
+    is not modified (the run uses a document of its own), so no transaction is opened.
+
+    Parameters
+    ----------
+    scan : str
+        Scan file.
+    out : str
+        Output folder; gets ``<scheme>/`` per scheme and ``report.md``.
+    schemes : str
+        ``"A"``, ``"B"``, ``"C"``, ``"all"`` or a comma list.
+    seam_allowance : float
+        mm around the net line.
+
+    Returns
+    -------
+    PipelineRun or None
+        None if the run failed: the reason is one line in the report view and in
+        :data:`commands.common.last_error`.
+    """
+    global last_run
+    from MTMWorkbench.cad.pipeline import run_pipeline, scheme_names
+
+    last_run = None
+    total = 2 + STAGES_PER_SCHEME * len(scheme_names(schemes)) + 1
+    started = time.perf_counter()
+    stages_seen = []
+    active = FreeCAD.ActiveDocument.Name if FreeCAD.ActiveDocument else None
+
+    def progress(stage, text):
+        if stages_seen and len(stages_seen) < total:
+            bar.step()  # the stage before this one is done
+        stages_seen.append(stage)
+        _say(f"[{time.perf_counter() - started:5.1f} s] {text}")
+
+    try:
+        with Progress(f"{TITLE}: {os.path.basename(scan)}", total) as bar:
+            result = run_pipeline(scan, out, schemes=schemes, seam_allowance=seam_allowance, progress=progress)
+    except MTMError as exc:
+        common.last_error = f"{TITLE}: {exc}"
+        FreeCAD.Console.PrintError(common.last_error + "\n")
+        return None
+    except Exception as exc:  # a bug: show everything
+        common.last_error = f"{TITLE} failed: {exc}\n{traceback.format_exc()}"
+        FreeCAD.Console.PrintError(common.last_error)
+        return None
+    finally:
+        # the run's own document was the active one while it lasted
+        if active in FreeCAD.listDocuments():
+            FreeCAD.setActiveDocument(active)
+    common.last_error = None
+    last_run = result
+    first = next(iter(result.schemes.values()))
+    open_model(os.path.join(first.folder, "model.FCStd"))
+    for run in result.schemes.values():
+        FreeCAD.Console.PrintMessage(f"Scheme {run.scheme}: {len(run.files)} files in {run.folder}\n")
+    _say(f"{TITLE}: done in {time.perf_counter() - started:.0f} s; schemes compared in "
+         f"{os.path.join(out, 'report.md')}")
+    return result
+
+
+class RunPipelineDialog:
+    """The four fields of a run; ``form`` is the QDialog, ``values()`` what it holds."""
+
+    def __init__(self, parent=None):
+        from PySide import QtGui
+
+        scan = active_scan_file() or defaults["scan"] or ""
+        self.form = dialog = QtGui.QDialog(parent)
+        dialog.setWindowTitle(TITLE)
+        layout = QtGui.QFormLayout(dialog)
+        self.scan = QtGui.QLineEdit(scan)
+        layout.addRow("Scan file:", self._with_browse(self.scan, self.browse_scan))
+        self.schemes = QtGui.QComboBox()
+        self.schemes.addItems(list(SCHEME_CHOICES))
+        self.schemes.setCurrentIndex(SCHEME_CHOICES.index(defaults["schemes"]))
+        layout.addRow("Schemes:", self.schemes)
+        same_scan = defaults["out"] and scan == defaults["scan"]
+        self.out = QtGui.QLineEdit(defaults["out"] if same_scan else default_out_folder(scan) if scan else "")
+        layout.addRow("Output folder:", self._with_browse(self.out, self.browse_out))
+        self.seam_allowance = QtGui.QDoubleSpinBox()
+        self.seam_allowance.setRange(0.0, 100.0)
+        self.seam_allowance.setDecimals(1)
+        self.seam_allowance.setSuffix(" mm")
+        self.seam_allowance.setValue(float(defaults["seam_allowance"]))
+        layout.addRow("Seam allowance:", self.seam_allowance)
+        self.problem = QtGui.QLabel("")
+        self.problem.setStyleSheet("color: #b00020")
+        layout.addRow(self.problem)
+        buttons = QtGui.QDialogButtonBox(QtGui.QDialogButtonBox.Ok | QtGui.QDialogButtonBox.Cancel)
+        buttons.accepted.connect(self.check_and_accept)
+        buttons.rejected.connect(dialog.reject)
+        layout.addRow(buttons)
+
+    @staticmethod
+    def _with_browse(line_edit, browse):
+        from PySide import QtGui
+
+        row = QtGui.QWidget()
+        box = QtGui.QHBoxLayout(row)
+        box.setContentsMargins(0, 0, 0, 0)
+        line_edit.setMinimumWidth(360)
+        box.addWidget(line_edit)
+        button = QtGui.QPushButton("...")
+        button.clicked.connect(browse)
+        box.addWidget(button)
+        return row
+
+    def browse_scan(self):
+        from PySide import QtGui
+
+        path, _ = QtGui.QFileDialog.getOpenFileName(self.form, "Body scan", os.path.dirname(self.scan.text()),
+                                                    SCAN_FILTER)
+        if path:
+            if self.out.text() in ("", default_out_folder(self.scan.text())):
+                self.out.setText(default_out_folder(path))  # the folder follows the body
+            self.scan.setText(path)
+
+    def browse_out(self):
+        from PySide import QtGui
+
+        path = QtGui.QFileDialog.getExistingDirectory(self.form, "Output folder", self.out.text())
+        if path:
+            self.out.setText(path)
+
+    def values(self):
+        """The arguments of :func:`run_pipeline_command`."""
+        return {"scan": self.scan.text().strip(), "out": self.out.text().strip(),
+                "schemes": self.schemes.currentText(), "seam_allowance": self.seam_allowance.value()}
+
+    def check_and_accept(self):
+        """Accept only a scan that exists and an output folder; say what is wrong in the dialog."""
+        values = self.values()
+        if not os.path.isfile(values["scan"]):
+            self.problem.setText("Choose a scan file that exists.")
+        elif not values["out"]:
+            self.problem.setText("Choose an output folder.")
+        else:
+            self.form.accept()
+
+
+def _forget_dialog():
+    global active_dialog
+    active_dialog = None
+
+
+def _run_accepted(dialog):
+    _forget_dialog()
+    values = dialog.values()
+    defaults.update(values)
+    run_pipeline_command(**values)
+
+
+class RunPipelineCommand:
+    def GetResources(self):
+        return {"Pixmap": icon("RunPipeline.svg"), "MenuText": TITLE,
+                "ToolTip": "From a scan file to the pattern files (DXF, SVG, PDF), STEP, report and "
+                           "FreeCAD model of each cutting scheme, written to a folder"}
+
+    def IsActive(self):
+        return active_dialog is None
+
+    def Activated(self):
+        global active_dialog
+        dialog = RunPipelineDialog(Gui.getMainWindow())
+        active_dialog = dialog
+        dialog.form.accepted.connect(lambda: _run_accepted(dialog))
+        dialog.form.rejected.connect(_forget_dialog)
+        dialog.form.finished.connect(dialog.form.deleteLater)
+        dialog.form.open()  # modal without a nested event loop: macros can fill it in

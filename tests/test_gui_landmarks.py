@@ -30,7 +30,9 @@ def test_pick_a_landmark_and_the_lines_move(tmp_path):
     assert result.exists(), run.stdout[-2000:] + run.stderr[-2000:]
     state = json.loads(result.read_text())
     assert "error" not in state, state["error"]
-    assert state["lines"] == 12
+    from MTMWorkbench.cad.feature_lines import load_line_rules
+
+    assert state["lines"] == len(load_line_rules()["lines"])  # one object per rule
     assert state["picked"] is True
     assert state["given"] == ["BP"]
     assert state["bp_rise"] > 15.0  # BP went up the bust, onto the surface

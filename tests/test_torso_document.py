@@ -103,6 +103,8 @@ def test_document_reopens_and_recomputes_in_a_fresh_process(model_doc, tmp_path)
     result = json.loads(out.read_text())
     assert result["proxies"]
     assert "Invalid" not in result["states"] and "Touched" not in result["states"]
-    assert len(result["saved"]) == 12
+    from MTMWorkbench.cad.feature_lines import load_line_rules
+
+    assert set(result["saved"]) == {rule["name"] for rule in load_line_rules()["lines"]}
     for name, length in result["saved"].items():
         assert result["after"][name] == pytest.approx(length, rel=0.03), name

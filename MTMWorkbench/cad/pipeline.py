@@ -148,7 +148,7 @@ def run_pipeline(scan, out, schemes="all", landmarks_file=None, seam_allowance=D
     names = scheme_names(schemes)
     scheme_data = [load_scheme(name) for name in names]  # unknown schemes fail before any work
     stages = _Stages(progress)
-    doc = FreeCAD.newDocument("MTMRun")
+    doc = FreeCAD.newDocument("MTMRun", hidden=True)  # no tab flashing up in the GUI
     try:
         stages.start("scan", f"reading {os.path.basename(scan)} and cutting its torso sections")
         _points, sections = import_scan(scan, doc, unit=unit, up=up, front=front)

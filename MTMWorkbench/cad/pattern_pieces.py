@@ -43,6 +43,7 @@ class PatternPieces(StatelessProxy):
         # a name, not a link: the group links the children, which link this object
         add("App::PropertyString", "PiecesGroup", "Scheme", "Name of the group holding one child per piece")
         obj.setEditorMode("PiecesGroup", 2)
+        obj.setPropertyStatus("PiecesGroup", "Output")  # naming the group is no reason to recompute
         add("App::PropertyStringList", "PieceNames", "Result", "Piece names, in the scheme's order", read_only=True)
         add("App::PropertyFloatList", "PieceAreas", "Result", "Piece surface areas (mm^2)", read_only=True)
         add("App::PropertyString", "SeamsJson", "Result", "Seam lengths on both sides (JSON)", read_only=True)
@@ -63,13 +64,14 @@ class PatternPieces(StatelessProxy):
         self.store(obj, build_pieces(model_of_landmarks(obj.Landmarks), scheme), scheme)
 
     @staticmethod
-    def store(obj, pieces, scheme):
-        """Set the results from pieces already built (:func:`build_pieces`) for ``scheme``."""
+    def store(obj, pieces, scheme, areas=None):
+        """Set the results from pieces already built (:func:`build_pieces`) for ``scheme``;
+        ``areas`` (mm^2, the pieces' order), when known, save measuring them again."""
         import Part
 
         obj.Shape = Part.makeCompound([p["face"] for p in pieces.values()])
         obj.PieceNames = list(pieces)
-        obj.PieceAreas = [surface_area(p["face"]) for p in pieces.values()]
+        obj.PieceAreas = list(areas) if areas is not None else [surface_area(p["face"]) for p in pieces.values()]
         obj.SeamsJson = json.dumps(seam_lengths(pieces, scheme))
         for child in obj.InList:
             if getattr(child, "Proxy", None).__class__.__name__ == "PatternPiece":
@@ -137,11 +139,11 @@ def _sync_children(parent, names):
     return children
 
 
-def make_pattern_pieces(doc, landmarks_obj, scheme="A", pieces=None):
+def make_pattern_pieces(doc, landmarks_obj, scheme="A", pieces=None, areas=None):
     """Add a Pattern pieces object and one coloured child per piece; returns (parent, children).
 
-    ``pieces`` (from :func:`build_pieces` on the same landmarks) are stored as the
-    object's result instead of building them again.
+    ``pieces`` (from :func:`build_pieces` on the same landmarks) and their ``areas`` are
+    stored as the object's result instead of building them again.
     """
     parent = doc.addObject("Part::FeaturePython", "PatternPieces")
     PatternPieces(parent)
@@ -152,7 +154,7 @@ def make_pattern_pieces(doc, landmarks_obj, scheme="A", pieces=None):
     if pieces is None:
         doc.recompute()
     else:
-        PatternPieces.store(parent, pieces, load_scheme(scheme))
+        PatternPieces.store(parent, pieces, load_scheme(scheme), areas)
         parent.purgeTouched()
     if "Invalid" in parent.State:
         return parent, []

@@ -4,7 +4,7 @@ For each shared body and schemes A, B and C: pieces -> advancing-front meshes (h
 curvature size) -> energy-model flattening with stiff structure lines (every boundary
 stretch of every piece) -> the area error of each piece (3-D surface vs 2-D pattern) and
 the length error of every boundary stretch (3-D vs 2-D), next to the method's bounds.
-Run with ``/usr/bin/python3 bench/accuracy.py [STRUCTURE_STIFFNESS]`` (default 1000).
+Run with ``/usr/bin/python3 bench/accuracy.py [STRUCTURE_STIFFNESS]`` (default: flat_scheme.DEFAULT_STRUCTURE_STIFFNESS).
 """
 
 import pathlib

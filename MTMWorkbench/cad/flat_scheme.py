@@ -19,7 +19,10 @@ from MTMWorkbench.errors import GeometryError
 METHOD_BOUNDS_PCT = {"A": {"area": 0.50, "line": 3.10}, "B": {"area": 0.27, "line": 1.51},
                      "C": {"area": 0.19, "line": 1.92}}
 
-DEFAULT_STRUCTURE_STIFFNESS = 1000.0
+# 1e4 rather than 1e3: the two sides of every seam then come out within about 0.1 mm of
+# each other on every shared body (1.2 mm on f02's bust princess seam at 1e3), at no cost
+# in area error, flips or convergence.
+DEFAULT_STRUCTURE_STIFFNESS = 10000.0
 
 
 def stretch_names(pieces):

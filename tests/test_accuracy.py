@@ -32,10 +32,9 @@ def test_pattern_areas_and_lines_within_the_methods_bounds(model, scheme):
     for curve in report["curves"]:
         assert 100.0 * abs(curve["length_2d_mm"] / curve["length_3d_mm"] - 1.0) <= bounds["line"], curve
     for seam in report["seams"]:
-        # both sides are one 3-D edge: flat, they differ by at most the line bound (the
-        # report flags those over 1 mm, which need easing: f02's bust princess seams)
-        length = max(seam["length_a_mm"], seam["length_b_mm"])
-        assert abs(seam["length_a_mm"] - seam["length_b_mm"]) <= bounds["line"] / 100.0 * length, seam
+        # both sides are one 3-D edge: flat, they must sew without easing (the report
+        # flags a difference over 1 mm)
+        assert abs(seam["length_a_mm"] - seam["length_b_mm"]) < 1.0, seam
     for name, result in results.items():
         flat, mesh = result["flat"], result["mesh"]
         assert flat.flips == 0, name

@@ -40,7 +40,8 @@ class PatternPiece:
         The net (sew) line, a closed polygon, counter-clockwise, first point not repeated.
     cut : ndarray, shape (m, 2)
         The cut line: ``net`` offset outwards by ``seam_allowance`` (equal to ``net`` when
-        the allowance is 0). Closed, counter-clockwise, first point not repeated.
+        the allowance is 0), except along the ``fold``, where it runs on the fold itself.
+        Closed, counter-clockwise, first point not repeated.
     seam_allowance : float
         mm.
     stretches : dict str -> ndarray, shape (k, 2)

@@ -9,41 +9,28 @@ signed areas counted here, not by the flattener) and saves a screenshot from the
 Settings come from the environment: MTM_SCAN, MTM_SHOT, MTM_RESULT.
 """
 
-import faulthandler
-import json
 import os
+import sys
 import time
-import traceback
 
 import FreeCAD
 import FreeCADGui as Gui
-from PySide import QtCore, QtGui
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))  # gui_support (see there)
+from gui_support import (activate_workbench, finish, last_command_error, later, note, screenshot,  # noqa: E402
+                         start, state)
 
 SCAN = os.environ["MTM_SCAN"]
-SHOT = os.environ["MTM_SHOT"]
-RESULT = os.environ["MTM_RESULT"]
-state = {"steps": [], "seconds": {}}
-_hang_log = open(RESULT + ".hang", "w")
-faulthandler.dump_traceback_later(float(os.environ.get("MTM_HANG_AFTER", "240")), exit=True, file=_hang_log)
-
-
-def finish(code):
-    with open(RESULT, "w") as handle:
-        json.dump(state, handle)
-    os._exit(code)
+state["seconds"] = {}
 
 
 def step(name, work):
     """Run one stage of the chain; note it (the result file shows how far a hang got)."""
-    import commands.common as common
-
     started = time.perf_counter()
     result = work()
     state["seconds"][name] = time.perf_counter() - started
-    state["steps"].append(name)
-    state.setdefault("errors", {})[name] = common.last_error
-    with open(RESULT, "w") as handle:
-        json.dump(state, handle)
+    state.setdefault("errors", {})[name] = last_command_error()
+    note(name)
     return result
 
 
@@ -64,58 +51,44 @@ def flat_triangle_areas(flat):
 
 
 def run():
-    try:
-        from commands.apply_scheme import apply_scheme_in_active_document
-        from commands.flatten import flatten_pieces, selected_meshes
-        from commands.import_scan import import_scan_into_active_document
-        from commands.torso_model import build_torso_model_in_active_document
-        from commands.triangulate import selected_part_objects, triangulate
+    from commands.apply_scheme import apply_scheme_in_active_document
+    from commands.flatten import flatten_pieces, selected_meshes
+    from commands.import_scan import import_scan_into_active_document
+    from commands.torso_model import build_torso_model_in_active_document
+    from commands.triangulate import selected_part_objects, triangulate
 
-        Gui.activateWorkbench("MTMWorkbenchGui")
-        state["workbench"] = Gui.activeWorkbench().name()
-        doc = FreeCAD.newDocument("Chain")
-        step("import", lambda: import_scan_into_active_document(SCAN))
-        step("torso", build_torso_model_in_active_document)
-        _parent, pieces = step("scheme", lambda: apply_scheme_in_active_document("B"))
-        select(pieces)
-        state["triangulate_active"] = Gui.isCommandActive("MTM_TriangulatePieces")
-        meshes = step("triangulate", lambda: triangulate(doc, selected_part_objects()))
-        select(meshes)
-        flats = step("flatten", lambda: flatten_pieces(selected_meshes()))
-        state["undo"] = list(doc.UndoNames)
-        state["pieces"] = {p.Label: p.SurfaceArea.Value for p in pieces}
-        state["meshes"] = {m.Label: {"triangles": m.Triangles, "min_angle": m.MinAngle.Value,
-                                     "area_error": m.AreaError, "source": m.Source[0].Label} for m in meshes}
-        state["flats"] = {}
-        for flat in flats:
-            areas = flat_triangle_areas(flat)
-            z = [p.z for p in flat.Mesh.Points]
-            state["flats"][flat.Label] = {
-                "source": flat.Source.Label, "state": list(flat.State), "flips": flat.Flips,
-                "area_error_pct": flat.AreaErrorPercent, "area_2d": flat.Area2D.Value, "area_3d": flat.Area3D.Value,
-                "positive": sum(a > 0 for a in areas), "negative": sum(a < 0 for a in areas),
-                "signed_area": sum(areas), "z_range": [min(z), max(z)], "colors": len(flat.StrainColors),
-                "points": flat.Mesh.CountPoints, "coloring": flat.ViewObject.Coloring}
-        for obj in doc.Objects:
-            obj.ViewObject.Visibility = obj in flats  # the shot shows the flat pieces' strain colours
-        QtCore.QTimer.singleShot(500, shoot)
-    except Exception:
-        state["error"] = traceback.format_exc()
-        finish(1)
+    activate_workbench()
+    doc = FreeCAD.newDocument("Chain")
+    step("import", lambda: import_scan_into_active_document(SCAN))
+    step("torso", build_torso_model_in_active_document)
+    _parent, pieces = step("scheme", lambda: apply_scheme_in_active_document("B"))
+    select(pieces)
+    state["triangulate_active"] = Gui.isCommandActive("MTM_TriangulatePieces")
+    meshes = step("triangulate", lambda: triangulate(doc, selected_part_objects()))
+    select(meshes)
+    flats = step("flatten", lambda: flatten_pieces(selected_meshes()))
+    state["undo"] = list(doc.UndoNames)
+    state["pieces"] = {p.Label: p.SurfaceArea.Value for p in pieces}
+    state["meshes"] = {m.Label: {"triangles": m.Triangles, "min_angle": m.MinAngle.Value,
+                                 "area_error": m.AreaError, "source": m.Source[0].Label} for m in meshes}
+    state["flats"] = {}
+    for flat in flats:
+        areas = flat_triangle_areas(flat)
+        z = [p.z for p in flat.Mesh.Points]
+        state["flats"][flat.Label] = {
+            "source": flat.Source.Label, "state": list(flat.State), "flips": flat.Flips,
+            "area_error_pct": flat.AreaErrorPercent, "area_2d": flat.Area2D.Value, "area_3d": flat.Area3D.Value,
+            "positive": sum(a > 0 for a in areas), "negative": sum(a < 0 for a in areas),
+            "signed_area": sum(areas), "z_range": [min(z), max(z)], "colors": len(flat.StrainColors),
+            "points": flat.Mesh.CountPoints, "coloring": flat.ViewObject.Coloring}
+    for obj in doc.Objects:
+        obj.ViewObject.Visibility = obj in flats  # the shot shows the flat pieces' strain colours
+    later(500, shoot)
 
 
 def shoot():
-    try:
-        view = Gui.ActiveDocument.ActiveView
-        view.viewTop()
-        Gui.SendMsgToActiveView("ViewFit")
-        QtGui.QApplication.processEvents()
-        view.saveImage(SHOT, 1000, 800, "Current")  # near-white pieces on the blue-grey gradient
-        QtGui.QGuiApplication.primaryScreen().grabWindow(0).save(SHOT.replace(".png", "-window.png"))
-        finish(0)
-    except Exception:
-        state["error"] = traceback.format_exc()
-        finish(1)
+    screenshot("Current", "Top")  # near-white pieces on the blue-grey gradient
+    finish(0)
 
 
-QtCore.QTimer.singleShot(0, run)
+start(run)

@@ -7,35 +7,20 @@ and saves a screenshot of the model. A failing run (a missing scan) is tried fir
 Settings come from the environment: MTM_SCAN, MTM_OUT, MTM_SHOT, MTM_RESULT.
 """
 
-import faulthandler
-import json
 import os
+import sys
 import time
-import traceback
 
 import FreeCAD
 import FreeCADGui as Gui
-from PySide import QtCore, QtGui
+from PySide import QtGui
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))  # gui_support (see there)
+from gui_support import (activate_workbench, finish, last_command_error, later, note, screenshot,  # noqa: E402
+                         start, state)
 
 SCAN = os.environ["MTM_SCAN"]
 OUT = os.environ["MTM_OUT"]
-SHOT = os.environ["MTM_SHOT"]
-RESULT = os.environ["MTM_RESULT"]
-state = {"steps": []}
-_hang_log = open(RESULT + ".hang", "w")
-faulthandler.dump_traceback_later(float(os.environ.get("MTM_HANG_AFTER", "240")), exit=True, file=_hang_log)
-
-
-def finish(code):
-    with open(RESULT, "w") as handle:
-        json.dump(state, handle)
-    os._exit(code)
-
-
-def note(step):
-    state["steps"].append(step)
-    with open(RESULT, "w") as handle:
-        json.dump(state, handle)
 
 
 def document_state(doc):
@@ -50,85 +35,70 @@ def ok_button(dialog):
 
 def run():
     note("event loop running")
-    try:
-        import commands.common as common
-        from commands.import_scan import import_scan_into_active_document
+    from commands.import_scan import import_scan_into_active_document
 
-        Gui.activateWorkbench("MTMWorkbenchGui")
-        state["workbench"] = Gui.activeWorkbench().name()
-        toolbar = Gui.getMainWindow().findChild(QtGui.QToolBar, "MTM")
-        state["toolbar"] = [a.text() for a in toolbar.actions()] if toolbar else []
-        import commands.run_pipeline as run_pipeline
+    activate_workbench()
+    toolbar = Gui.getMainWindow().findChild(QtGui.QToolBar, "MTM")
+    state["toolbar"] = [a.text() for a in toolbar.actions()] if toolbar else []
+    import commands.run_pipeline as run_pipeline
 
-        scan_doc = FreeCAD.newDocument("ScanDoc")
-        import_scan_into_active_document(SCAN)
-        state["scan_doc_before"] = document_state(scan_doc)
+    scan_doc = FreeCAD.newDocument("ScanDoc")
+    import_scan_into_active_document(SCAN)
+    state["scan_doc_before"] = document_state(scan_doc)
 
-        # A failing run: one line in the report view, nothing written, and the document active
-        # before it active after it (with another document open that could take its place).
-        FreeCAD.newDocument("OtherDoc")
-        FreeCAD.setActiveDocument(scan_doc.Name)
-        bad_out = os.path.join(OUT, "bad")
-        run_pipeline.run_pipeline_command(os.path.join(OUT, "no-such-scan.wrl"), bad_out, "A", 10.0)
-        state["missing_scan_error"] = common.last_error
-        state["bad_out"] = sorted(os.listdir(bad_out)) if os.path.isdir(bad_out) else None
-        state["active_after_failure"] = [FreeCAD.ActiveDocument.Name, Gui.ActiveDocument.Document.Name]
-        note("failing run done")
+    # A failing run: one line in the report view, nothing written, and the document active
+    # before it active after it (with another document open that could take its place).
+    FreeCAD.newDocument("OtherDoc")
+    FreeCAD.setActiveDocument(scan_doc.Name)
+    bad_out = os.path.join(OUT, "bad")
+    run_pipeline.run_pipeline_command(os.path.join(OUT, "no-such-scan.wrl"), bad_out, "A", 10.0)
+    state["missing_scan_error"] = last_command_error()
+    state["bad_out"] = sorted(os.listdir(bad_out)) if os.path.isdir(bad_out) else None
+    state["active_after_failure"] = [FreeCAD.ActiveDocument.Name, Gui.ActiveDocument.Document.Name]
+    note("failing run done")
 
-        Gui.runCommand("MTM_RunPipeline")
-        dialog = run_pipeline.active_dialog
-        state["dialog"] = {"visible": dialog.form.isVisible(), "modal": dialog.form.isModal(),
-                           "values": dialog.values(), "command_active": Gui.isCommandActive("MTM_RunPipeline")}
-        dialog.scan.setText("")
-        ok_button(dialog).click()  # refused in the dialog: no scan
-        state["empty_scan"] = {"problem": dialog.problem.text(), "visible": dialog.form.isVisible()}
-        dialog.scan.setText(SCAN)
-        dialog.schemes.setCurrentIndex(dialog.schemes.findText("A"))
-        dialog.out.setText(os.path.join(OUT, "run"))
-        dialog.seam_allowance.setValue(12.5)
-        note("dialog filled")
-        started = time.perf_counter()
-        ok_button(dialog).click()  # runs the pipeline, then opens the model
-        state["seconds"] = time.perf_counter() - started
-        note("run done")
-        state["command_error"] = common.last_error
-        state["dialog_gone"] = run_pipeline.active_dialog is None and not dialog.form.isVisible()
-        result = run_pipeline.last_run
-        state["stages"] = list(result.seconds) if result else []
-        state["folders"] = {name: r.folder for name, r in result.schemes.items()} if result else {}
-        state["seam_allowances"] = [p.seam_allowance for p in result.schemes["A"].pattern.pieces] if result else []
-        state["defaults"] = dict(run_pipeline.defaults)
-        state["documents"] = sorted(FreeCAD.listDocuments())
-        state["scan_doc_after"] = document_state(scan_doc)
-        model_file = state["model_file"] = FreeCAD.ActiveDocument.FileName
-        # Opening it again (as a second run into the same folder does) reopens the clean copy...
-        run_pipeline.open_model(model_file)
-        model = FreeCAD.ActiveDocument
-        state["open_copies"] = [d.Name for d in FreeCAD.listDocuments().values() if d.FileName == model_file]
-        state["sketches"] = {o.Label: o.GeometryCount for o in model.Objects if o.TypeId == "Sketcher::SketchObject"}
-        for o in model.Objects:
-            if o.TypeId == "Points::Feature" or o.Name.startswith(("TorsoSections", "TorsoSurface", "PieceMesh")):
-                o.ViewObject.Visibility = False  # the shot shows the pieces, flat pieces and sketches
-        # ... but keeps a copy with changes (hiding objects is one).
-        state["kept_modified"] = run_pipeline.open_model(model_file).Name == model.Name and Gui.ActiveDocument.Modified
-        QtCore.QTimer.singleShot(500, shoot)
-    except Exception:
-        state["error"] = traceback.format_exc()
-        finish(1)
+    Gui.runCommand("MTM_RunPipeline")
+    dialog = run_pipeline.active_dialog
+    state["dialog"] = {"visible": dialog.form.isVisible(), "modal": dialog.form.isModal(),
+                       "values": dialog.values(), "command_active": Gui.isCommandActive("MTM_RunPipeline")}
+    dialog.scan.setText("")
+    ok_button(dialog).click()  # refused in the dialog: no scan
+    state["empty_scan"] = {"problem": dialog.problem.text(), "visible": dialog.form.isVisible()}
+    dialog.scan.setText(SCAN)
+    dialog.schemes.setCurrentIndex(dialog.schemes.findText("A"))
+    dialog.out.setText(os.path.join(OUT, "run"))
+    dialog.seam_allowance.setValue(12.5)
+    note("dialog filled")
+    started = time.perf_counter()
+    ok_button(dialog).click()  # runs the pipeline, then opens the model
+    state["seconds"] = time.perf_counter() - started
+    note("run done")
+    state["command_error"] = last_command_error()
+    state["dialog_gone"] = run_pipeline.active_dialog is None and not dialog.form.isVisible()
+    result = run_pipeline.last_run
+    state["stages"] = list(result.seconds) if result else []
+    state["folders"] = {name: r.folder for name, r in result.schemes.items()} if result else {}
+    state["seam_allowances"] = [p.seam_allowance for p in result.schemes["A"].pattern.pieces] if result else []
+    state["defaults"] = dict(run_pipeline.defaults)
+    state["documents"] = sorted(FreeCAD.listDocuments())
+    state["scan_doc_after"] = document_state(scan_doc)
+    model_file = state["model_file"] = FreeCAD.ActiveDocument.FileName
+    # Opening it again (as a second run into the same folder does) reopens the clean copy...
+    run_pipeline.open_model(model_file)
+    model = FreeCAD.ActiveDocument
+    state["open_copies"] = [d.Name for d in FreeCAD.listDocuments().values() if d.FileName == model_file]
+    state["sketches"] = {o.Label: o.GeometryCount for o in model.Objects if o.TypeId == "Sketcher::SketchObject"}
+    for o in model.Objects:
+        if o.TypeId == "Points::Feature" or o.Name.startswith(("TorsoSections", "TorsoSurface", "PieceMesh")):
+            o.ViewObject.Visibility = False  # the shot shows the pieces, flat pieces and sketches
+    # ... but keeps a copy with changes (hiding objects is one).
+    state["kept_modified"] = run_pipeline.open_model(model_file).Name == model.Name and Gui.ActiveDocument.Modified
+    later(500, shoot)
 
 
 def shoot():
-    try:
-        view = Gui.ActiveDocument.ActiveView
-        view.viewIsometric()
-        Gui.SendMsgToActiveView("ViewFit")
-        QtGui.QApplication.processEvents()
-        view.saveImage(SHOT, 1000, 800, "Current")  # the sketches are white
-        QtGui.QGuiApplication.primaryScreen().grabWindow(0).save(SHOT.replace(".png", "-window.png"))
-        finish(0)
-    except Exception:
-        state["error"] = traceback.format_exc()
-        finish(1)
+    screenshot("Current", "Isometric")  # the sketches are white
+    finish(0)
 
 
-QtCore.QTimer.singleShot(0, run)
+start(run)

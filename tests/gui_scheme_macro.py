@@ -2,72 +2,56 @@
 
 Imports the sample, builds the torso model, runs "Apply cutting scheme" answering its
 scheme chooser with B (as a user would), checks the coloured pieces, saves a screenshot.
+Settings come from the environment: MTM_SCAN, MTM_SHOT, MTM_RESULT.
 """
 
-import json
 import os
-import traceback
+import sys
 
 import FreeCAD
 import FreeCADGui as Gui
-from PySide import QtCore, QtGui
+from PySide import QtGui
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))  # gui_support (see there)
+from gui_support import (activate_workbench, answer_modal, finish, last_command_error, later,  # noqa: E402
+                         screenshot, start, state)
 
 SCAN = os.environ["MTM_SCAN"]
-SHOT = os.environ["MTM_SHOT"]
-RESULT = os.environ["MTM_RESULT"]
-state = {"steps": []}
 
 
-def finish(code):
-    with open(RESULT, "w") as handle:
-        json.dump(state, handle)
-    os._exit(code)
-
-
-def answer_chooser():
-    dialog = QtGui.QApplication.activeModalWidget()
-    if isinstance(dialog, QtGui.QInputDialog):
-        state["choices"] = [dialog.comboBoxItems()[i] for i in range(len(dialog.comboBoxItems()))]
-        dialog.setTextValue("B")
-        dialog.accept()
-    else:
-        QtCore.QTimer.singleShot(200, answer_chooser)
+def answer_chooser(dialog):
+    state["choices"] = [dialog.comboBoxItems()[i] for i in range(len(dialog.comboBoxItems()))]
+    dialog.setTextValue("B")
+    dialog.accept()
 
 
 def run():
-    try:
-        Gui.activateWorkbench("MTMWorkbenchGui")
-        from commands.import_scan import import_scan_into_active_document
+    activate_workbench()
+    from commands.import_scan import import_scan_into_active_document
 
-        FreeCAD.newDocument("Scheme")
-        import_scan_into_active_document(SCAN)
-        Gui.runCommand("MTM_TorsoModel")
-        QtCore.QTimer.singleShot(300, answer_chooser)
-        Gui.runCommand("MTM_ApplyScheme")
-        doc = FreeCAD.ActiveDocument
-        pieces = [o for o in doc.Objects if hasattr(o, "PieceName")]
-        state["pieces"] = {o.Label: o.SurfaceArea.Value for o in pieces}
-        state["colours"] = sorted({tuple(round(c, 2) for c in o.ViewObject.ShapeColor[:3]) for o in pieces})
-        state["undo"] = list(doc.UndoNames)
-        import commands.common
-
-        state["command_error"] = commands.common.last_error
-        for o in doc.Objects:
-            if o.Name.startswith(("ScanPoints", "TorsoSections", "TorsoSurface")):
-                o.ViewObject.Visibility = False
-        view = Gui.ActiveDocument.ActiveView
-        view.viewRear()  # the subject faces +Y: the rear view shows the front
-        Gui.SendMsgToActiveView("ViewFit")
-        QtCore.QTimer.singleShot(600, shoot)
-    except Exception:
-        state["error"] = traceback.format_exc()
-        finish(1)
+    FreeCAD.newDocument("Scheme")
+    import_scan_into_active_document(SCAN)
+    Gui.runCommand("MTM_TorsoModel")
+    answer_modal(QtGui.QInputDialog, answer_chooser)
+    Gui.runCommand("MTM_ApplyScheme")
+    doc = FreeCAD.ActiveDocument
+    pieces = [o for o in doc.Objects if hasattr(o, "PieceName")]
+    state["pieces"] = {o.Label: o.SurfaceArea.Value for o in pieces}
+    state["colours"] = sorted({tuple(round(c, 2) for c in o.ViewObject.ShapeColor[:3]) for o in pieces})
+    state["undo"] = list(doc.UndoNames)
+    state["command_error"] = last_command_error()
+    for o in doc.Objects:
+        if o.Name.startswith(("ScanPoints", "TorsoSections", "TorsoSurface")):
+            o.ViewObject.Visibility = False
+    view = Gui.ActiveDocument.ActiveView
+    view.viewRear()  # the subject faces +Y: the rear view shows the front
+    Gui.SendMsgToActiveView("ViewFit")
+    later(600, shoot)
 
 
 def shoot():
-    Gui.ActiveDocument.ActiveView.saveImage(SHOT, 1000, 800, "White")
-    QtGui.QGuiApplication.primaryScreen().grabWindow(0).save(SHOT.replace(".png", "-window.png"))
+    screenshot("White")  # the rear view fitted in run
     finish(0)
 
 
-QtCore.QTimer.singleShot(0, run)
+start(run)

@@ -1,19 +1,16 @@
 """The chain in the real FreeCAD GUI under Xvfb: import -> torso -> scheme B -> Triangulate -> Flatten."""
 
-import shutil
-
 import matplotlib.image
 import numpy as np
 import pytest
 
 from conftest import SAMPLE
-from test_gui_run import keep_screenshots, run_gui_macro, white_pixels
+from gui_support import CAN_RUN_GUI, keep_screenshots, run_gui_macro, white_pixels, window_shot
 
 pytestmark = [
     pytest.mark.gui,
     pytest.mark.slow,
-    pytest.mark.skipif(shutil.which("xvfb-run") is None or shutil.which("freecad") is None,
-                       reason="needs xvfb-run and freecad"),
+    pytest.mark.skipif(not CAN_RUN_GUI, reason="needs xvfb-run and freecad"),
 ]
 
 #: Bound on the flat area against the exact area of the piece's face, %.
@@ -54,4 +51,4 @@ def test_scheme_b_triangulated_and_flattened_in_the_gui(tmp_path):
     red = int(np.sum((r > 0.6) & (g < 0.35) & (b < 0.35)))
     blue = int(np.sum((b > 0.6) & (r < 0.35) & (g < 0.35)))
     assert white_pixels(shot) > 20000 and red > 1000 and blue > 500, (red, blue)
-    keep_screenshots(shot, str(shot).replace(".png", "-window.png"))
+    keep_screenshots(shot, window_shot(shot))

@@ -1,38 +1,18 @@
 """The "Flatten pieces" command in the real FreeCAD GUI under Xvfb: strain colours on screen."""
 
-import json
-import os
-import shutil
-import subprocess
-
 import numpy as np
 import pytest
 
-from conftest import ROOT
+from gui_support import CAN_RUN_GUI, keep_screenshots, run_gui_macro, window_shot
 
-pytestmark = [
-    pytest.mark.gui,
-    pytest.mark.skipif(shutil.which("xvfb-run") is None or shutil.which("freecad") is None,
-                       reason="needs xvfb-run and freecad"),
-]
+pytestmark = [pytest.mark.gui, pytest.mark.skipif(not CAN_RUN_GUI, reason="needs xvfb-run and freecad")]
 
 
 def test_flatten_command_shows_strain_colours(tmp_path):
     import matplotlib.image
 
     shot = tmp_path / "flatten.png"
-    result = tmp_path / "result.json"
-    env = dict(os.environ, HOME=str(tmp_path), QTWEBENGINE_DISABLE_SANDBOX="1", MTM_TESTS=str(ROOT / "tests"),
-               MTM_SHOT=str(shot), MTM_RESULT=str(result))
-    env.pop("QT_QPA_PLATFORM", None)
-    run = subprocess.run(
-        ["xvfb-run", "-a", "-s", "-screen 0 1280x1024x24", "freecad", str(ROOT / "tests" / "gui_flatten_macro.py"),
-         "-M", str(ROOT), "-u", str(tmp_path / "user.cfg")],
-        capture_output=True, text=True, timeout=240, env=env,
-    )
-    assert result.exists(), run.stdout[-2000:] + run.stderr[-2000:]
-    state = json.loads(result.read_text())
-    assert "error" not in state, state["error"]
+    state = run_gui_macro("gui_flatten_macro.py", tmp_path, timeout=240, shot=shot)
     assert state["workbench"] == "MTMWorkbenchGui"
     assert "select one or more mesh objects" in state["empty_selection_error"]
     assert state["command_error"] is None
@@ -51,8 +31,4 @@ def test_flatten_command_shows_strain_colours(tmp_path):
     blue = np.sum((b > 0.6) & (r < 0.35) & (g < 0.35))
     white = np.sum((r > 0.95) & (g > 0.95) & (b > 0.95))  # the background is a blue-grey gradient
     assert red > 2000 and blue > 500 and white > 20000, (red, blue, white)
-    keep = os.environ.get("MTM_KEEP_SCREENSHOTS")
-    if keep:
-        os.makedirs(keep, exist_ok=True)
-        shutil.copy(shot, keep)
-        shutil.copy(str(shot).replace(".png", "-window.png"), keep)
+    keep_screenshots(shot, window_shot(shot))

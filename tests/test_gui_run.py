@@ -2,56 +2,17 @@
 
 import json
 import os
-import shutil
-import subprocess
 
-import numpy as np
 import pytest
 
-from conftest import ROOT, SAMPLE
+from conftest import SAMPLE
+from gui_support import CAN_RUN_GUI, keep_screenshots, run_gui_macro, white_pixels, window_shot
 
 pytestmark = [
     pytest.mark.gui,
     pytest.mark.slow,
-    pytest.mark.skipif(shutil.which("xvfb-run") is None or shutil.which("freecad") is None,
-                       reason="needs xvfb-run and freecad"),
+    pytest.mark.skipif(not CAN_RUN_GUI, reason="needs xvfb-run and freecad"),
 ]
-
-
-def run_gui_macro(macro, tmp_path, timeout=300, **settings):
-    """Run ``tests/<macro>`` in FreeCAD under Xvfb; the state it wrote (MTM_RESULT), as a dict.
-
-    ``settings`` become MTM_<NAME> environment variables; MTM_RESULT is set here.
-    """
-    result = tmp_path / "result.json"
-    env = dict(os.environ, HOME=str(tmp_path), QTWEBENGINE_DISABLE_SANDBOX="1", MTM_RESULT=str(result),
-               **{f"MTM_{name.upper()}": str(value) for name, value in settings.items()})
-    env.pop("QT_QPA_PLATFORM", None)
-    run = subprocess.run(
-        ["xvfb-run", "-a", "-s", "-screen 0 1280x1024x24", "freecad", str(ROOT / "tests" / macro),
-         "-M", str(ROOT), "-u", str(tmp_path / "user.cfg")],
-        capture_output=True, text=True, timeout=timeout, env=env,
-    )
-    assert result.exists(), run.stdout[-2000:] + run.stderr[-2000:]
-    state = json.loads(result.read_text())
-    assert "error" not in state, state["error"]
-    return state
-
-
-def white_pixels(png):
-    """Pixels of a screenshot that are (nearly) pure white: FreeCAD's background gradient has none."""
-    import matplotlib.image
-
-    image = matplotlib.image.imread(str(png))[:, :, :3]
-    return int(np.sum(np.all(image > 0.95, axis=-1)))
-
-
-def keep_screenshots(*shots):
-    keep = os.environ.get("MTM_KEEP_SCREENSHOTS")
-    if keep:
-        os.makedirs(keep, exist_ok=True)
-        for shot in shots:
-            shutil.copy(shot, keep)
 
 
 def test_run_pipeline_command_writes_scheme_a_and_opens_its_model(tmp_path):
@@ -104,4 +65,4 @@ def test_run_pipeline_command_writes_scheme_a_and_opens_its_model(tmp_path):
 
     # The sketches' lines and labels are the only pure white on FreeCAD's gradient.
     assert white_pixels(shot) > 500
-    keep_screenshots(shot, str(shot).replace(".png", "-window.png"))
+    keep_screenshots(shot, window_shot(shot))

@@ -112,10 +112,6 @@ def strain_colors(strain_pct, range_pct):
 class FlatPiece(StatelessProxy):
     """Proxy of the Mesh::FeaturePython "Flat piece"."""
 
-    def __init__(self, obj):
-        obj.Proxy = self
-        self.setup_properties(obj)
-
     @staticmethod
     def setup_properties(obj):
         add = property_adder(obj)
@@ -241,9 +237,6 @@ class FlatPiece(StatelessProxy):
         ready = {"VertexStrain", "StrainColors"} <= set(obj.PropertiesList) and "Restoring" not in obj.State
         if prop == "StrainRange" and ready:
             self.recolor(obj)
-
-    def onDocumentRestored(self, obj):
-        self.setup_properties(obj)  # objects saved by older versions gain new properties
 
 
 class FlatPieceViewProvider(IconViewProvider):

@@ -43,19 +43,8 @@ def parse_point(text, name):
     return values
 
 
-class _Proxy(StatelessProxy):
-    """Landmark proxies gain new properties when an older document is restored."""
-
-    def onDocumentRestored(self, obj):
-        self.setup_properties(obj)
-
-
-class Landmarks(_Proxy):
+class Landmarks(StatelessProxy):
     """Proxy of the Part::FeaturePython "Landmarks"."""
-
-    def __init__(self, obj):
-        obj.Proxy = self
-        self.setup_properties(obj)
 
     @staticmethod
     def setup_properties(obj):
@@ -108,12 +97,8 @@ def set_landmark(obj, name, point):
     obj.Given = given
 
 
-class FeatureLine(_Proxy):
+class FeatureLine(StatelessProxy):
     """Proxy of a Part::FeaturePython "Feature line"."""
-
-    def __init__(self, obj):
-        obj.Proxy = self
-        self.setup_properties(obj)
 
     @staticmethod
     def setup_properties(obj):

@@ -31,10 +31,6 @@ def model_of_landmarks(landmarks_obj):
 class PatternPieces(StatelessProxy):
     """Proxy of the Part::FeaturePython "Pattern pieces"."""
 
-    def __init__(self, obj):
-        obj.Proxy = self
-        self.setup_properties(obj)
-
     @staticmethod
     def setup_properties(obj):
         add = property_adder(obj)
@@ -47,9 +43,6 @@ class PatternPieces(StatelessProxy):
         add("App::PropertyStringList", "PieceNames", "Result", "Piece names, in the scheme's order", read_only=True)
         add("App::PropertyFloatList", "PieceAreas", "Result", "Piece surface areas (mm^2)", read_only=True)
         add("App::PropertyString", "SeamsJson", "Result", "Seam lengths on both sides (JSON)", read_only=True)
-
-    def onDocumentRestored(self, obj):
-        self.setup_properties(obj)
 
     def onChanged(self, obj, prop):
         # Another scheme has other pieces: one child per piece of the new scheme (children
@@ -81,19 +74,12 @@ class PatternPieces(StatelessProxy):
 class PatternPiece(StatelessProxy):
     """Proxy of one piece: a face of its parent's compound, by name."""
 
-    def __init__(self, obj):
-        obj.Proxy = self
-        self.setup_properties(obj)
-
     @staticmethod
     def setup_properties(obj):
         add = property_adder(obj)
         add("App::PropertyLink", "Pieces", "Piece", "The Pattern pieces object this piece belongs to")
         add("App::PropertyString", "PieceName", "Piece", "Name of the piece in the scheme")
         add("App::PropertyArea", "SurfaceArea", "Piece", "Area of the piece on the torso", read_only=True)
-
-    def onDocumentRestored(self, obj):
-        self.setup_properties(obj)
 
     def execute(self, obj):
         names = list(obj.Pieces.PieceNames)

@@ -54,10 +54,6 @@ def mesh_of(vertices, triangles):
 class PieceMesh(StatelessProxy):
     """Proxy of the Mesh::FeaturePython "Piece mesh"."""
 
-    def __init__(self, obj):
-        obj.Proxy = self
-        self.setup_properties(obj)
-
     @staticmethod
     def setup_properties(obj):
         add = property_adder(obj)
@@ -108,9 +104,6 @@ class PieceMesh(StatelessProxy):
         obj.AreaError = 100.0 * (mesh_area / face_area - 1.0)
         obj.Seconds = float(sum(m.stats["seconds"] for m in meshes))
         obj.BoundaryJson = json.dumps({name: nodes.tolist() for name, nodes in boundary.items()})
-
-    def onDocumentRestored(self, obj):
-        self.setup_properties(obj)
 
 
 def _min_angles(mesh):

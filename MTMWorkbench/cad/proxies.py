@@ -23,9 +23,23 @@ def property_adder(obj):
 class StatelessProxy:
     """A proxy whose state is all in typed properties.
 
-    Python 3.11 + FreeCAD 0.20 save proxies through all four methods below; they keep
-    nothing, so a reopened document gets a fresh proxy of the same class.
+    A subclass defines :meth:`setup_properties`; making the proxy attaches it to ``obj``
+    and adds the properties, and restoring a document adds those an older version lacked.
+    Python 3.11 + FreeCAD 0.20 save proxies through ``dumps``, ``loads``, ``__getstate__``
+    and ``__setstate__``; they keep nothing, so a reopened document gets a fresh proxy of
+    the same class (FreeCAD makes it without calling ``__init__``).
     """
+
+    def __init__(self, obj):
+        obj.Proxy = self
+        self.setup_properties(obj)
+
+    @staticmethod
+    def setup_properties(obj):
+        """Add the proxy's properties to ``obj``, each only if missing (:func:`property_adder`)."""
+
+    def onDocumentRestored(self, obj):
+        self.setup_properties(obj)  # objects saved by older versions gain new properties
 
     def dumps(self):
         return None

@@ -1,5 +1,6 @@
 """Shared test set-up: FreeCAD on sys.path, the bundled sample and the shared bodies."""
 
+import contextlib
 import json
 import os
 import pathlib
@@ -69,3 +70,21 @@ def freecad_available():
 
 
 sys.path.insert(0, str(ROOT))
+
+
+@contextlib.contextmanager
+def torso_document(name, scan=SAMPLE):
+    """A FreeCAD document with a scan imported and its torso model: (doc, landmarks_obj);
+    closed afterwards."""
+    from MTMWorkbench.cad.freecad_env import ensure_freecad
+
+    FreeCAD = ensure_freecad()
+    from MTMWorkbench.cad.import_scan import add_torso_model, import_scan
+
+    doc = FreeCAD.newDocument(name)
+    try:
+        _, sections = import_scan(str(scan), doc=doc)
+        _, landmarks, _ = add_torso_model(doc, sections)
+        yield doc, landmarks
+    finally:
+        FreeCAD.closeDocument(doc.Name)

@@ -6,7 +6,7 @@ import json
 import numpy as np
 import pytest
 
-from conftest import BODY_IDS, SAMPLE, body_scan_path, freecad_available, prepared_body, run_cli
+from conftest import BODY_IDS, SAMPLE, body_scan_path, freecad_available, prepared_body, run_cli, torso_document
 
 pytestmark = [pytest.mark.freecad, pytest.mark.skipif(not freecad_available(), reason="FreeCAD not importable")]
 
@@ -150,16 +150,9 @@ def test_pattern_pieces_object_follows_a_landmark(tmp_path):
 
 
 def test_changing_the_scheme_of_pattern_pieces_rebuilds_its_children():
-    from MTMWorkbench.cad.freecad_env import ensure_freecad
-
-    FreeCAD = ensure_freecad()
-    from MTMWorkbench.cad.import_scan import add_torso_model, import_scan
     from MTMWorkbench.cad.pattern_pieces import make_pattern_pieces, piece_children
 
-    doc = FreeCAD.newDocument("SchemeSwitch")
-    try:
-        _, sections = import_scan(str(SAMPLE), doc=doc)
-        _, landmarks, _ = add_torso_model(doc, sections)
+    with torso_document("SchemeSwitch") as (doc, landmarks):
         parent, children = make_pattern_pieces(doc, landmarks, "A")
         area_a = sum(c.SurfaceArea.Value for c in children)
         parent.Scheme = "C"
@@ -172,5 +165,3 @@ def test_changing_the_scheme_of_pattern_pieces_rebuilds_its_children():
         # the same region, cut another way
         assert sum(c.SurfaceArea.Value for c in children) == pytest.approx(area_a, rel=2e-4)
         assert parent.Label == "Pattern pieces C"
-    finally:
-        FreeCAD.closeDocument(doc.Name)

@@ -190,6 +190,14 @@ def test_a_scheme_whose_lines_do_not_meet_stops_naming_it(tmp_path):
     assert not (tmp_path / "out" / "broken").exists()
 
 
+def test_an_output_folder_that_cannot_be_made_is_one_line(tmp_path):
+    blocker = tmp_path / "a-file"
+    blocker.write_text("not a folder")
+    run = run_cli("run", SAMPLE, "--scheme", "A", "--out", blocker / "out")
+    assert run.returncode == 2 and "Traceback" not in run.stderr
+    assert run.stderr.strip().splitlines()[-1].startswith(f"error: {blocker / 'out'}: cannot make the output folder")
+
+
 def test_a_scan_that_is_not_a_body_stops_cleanly(tmp_path):
     scan = tmp_path / "box.xyz"
     grid = np.stack(np.meshgrid(np.linspace(0, 100, 30), np.linspace(0, 100, 30), np.linspace(0, 100, 30)), -1)

@@ -135,6 +135,8 @@ class FlatPiece(StatelessProxy):
             "Stiffness multiplier of the structure-line edges (their lengths are kept)", (10.0, 1e-6, 1e6, 1.0))
         add("App::PropertyStringList", "StructureLines", "Material",
             "Boundary lines of the source (its BoundaryJson) held by StructureStiffness; * = all", ["*"])
+        add("App::PropertyStringList", "StraightLines", "Material",
+            "Boundary lines of the source laid exactly straight (a piece's fold)", [])
 
         add("App::PropertyFloat", "AreaErrorPercent", "Result", "100 (A2d - A3d) / A3d", read_only=True)
         add("App::PropertyFloat", "RmsStrainPercent", "Result", "Length-weighted RMS edge strain, %",
@@ -177,6 +179,7 @@ class FlatPiece(StatelessProxy):
             piece = flatten(vertices, triangles, grain=grain,
                             warp_weft=(float(obj.WarpStiffness), float(obj.WeftStiffness)),
                             structure_edges=structure_paths(source, list(obj.StructureLines)),
+                            straight_paths=structure_paths(source, list(obj.StraightLines)) or None,
                             structure_stiffness=float(obj.StructureStiffness), method=str(obj.Method),
                             area_tolerance=float(obj.AreaTolerance) / 100.0,
                             max_iterations=int(obj.MaxIterations) or None)
@@ -278,6 +281,7 @@ def make_flat_piece(doc, source, name="FlatPiece", **params):
     FlatPiece(obj)
     obj.Label = f"{source.Label} flat"
     obj.Source = source
+    params = dict(pattern_piece_defaults(source), **params)
     for key, value in params.items():
         if key not in obj.PropertiesList:
             doc.removeObject(obj.Name)
@@ -285,6 +289,24 @@ def make_flat_piece(doc, source, name="FlatPiece", **params):
         setattr(obj, key, value)
     attach_view_provider(obj)
     return obj
+
+
+def pattern_piece_defaults(mesh_obj):
+    """Flat piece settings for the mesh of a scheme's Pattern piece: the run's structure
+    stiffness, the scheme's grain, and its fold laid straight (what ``run`` does)."""
+    from MTMWorkbench.cad.flat_scheme import DEFAULT_STRUCTURE_STIFFNESS
+    from MTMWorkbench.cad.piece_mesh import pattern_piece_spec
+
+    link = getattr(mesh_obj, "Source", None)
+    piece, _ = pattern_piece_spec(link[0]) if isinstance(link, tuple) and link else (None, None)
+    if piece is None:
+        return {}
+    defaults = {"StructureStiffness": DEFAULT_STRUCTURE_STIFFNESS,
+                "GrainDirection": tuple(float(c) for c in piece["spec"].get("grain", (0, 0, 1)))}
+    fold = piece["spec"].get("fold")
+    if fold:
+        defaults["StraightLines"] = ["-".join(sorted(fold))]
+    return defaults
 
 
 def _layout_start(doc, sources):

@@ -42,6 +42,33 @@ def source_faces(link):
     return faces
 
 
+def pattern_piece_spec(obj):
+    """(piece dict for :mod:`pieces`, its scheme) of a Pattern piece object, else (None, None)."""
+    parent = getattr(obj, "Pieces", None)
+    if parent is None or not getattr(obj, "PieceName", "") or getattr(parent, "Landmarks", None) is None:
+        return None, None
+    from MTMWorkbench.cad.landmark_objects import landmark_points
+    from MTMWorkbench.cad.pieces import load_scheme
+
+    scheme = load_scheme(parent.Scheme or "A")
+    spec = scheme["pieces"].get(obj.PieceName)
+    if spec is None:
+        return None, None
+    return {"name": obj.PieceName, "boundary": list(spec["boundary"]), "spec": spec,
+            "points": landmark_points(parent.Landmarks)}, scheme
+
+
+def pattern_piece_edge_names(obj, faces):
+    """Edge hash -> stretch name ("SNP-SP") when ``obj`` is one Pattern piece, so that the
+    mesh's boundary lines carry the scheme's names (structure and fold lines by name)."""
+    piece, _ = pattern_piece_spec(obj)
+    if piece is None or len(faces) != 1:
+        return None
+    from MTMWorkbench.cad.flat_scheme import stretch_names
+
+    return stretch_names({piece["name"]: dict(piece, face=faces[0])})
+
+
 def mesh_of(vertices, triangles):
     """A FreeCAD Mesh with these vertices (n, 3) mm, in order, and triangles (m, 3)."""
     import FreeCAD
@@ -81,7 +108,8 @@ class PieceMesh(StatelessProxy):
         h = float(obj.TargetEdgeLength)
         if not h > 0:
             raise GeometryError(obj.Label, "the target edge length must be positive")
-        meshes = list(mesh_faces(faces, h=h, size_function="curvature" if obj.Sizing == "curvature" else None)
+        meshes = list(mesh_faces(faces, h=h, size_function="curvature" if obj.Sizing == "curvature" else None,
+                                 edge_names=pattern_piece_edge_names(obj.Source[0], faces))
                       .values())
         self.store(obj, meshes)
 

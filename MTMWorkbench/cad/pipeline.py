@@ -19,7 +19,7 @@ from typing import Dict
 
 import numpy as np
 
-from MTMWorkbench.cad.flat_scheme import DEFAULT_STRUCTURE_STIFFNESS, METHOD_BOUNDS_PCT, flatten_scheme
+from MTMWorkbench.cad.flat_scheme import METHOD_BOUNDS_PCT, flatten_scheme
 from MTMWorkbench.cad.pieces import build_pieces, load_scheme
 from MTMWorkbench.errors import GeometryError, MTMError
 from MTMWorkbench.pattern.layout import layout
@@ -156,7 +156,10 @@ def run_pipeline(scan, out, schemes="all", landmarks_file=None, seam_allowance=D
         surface_obj, landmarks_obj, line_objs = add_torso_model(doc, sections, landmarks_file=landmarks_file)
         model = _model_of(surface_obj, landmarks_obj, line_objs, landmarks_file)
         body_name = _body_name(scan)
-        os.makedirs(out, exist_ok=True)
+        try:
+            os.makedirs(out, exist_ok=True)
+        except OSError as exc:
+            raise MTMError(out, f"cannot make the output folder: {exc.strerror or exc}") from None
         jobs = [(doc, model, scheme, surface_obj, landmarks_obj, out, body_name, scan, seam_allowance, h)
                 for scheme in scheme_data]
         runs = _run_schemes(jobs, stages, parallel)
@@ -486,8 +489,7 @@ def _save_model(doc, folder, landmarks_obj, scheme, pieces, results, pattern, re
             mesh_obj = make_piece_mesh(doc, child)
             PieceMesh.store(mesh_obj, [r["mesh"]])
             mesh_obj.purgeTouched()
-            flat_obj = make_flat_piece(doc, mesh_obj, StructureStiffness=DEFAULT_STRUCTURE_STIFFNESS,
-                                       GrainDirection=tuple(scheme["pieces"][child.PieceName].get("grain", (0, 0, 1))))
+            flat_obj = make_flat_piece(doc, mesh_obj)  # the run's settings: pattern_piece_defaults
             FlatPiece._store(flat_obj, r["flat"], len(r["mesh"].vertices))
             flat_obj.purgeTouched()
             flats[child.PieceName] = flat_obj

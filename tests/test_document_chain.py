@@ -1,0 +1,37 @@
+"""The document objects (what the GUI commands make) give the pieces the run gives: named
+boundary lines, the run's structure stiffness and the fold laid straight."""
+
+import json
+
+import numpy as np
+import pytest
+
+from conftest import freecad_available, torso_document
+
+pytestmark = [pytest.mark.freecad, pytest.mark.slow,
+              pytest.mark.skipif(not freecad_available(), reason="FreeCAD not importable")]
+
+
+def test_meshes_and_flat_pieces_of_pattern_pieces_follow_the_scheme():
+    from MTMWorkbench.cad.flat_piece import make_flat_pieces
+    from MTMWorkbench.cad.flat_scheme import DEFAULT_STRUCTURE_STIFFNESS
+    from MTMWorkbench.cad.pattern_pieces import make_pattern_pieces
+    from MTMWorkbench.cad.piece_mesh import make_piece_meshes
+
+    with torso_document("Chain") as (doc, landmarks):
+        _, children = make_pattern_pieces(doc, landmarks, "A")
+        meshes = make_piece_meshes(doc, children)
+        front_mesh = meshes[[c.PieceName for c in children].index("front")]
+        lines = json.loads(front_mesh.BoundaryJson)
+        assert set(lines) == {"FNP-FWP", "FWP-SWP", "SWP-SXP", "FAP-SXP", "FAP-SP", "SNP-SP", "FNP-SNP"}
+        flats = make_flat_pieces(doc, meshes)
+        front = flats[meshes.index(front_mesh)]
+        assert front.StraightLines == ["FNP-FWP"] and front.StructureStiffness == DEFAULT_STRUCTURE_STIFFNESS
+        assert tuple(front.GrainDirection) == (0.0, 0.0, 1.0)
+        uv = np.array([tuple(p)[:2] for p in front.FlatPoints])
+        fold = uv[lines["FNP-FWP"]]
+        chord = (fold[-1] - fold[0]) / np.linalg.norm(fold[-1] - fold[0])
+        assert np.abs(np.cross(chord, fold - fold[0])).max() < 1e-6  # mm: straight
+        assert front.Flips == 0 and abs(front.AreaErrorPercent) <= 0.0101
+        # the back of scheme A is on the fold too; nothing else is
+        assert [f.StraightLines for f in flats] == [["FNP-FWP"], ["BNP-BWP"]]

@@ -46,10 +46,6 @@ def section_wires(stack):
 class TorsoSections(StatelessProxy):
     """Proxy of the Part::FeaturePython "Torso sections"."""
 
-    def __init__(self, obj):
-        obj.Proxy = self
-        self.setup_properties(obj)
-
     @staticmethod
     def setup_properties(obj):
         add = property_adder(obj)
@@ -84,8 +80,6 @@ class TorsoSections(StatelessProxy):
         for name, key in MEASUREMENT_PROPERTIES:
             setattr(obj, name, float(getattr(measured, key)))
 
-    def onDocumentRestored(self, obj):
-        self.setup_properties(obj)  # objects saved by older versions gain new properties
 
 
 def stack_of(obj):

@@ -140,10 +140,6 @@ class TorsoSurface(StatelessProxy):
     distance of the scan to it are properties.
     """
 
-    def __init__(self, obj):
-        obj.Proxy = self
-        self.setup_properties(obj)
-
     @staticmethod
     def setup_properties(obj):
         add = property_adder(obj)
@@ -182,8 +178,6 @@ class TorsoSurface(StatelessProxy):
             obj.P95Inward = report["inward"]["p95_mm"]
             obj.MedianDistance = report["all"]["median_mm"]
 
-    def onDocumentRestored(self, obj):
-        self.setup_properties(obj)
 
 
 def make_torso_surface(doc, sections_obj, side="right", name="TorsoSurface"):

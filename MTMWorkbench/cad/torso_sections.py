@@ -81,7 +81,6 @@ class TorsoSections(StatelessProxy):
             setattr(obj, name, float(getattr(measured, key)))
 
 
-
 def stack_of(obj):
     """The :class:`SectionStack` last computed by a Torso sections object."""
     return SectionStack.from_dict(json.loads(obj.StackJson), source=obj.Label)

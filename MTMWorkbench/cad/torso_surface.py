@@ -179,7 +179,6 @@ class TorsoSurface(StatelessProxy):
             obj.MedianDistance = report["all"]["median_mm"]
 
 
-
 def make_torso_surface(doc, sections_obj, side="right", name="TorsoSurface"):
     """Add a parametric Torso surface object skinned through a Torso sections object."""
     from MTMWorkbench.cad.view_providers import attach_icon

@@ -1,6 +1,5 @@
 """Measurements of every shared body against its ground truth (ISO 20685-1 bounds)."""
 
-import numpy as np
 import pytest
 
 from MTMWorkbench.core.measurements import measure

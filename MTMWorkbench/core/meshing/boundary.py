@@ -16,7 +16,7 @@ meshes conform along the seam.
 from dataclasses import dataclass, field
 
 from scipy.spatial import cKDTree
-from typing import Callable, Dict, List, Sequence, Union
+from typing import Callable, Dict, List, Union
 
 import numpy as np
 

@@ -7,9 +7,9 @@ import numpy as np
 import pytest
 
 from MTMWorkbench.cli import main
-from MTMWorkbench.core.flattening import (_AreaBand, _LaplacianSolver, _Objective,
-                                          _relax_nodes, _Springs, _topology, _untangle,
-                                          flatten, mesh_edges)
+from MTMWorkbench.core.flattening import (_AreaBand, _default_seed, _LaplacianSolver,
+                                          _Objective, _relax_nodes, _Springs, _topology,
+                                          _untangle, _validate, flatten, mesh_edges)
 from MTMWorkbench.core.readers import read_scan, write_obj
 from MTMWorkbench.errors import GeometryError
 
@@ -465,3 +465,161 @@ def test_two_vertex_straight_paths_change_nothing_and_bad_paths_raise():
         with pytest.raises(GeometryError, match=expected) as error:
             flatten(vertices, triangles, straight_paths=paths)
         assert "\n" not in str(error.value)
+
+
+# ------------------------------------------- outcomes that must not hang on rounding
+
+PERTURBATIONS = ("vertex order", "triangle order", "corner order", "rotated and moved",
+                 "noise 1e-12")
+ROUNDING_ONLY = ("corner order", "rotated and moved", "noise 1e-12")
+
+
+def perturbed(vertices, triangles, kind, seed=0):
+    """The same mesh renumbered, moved or shaken: ``(vertices, triangles, vertex_of,
+    triangle_of)``, where ``vertex_of[i]`` / ``triangle_of[t]`` is the original index of
+    the new vertex i / triangle t. Corner order is rotated, never reversed."""
+    rng = np.random.default_rng(seed)
+    n, m = len(vertices), len(triangles)
+    vertex_of, triangle_of = np.arange(n), np.arange(m)
+    if kind == "vertex order":
+        vertex_of = rng.permutation(n)
+        new_index = np.argsort(vertex_of)
+        return vertices[vertex_of], new_index[triangles], vertex_of, triangle_of
+    if kind == "triangle order":
+        triangle_of = rng.permutation(m)
+        return vertices, triangles[triangle_of], vertex_of, triangle_of
+    if kind == "corner order":
+        shift = (np.arange(3) + rng.integers(0, 3, m)[:, None]) % 3
+        return vertices, np.take_along_axis(triangles, shift, axis=1), vertex_of, triangle_of
+    if kind == "rotated and moved":
+        rotation, _ = np.linalg.qr(rng.normal(size=(3, 3)))
+        rotation *= np.sign(np.linalg.det(rotation))
+        moved = vertices @ rotation.T + rng.normal(size=3) * 1000.0
+        return moved, triangles, vertex_of, triangle_of
+    assert kind == "noise 1e-12"
+    size = np.ptp(vertices, axis=0).max()
+    shaken = vertices + 1e-12 * size * rng.normal(size=vertices.shape)
+    return shaken, triangles, vertex_of, triangle_of
+
+
+def cycles(triangles):
+    """Each triangle as its cycle starting at its smallest vertex (orientation kept)."""
+    triangles = np.asarray(triangles)
+    start = np.argmin(triangles, axis=1)
+    return np.take_along_axis(triangles, (start[:, None] + np.arange(3)) % 3, axis=1)
+
+
+def strain_by_edge(piece, vertex_of):
+    """Edge strains in the order of the original mesh's edges."""
+    ends = np.sort(vertex_of[piece.edges], axis=1)
+    return piece.edge_strain[np.lexsort((ends[:, 1], ends[:, 0]))]
+
+
+@pytest.mark.parametrize("kind", PERTURBATIONS)
+def test_flattening_is_the_same_for_renumbered_moved_or_shaken_input(kind):
+    vertices, triangles = sphere_cap(n_rings=12)
+    v, t, vertex_of, triangle_of = perturbed(vertices, triangles, kind)
+    for method in ("newton", "relax"):
+        reference = flatten(vertices, triangles, method=method)
+        piece = flatten(v, t, method=method)
+        assert piece.flips == 0 and np.all(flat_areas(piece) > 0)
+        assert abs(piece.area_error_pct) <= 100 * 1e-4 * (1 + 1e-9)
+        assert np.array_equal(cycles(vertex_of[piece.triangles]), cycles(triangles[triangle_of]))
+        assert piece.warnings == reference.warnings and piece.converged == reference.converged
+        if method == "newton":
+            assert piece.energy == pytest.approx(reference.energy, rel=1e-6)
+            assert piece.area_error_pct == pytest.approx(reference.area_error_pct, abs=1e-9)
+            assert np.abs(strain_by_edge(piece, vertex_of) - reference.edge_strain).max() < 1e-6
+        else:  # node by node, colour by colour: the same minimum to its tolerance
+            assert piece.energy == pytest.approx(reference.energy, rel=2e-3)
+
+
+@pytest.mark.parametrize("kind", PERTURBATIONS)
+def test_orientation_is_repaired_to_the_majority_for_any_numbering(kind):
+    vertices, triangles = sphere_cap(n_rings=10)
+    chosen = np.random.default_rng(5).permutation(len(triangles))[:int(0.4 * len(triangles))]
+    for reversed_ in (chosen, np.setdiff1d(np.arange(len(triangles)), chosen)):
+        mixed = triangles.copy()
+        mixed[reversed_] = mixed[reversed_][:, ::-1]
+        majority = triangles if len(reversed_) < len(triangles) / 2 else triangles[:, ::-1]
+        v, t, vertex_of, triangle_of = perturbed(vertices, mixed, kind)
+        piece = flatten(v, t)
+        assert piece.flips == 0
+        assert np.array_equal(cycles(vertex_of[piece.triangles]), cycles(majority[triangle_of]))
+
+
+@pytest.mark.parametrize("kind", ROUNDING_ONLY)
+def test_an_even_orientation_split_keeps_the_first_tied_seed(kind):
+    # Every other triangle reversed: 300 against 300. The seed decides, the first of the
+    # six triangles round the apex (equally near the centre), whatever rounding says.
+    vertices, triangles = sphere_cap(n_rings=10)
+    mixed = triangles.copy()
+    mixed[1::2] = mixed[1::2][:, ::-1]
+    v, t, vertex_of, _ = perturbed(vertices, mixed, kind)
+    piece = flatten(v, t)
+    assert piece.flips == 0
+    assert np.array_equal(cycles(vertex_of[piece.triangles]), cycles(triangles))
+
+
+@pytest.mark.parametrize("kind", PERTURBATIONS)
+def test_default_seed_takes_the_first_of_equally_near_triangles(kind):
+    vertices, triangles = sphere_cap(n_rings=10)  # triangles 0-5: the fan round the apex
+    v, t, _, triangle_of = perturbed(vertices, triangles, kind)
+    _, _, areas = _validate(v, t)
+    seed = _default_seed(v, t, areas)
+    assert triangle_of[seed] < 6
+    assert seed == np.flatnonzero(triangle_of < 6)[0]
+
+
+def annulus_and_tube():
+    """A planar annulus (a piece with a hole) and a closed cylindrical band (a tube) of
+    the same connectivity: 4 rings of 40 vertices, 240 triangles."""
+    angle = np.linspace(0, 2 * np.pi, 40, endpoint=False)
+    annulus = np.array([[r * np.cos(a), r * np.sin(a), 0.0] for r in (50.0, 60.0, 70.0, 80.0)
+                        for a in angle])
+    tube = np.array([[60 * np.cos(a), 60 * np.sin(a), 20.0 * i] for i in range(4) for a in angle])
+    triangles = []
+    for i in range(3):
+        for j in range(40):
+            a, b = i * 40 + j, i * 40 + (j + 1) % 40
+            triangles += [[a, b, b + 40], [a, b + 40, a + 40]]
+    return annulus, tube, np.array(triangles)
+
+
+def punctured_torus(n_u=24, n_v=12):
+    u, v = np.meshgrid(2 * np.pi * np.arange(n_u) / n_u, 2 * np.pi * np.arange(n_v) / n_v,
+                       indexing="ij")
+    r = 100.0 + 40.0 * np.cos(v)
+    vertices = np.stack([r * np.cos(u), r * np.sin(u), 40.0 * np.sin(v)], -1).reshape(-1, 3)
+    i, j = np.meshgrid(np.arange(n_u), np.arange(n_v), indexing="ij")
+    a, b = i * n_v + j, ((i + 1) % n_u) * n_v + j
+    c, d = i * n_v + (j + 1) % n_v, ((i + 1) % n_u) * n_v + (j + 1) % n_v
+    triangles = np.concatenate([np.stack([a, b, d], -1).reshape(-1, 3),
+                                np.stack([a, d, c], -1).reshape(-1, 3)])
+    return vertices, triangles[1:]  # one triangle out: a boundary
+
+
+@pytest.mark.parametrize("kind", PERTURBATIONS)
+def test_tube_handle_and_twist_are_refused_by_topology_for_any_numbering(kind):
+    annulus, tube, ring = annulus_and_tube()
+    piece = flatten(*perturbed(annulus, ring, kind)[:2])
+    assert np.abs(piece.edge_strain).max() < 1e-9 and piece.flips == 0
+    assert piece.area_2d == pytest.approx(piece.area_3d, rel=1e-9)
+    refused = {"cut open": (tube, ring), "handle": punctured_torus(),
+               "not orientable": mobius_strip()}
+    for expected, (v, t) in refused.items():
+        with pytest.raises(GeometryError, match=expected) as error:
+            flatten(*perturbed(v, t, kind)[:2])
+        assert "\n" not in str(error.value)
+
+
+def test_a_twist_is_found_whatever_the_seed_and_a_cap_with_a_hole_is_no_tube():
+    # The BFS tree leaves one edge of the strip out; the twist may sit on it.
+    vertices, triangles = mobius_strip()
+    for seed in range(len(triangles)):
+        with pytest.raises(GeometryError, match="not orientable"):
+            flatten(vertices, triangles, seed_triangle=seed)
+    # A cap with its apex fan cut out: two boundary loops, but the inner one is a hole.
+    vertices, triangles = sphere_cap(n_rings=10)
+    piece = flatten(vertices[1:], triangles[6:] - 1)
+    assert piece.flips == 0 and abs(piece.area_error_pct) <= 0.01 * (1 + 1e-9)

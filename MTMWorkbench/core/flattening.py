@@ -48,6 +48,13 @@ DEFAULT_MAX_ITERATIONS = {"newton": 500, "relax": 300}
 LBFGS_MEMORY = 8
 # A triangle thinner than this (twice its area over its longest edge squared) is degenerate.
 DEGENERATE_ASPECT = 1e-9
+# Lengths closer than this times the piece's size are ties (decided by index, not by
+# rounding); areas below this times their 3D area are collapsed.
+TIE_TOLERANCE = 1e-9
+# A hole of a piece that can lie flat turns by about -360 degrees along its loop (seen
+# with the piece on the left), a closed band's loops by about 0: loops turning by more
+# than this (radians) besides the outer one make a band, not a piece with holes.
+BAND_TURNING = -np.pi
 
 
 @dataclass
@@ -207,10 +214,18 @@ def _validate(vertices, triangles):
 
 
 def _default_seed(vertices, triangles, triangle_areas):
-    """Triangle whose centroid is nearest the area-weighted centroid of the piece."""
+    """Triangle whose centroid is nearest the area-weighted centroid of the piece.
+
+    On a symmetric piece several triangles are equally near (the fan round a cap's apex)
+    and rounding alone (summation order, the corner order of a triangle) would pick one:
+    every triangle within ``TIE_TOLERANCE`` of the piece's size of the nearest counts as
+    tied, and the first of them by index is taken.
+    """
     centroids = vertices[triangles].mean(axis=1)
     centre = (centroids * triangle_areas[:, None]).sum(axis=0) / triangle_areas.sum()
-    return int(np.argmin(np.einsum("ij,ij->i", centroids - centre, centroids - centre)))
+    distance = np.linalg.norm(centroids - centre, axis=1)
+    size = float(np.linalg.norm(np.ptp(vertices, axis=0)))
+    return int(np.flatnonzero(distance <= distance.min() + TIE_TOLERANCE * size)[0])
 
 
 def _successor_is(triangles, owners, a, b):
@@ -218,6 +233,59 @@ def _successor_is(triangles, owners, a, b):
     corners = triangles[owners]
     slot = np.argmax(corners == a[:, None], axis=1)
     return corners[np.arange(len(owners)), (slot + 1) % 3] == b
+
+
+def _boundary_loops(boundary_halfedges, n):
+    """Loop number of every boundary half-edge (b,) and the number of loops."""
+    start, end = boundary_halfedges[:, 0], boundary_halfedges[:, 1]
+    graph = sp.coo_matrix((np.ones(len(start)), (start, end)), shape=(n, n))
+    _, label = csgraph.connected_components(graph, directed=False)
+    loops, loop_of = np.unique(label[start], return_inverse=True)
+    return loop_of, len(loops)
+
+
+def _corner_angles(vertices, triangles):
+    """Angle of every triangle at each of its corners, (m, 3) radians."""
+    p = vertices[triangles]
+    after, before = np.roll(p, -1, axis=1) - p, np.roll(p, 1, axis=1) - p
+    return np.arctan2(np.linalg.norm(np.cross(after, before), axis=2),
+                      np.einsum("msj,msj->ms", after, before))
+
+
+def _check_flat_topology(vertices, triangles, euler, boundary_halfedges):
+    """Refuse a connected, orientable mesh with a boundary that no plane piece can be.
+
+    Combinatorial first: a plane piece with ``b`` boundary loops (the outline and b - 1
+    holes) has Euler characteristic ``V - E + F = 2 - b``; less means handles. A piece
+    with holes and a closed band (a tube) are alike to topology, so their loops decide:
+    along a loop (the piece on its left) the surface turns by ``sum(pi - corner angles)``
+    over its vertices, which in a flat piece is +360 degrees for the outline and -360 for
+    every hole. On a tube every loop turns by about 0 (a band round a cone or the body:
+    a fraction of 360), and no strain lays that flat. So: the loop turning most is the
+    outline, and every other loop must turn by less than ``BAND_TURNING`` (-180 degrees,
+    halfway between a hole and a band, far from both).
+    """
+    n = len(vertices)
+    loop_of, n_loops = _boundary_loops(boundary_halfedges, n)
+    handles = (2 - n_loops - euler) // 2
+    if handles > 0:
+        raise GeometryError(
+            STAGE, f"the mesh has {handles} handle(s) (Euler characteristic {euler} with "
+            f"{n_loops} boundary loop(s)); no plane piece has one: cut it into disc-like pieces")
+    if n_loops < 2:
+        return
+    angle_sum = np.bincount(triangles.ravel(), _corner_angles(vertices, triangles).ravel(), n)
+    start = boundary_halfedges[:, 0]
+    turning = np.bincount(loop_of, np.pi - angle_sum[start], n_loops)
+    outline = int(np.argmax(turning))
+    bands = np.flatnonzero((turning > BAND_TURNING) & (np.arange(n_loops) != outline))
+    if len(bands):
+        first = int(start[np.argmax(loop_of == bands[0])])
+        raise GeometryError(
+            STAGE, f"the mesh is a closed band (a tube round the body), not a piece with "
+            f"holes: its boundary loop through vertex {first} turns by "
+            f"{int(round(np.degrees(turning[bands[0]])))} degrees where a hole turns by -360; "
+            "it must be cut open first")
 
 
 def _topology(vertices, triangles, triangle_areas, seed):
@@ -283,20 +351,26 @@ def _topology(vertices, triangles, triangle_areas, seed):
         shared = sides[np.arange(len(tris)), np.argmax(neighbour == par[:, None], axis=1)]
         flipped[tris] = flipped[par] ^ same_direction[shared]
         parent_edge[tris] = shared
+    # The orientation most input triangles have wins (an exact count, the same for any
+    # order of the triangles); an even split keeps the seed's.
+    if 2 * int(flipped.sum()) > m:
+        flipped = ~flipped
     oriented = triangles.copy()
     oriented[flipped] = oriented[flipped][:, [0, 2, 1]]
-    if flipped.any():
-        triangle_edges = triangle_edges.copy()
-        triangle_edges[flipped] = triangle_edges[flipped][:, [2, 1, 0]]
-        consistent = (_successor_is(oriented, t1, a_e[interior], b_e[interior])
-                      != _successor_is(oriented, t2, a_e[interior], b_e[interior]))
-        if not consistent.all():
-            raise GeometryError(STAGE, "the mesh is not orientable (Moebius-like); it cannot be "
-                                "flattened")
+    triangle_edges = triangle_edges.copy()
+    triangle_edges[flipped] = triangle_edges[flipped][:, [2, 1, 0]]
+    # Checked on every edge, not only where something was flipped: the BFS tree leaves
+    # out the edges that close loops, and a Moebius twist may sit on one of them.
+    consistent = (_successor_is(oriented, t1, a_e[interior], b_e[interior])
+                  != _successor_is(oriented, t2, a_e[interior], b_e[interior]))
+    if not consistent.all():
+        raise GeometryError(STAGE, "the mesh is not orientable (Moebius-like); it cannot be "
+                            "flattened")
     owner = t_first[on_boundary]
     ba, bb = a_e[on_boundary], b_e[on_boundary]
     forward = _successor_is(oriented, owner, ba, bb)
     boundary_halfedges = np.where(forward[:, None], np.stack([ba, bb], 1), np.stack([bb, ba], 1))
+    _check_flat_topology(vertices, oriented, n - k + m, boundary_halfedges)
     return _Topology(oriented, edges, triangle_edges, edge_triangles, boundary_halfedges,
                      depth, parent, parent_edge, seed), level_order, level_start
 
@@ -522,6 +596,26 @@ def _area(uv, boundary):
     return 0.5 * float(np.sum(pa[:, 0] * pb[:, 1] - pb[:, 0] * pa[:, 1]))
 
 
+def _start_area(uv, boundary, band):
+    """Area enclosed by a start of the solvers; GeometryError where it is none.
+
+    A layout collapsed onto a line has an area of zero whose sign rounding decides (and
+    scaling it into the band would blow it up): below ``TIE_TOLERANCE`` of the 3D area it
+    counts as none.
+    """
+    area = _area(uv, boundary)
+    if not area > TIE_TOLERANCE * band.area_3d:
+        raise GeometryError(STAGE, "the flattening encloses no area: a closed band (a tube "
+                            "round the body) must be cut open first")
+    return area
+
+
+def _folded(uv, triangles, areas_3d):
+    """Triangles reversed or collapsed in uv: flat area at most ``TIE_TOLERANCE`` of the
+    3D area (a zero area's sign is rounding's)."""
+    return int(np.sum(0.5 * _signed_double_areas(uv, triangles) <= TIE_TOLERANCE * areas_3d))
+
+
 def _area_gradient(uv, boundary, n):
     a, b = boundary[:, 0], boundary[:, 1]
     pa, pb = uv[a], uv[b]
@@ -599,7 +693,9 @@ class _StraightLines:
         n = len(uv)
         chords = np.array([uv[path[-1]] - uv[path[0]] for path in paths])
         chord_lengths = np.linalg.norm(chords, axis=1)
-        if not np.all(chord_lengths > 0):
+        path_lengths = np.array([np.linalg.norm(np.diff(uv[path], axis=0), axis=1).sum()
+                                 for path in paths])
+        if not np.all(chord_lengths > TIE_TOLERANCE * path_lengths):
             raise GeometryError(STAGE, f"straight path {int(np.argmin(chord_lengths))} "
                                 "starts and ends at one point")
         direction = chords / chord_lengths[:, None]
@@ -680,6 +776,7 @@ class _AreaBand:
     def __init__(self, area_3d, tolerance):
         # A hair inside the bound so that rounding never reports an error past it.
         margin = tolerance * (1.0 - 1e-9)
+        self.area_3d = area_3d
         self.low = area_3d * (1.0 - margin)
         self.high = area_3d * (1.0 + margin)
 
@@ -792,7 +889,7 @@ class _Objective:
 
     def folded(self, cache):
         """Triangles collapsed or reversed, at the point ``cache`` was made for."""
-        return int(np.sum(cache[8] <= 0))
+        return int(np.sum(cache[8] <= TIE_TOLERANCE))
 
 
 def _solve_global(uv, objective, precondition, boundary, band, max_iterations, tol,
@@ -844,9 +941,7 @@ def _solve_global(uv, objective, precondition, boundary, band, max_iterations, t
         change = float(np.vdot(_area_gradient(x, boundary, n), direction))
         return direction - (change / (2.0 * area)) * x
 
-    if _area(uv, boundary) <= 0:
-        raise GeometryError(STAGE, "the flattening encloses no area: a closed band (a tube "
-                            "round the body) must be cut open first")
+    _start_area(uv, boundary, band)
     energy, cache, area = evaluate(uv, None)
     if not np.isfinite(energy):
         raise GeometryError(STAGE, "the initial flattening has folded triangles")
@@ -1231,8 +1326,8 @@ def flatten(vertices, triangles, *, edge_stiffness=None, grain=None, warp_weft=(
         Vertex positions (mm). Every vertex must belong to a triangle.
     triangles : array_like, shape (m, 3), int
         One connected, manifold, orientable piece with a boundary (a disc-like patch).
-        Inconsistent orientation is repaired; the result is counter-clockwise in uv for
-        the orientation of ``seed_triangle``.
+        Inconsistent orientation is repaired: the result is counter-clockwise in uv for
+        the orientation most triangles have (an even split: that of ``seed_triangle``).
     edge_stiffness : None, float, array_like (k,) or callable, optional
         EA of every edge in the order of :func:`mesh_edges`; a callable gets
         ``(edges (k, 2), vertices (n, 3))`` and returns (k,). Default 1.
@@ -1252,7 +1347,7 @@ def flatten(vertices, triangles, *, edge_stiffness=None, grain=None, warp_weft=(
         Stiffness multiplier of the structure-line edges.
     seed_triangle : int, optional
         Triangle the flattening grows from (default: the one nearest the piece's
-        area-weighted centroid).
+        area-weighted centroid; among equally near ones the first).
     method : {"newton", "relax"}
         ``"newton"``: a global quasi-Newton minimiser of the total energy (L-BFGS
         preconditioned by the factorised spring Laplacian, exact flip bound on every
@@ -1293,7 +1388,8 @@ def flatten(vertices, triangles, *, edge_stiffness=None, grain=None, warp_weft=(
     ------
     GeometryError
         Empty, non-finite, degenerate, non-manifold, disconnected, closed or
-        non-orientable meshes, bad structure lines or straight paths (not along mesh
+        non-orientable meshes, meshes with handles, closed bands (tubes; see
+        :func:`_check_flat_topology`), bad structure lines or straight paths (not along mesh
         edges, a repeated vertex, a vertex on three paths, two paths sharing two
         vertices), or a start that cannot be unfolded.
     """
@@ -1330,7 +1426,7 @@ def flatten(vertices, triangles, *, edge_stiffness=None, grain=None, warp_weft=(
     uv = None
     if initial == "bfs":
         uv = _bfs_flattening(vertices, topo, level_order, level_start)
-        folded = int(np.sum(_signed_double_areas(uv, topo.triangles) <= 0))
+        folded = _folded(uv, topo.triangles, triangle_areas)
         if folded:
             warnings.append(f"the triangle-by-triangle flattening folded {folded} triangles; "
                             "started from the rotation-field flattening instead")
@@ -1350,7 +1446,7 @@ def flatten(vertices, triangles, *, edge_stiffness=None, grain=None, warp_weft=(
         lines = _StraightLines(paths, uv, laplacian)
         uv = lines.project(uv)
         precondition = lines
-    folded = int(np.sum(_signed_double_areas(uv, topo.triangles) <= 0))
+    folded = _folded(uv, topo.triangles, triangle_areas)
     if folded:
         uv, untangled = _untangle(uv, springs, topo, triangle_areas, precondition, band)
         if not untangled:
@@ -1363,8 +1459,7 @@ def flatten(vertices, triangles, *, edge_stiffness=None, grain=None, warp_weft=(
                                                   topo.boundary_halfedges, band,
                                                   max_iterations, tol, move_bound)
     else:
-        area = _area(uv, topo.boundary_halfedges)
-        uv = uv * band.scale(area)
+        uv = uv * band.scale(_start_area(uv, topo.boundary_halfedges, band))
         if move_bound is None:
             move_bound = 0.25 * float(np.median(rest))
         uv, iterations, converged = _relax_nodes(uv, springs, topo.triangles,

@@ -34,6 +34,12 @@ test-fast: deps
 bench: deps
 	@for script in bench/*.py; do echo "== $$script"; $(PYTHON) $$script || exit 1; done
 
+# Every population and shared body, points and scanner mesh, through the whole run against its
+# ground truth: tables in $(OUT)/population/, docs/accuracy.md regenerated (takes about 20 min).
+.PHONY: population
+population: deps
+	$(PYTHON) bench/population.py --doc --out $(OUT)/population
+
 install:
 	@mkdir -p $(MOD_DIR)
 	ln -sfn $(CURDIR) $(MOD_DIR)/MTMWorkbench

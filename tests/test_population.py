@@ -1,0 +1,132 @@
+"""Every population and shared body, from its point file and its scanner mesh, through the
+whole run, against its ground truth (issue 11's "What must hold" 1-3).
+
+Each case (one scan file) is computed once per session, in a child process with a time limit
+(``population_support.evaluate_in_subprocess``, the function ``bench/population.py`` uses);
+the tests below share its dict. The tolerances are ``population_support``'s tables, the ones
+``docs/accuracy.md`` states.
+"""
+
+import os
+import time
+
+import pytest
+
+import population_support as ps
+from conftest import SHARED, freecad_available
+
+POPULATION = SHARED / "bodies-population"
+CASES = ps.population_cases(POPULATION, SHARED / "bodies") if POPULATION.is_dir() else []
+
+
+
+def population_test(test):
+    """The marks of a test that runs the population (all but the last test here)."""
+    for mark in (pytest.mark.freecad, pytest.mark.slow,
+                 pytest.mark.skipif(not POPULATION.is_dir(), reason=f"no population bodies in {POPULATION}"),
+                 pytest.mark.skipif(not freecad_available(), reason="FreeCAD not importable")):
+        test = mark(test)
+    return test
+
+
+#: Seconds all cases together may take before the rest fail at once (keeps CI's 90 minutes
+#: whole if something makes every body hang until its own time limit).
+BUDGET_S = float(os.environ.get("MTM_POPULATION_BUDGET_S", 45 * 60))
+
+_RESULTS = {}
+_SPENT = [0.0]
+
+
+def result_of(case):
+    if case["id"] not in _RESULTS:
+        if _SPENT[0] > BUDGET_S:
+            return dict(case, stage="read", error=f"not run: the population tests' {BUDGET_S:.0f} s budget is spent",
+                        schemes={})
+        started = time.perf_counter()
+        _RESULTS[case["id"]] = ps.evaluate_in_subprocess(case)
+        _SPENT[0] += time.perf_counter() - started
+    return _RESULTS[case["id"]]
+
+
+@pytest.fixture(scope="session", params=CASES, ids=[c["id"] for c in CASES])
+def result(request):
+    return result_of(request.param)
+
+
+def _reached(result, stage):
+    """Fail the test unless the case got past ``stage``."""
+    if ps.STAGES.index(result["stage"]) <= ps.STAGES.index(stage):
+        pytest.fail(f"{result['id']}: stopped at {result['stage']}: {result.get('error')}", pytrace=False)
+
+
+def _assert_checks(result, *groups):
+    failed = ps.failures(result, groups)
+    if failed:
+        pytest.fail(f"{result['id']}: " + "; ".join(failed), pytrace=False)
+
+
+@population_test
+def test_every_scheme_writes_every_file(result):
+    _reached(result, "run")
+    _assert_checks(result, "files")
+
+
+@population_test
+def test_stature_and_levels(result):
+    _reached(result, "measure")
+    _assert_checks(result, "stature", "levels")
+
+
+@population_test
+def test_girths_within_iso_20685(result):
+    _reached(result, "measure")
+    _assert_checks(result, "girths")
+
+
+@population_test
+def test_landmarks_within_their_tolerance(result):
+    _reached(result, "landmarks")
+    _assert_checks(result, "landmarks")
+
+
+@population_test
+def test_landmarks_and_levels_in_order(result):
+    _reached(result, "landmarks")
+    _assert_checks(result, "order")
+
+
+@population_test
+def test_methods_bounds_and_seams_on_every_scheme(result):
+    _reached(result, "run")
+    _assert_checks(result, "bounds")
+
+
+@population_test
+def test_median_girth_errors_over_the_population():
+    results = [result_of(case) for case in CASES]
+    tolerance = ps.TOLERANCE_MM["median_girth"][0]
+    for girth, (median, count) in ps.median_abs_girth_errors(results).items():
+        assert count, f"no case measured its {girth} girth"
+        assert median <= tolerance, f"median |{girth} girth error| {median:.1f} mm over {count} cases"
+
+
+def test_checks_and_verdict_of_a_made_up_result():
+    """The report's logic on a result that needs no scan: one girth and one seam out."""
+    landmarks = {name: {"point": point, "error_mm": 1.0} for name, point in {
+        "SNP": [70, 0, 1400], "SP": [180, 0, 1350], "SXP": [150, 0, 1250], "BP": [90, 100, 1200],
+        "FNP": [0, 60, 1380], "BNP": [0, -60, 1420], "FWP": [0, 60, 1050], "BWP": [0, -80, 1050],
+        "SWP": [130, -10, 1050]}.items()}
+    measured = {"crotch_height": 760, "hip_height": 840, "waist_height": 1050, "bust_height": 1200,
+                "armpit_height": 1250, "neck_height": 1400, "stature": 1630}
+    scheme = {"missing": [], "bounds": {"area": 0.5, "line": 3.1}, "worst_area_pct": 0.02, "worst_area_piece": "back",
+              "worst_line_pct": 0.02, "worst_line": "back SP-SXP-back", "worst_seam_mm": 0.01, "worst_seam": "side"}
+    result = {"id": "x-points", "stage": "done", "error": None, "landmarks": landmarks, "measured": measured,
+              "levels": {"armpit": {"right": [150, 0, 1250]}, "shoulder": {"right": [180, 0, 1350]}},
+              "errors_mm": {"stature": 2.0, "crotch": 3.0, "armpit": -4.0, "bust": 1.0, "waist": -9.5, "hip": 0.0},
+              "schemes": {name: dict(scheme) for name in ps.SCHEMES}}
+    result["schemes"]["B"]["worst_seam_mm"] = 1.2
+    assert ps.verdict(result) == "FAIL: waist, B seam"
+    assert ps.failures(result, ["girths"]) == ["waist girth -9.5 mm (<= 9)"]
+    result["landmarks"]["SXP"]["point"] = [200, 0, 1250]  # outside the shoulder point
+    assert "armpit inside the shoulder point" in ps.verdict(result)
+    assert ps.verdict(dict(result, stage="landmarks", schemes={})).startswith("FAIL: stage landmarks")

@@ -104,10 +104,13 @@ def test_sample_stack_spans_hip_to_neck(stack):
     steps = np.diff(stack.heights)
     assert steps.min() >= 5.0 and steps.max() <= 15.0
     assert np.mean(steps) == pytest.approx(10.0, abs=0.5)
-    # The levels where the section shape changes fastest are sections themselves.
+    # The levels where the section shape changes fastest are sections themselves (of two
+    # keys closer than half the spacing, one).
     m = measure(body)
-    for key in [m.waist_height, m.bust_height] + [p[2] for p in body.levels.armpit.values()]:
-        assert np.min(np.abs(stack.heights - key)) < 1e-9
+    keys = np.array([m.waist_height, m.bust_height] + [p[2] for p in body.levels.armpit.values()])
+    exact = np.min(np.abs(stack.heights[:, None] - keys[None, :]), axis=0) < 1e-9
+    for key in keys:
+        assert exact[np.abs(keys - key) < stack.spacing / 2].any(), key
     assert np.isfinite(stack.points).all()
     # Every section is symmetric about x = 0 and convex.
     mirrored = np.roll(stack.points[:, ::-1], 1, axis=1) * np.array([-1.0, 1.0, 1.0])

@@ -7,12 +7,26 @@ import numpy as np
 
 from MTMWorkbench.core.frame import BodyFrame, detect_frame
 from MTMWorkbench.core.outliers import outlier_mask
+from MTMWorkbench.core.sampling import ScanSampling, measure_sampling
 from MTMWorkbench.core.scan import RawScan
+from MTMWorkbench.core.surface_sampling import sample_faces
 from MTMWorkbench.core.torso import BodyLevels, BodySlicer, find_levels
 from MTMWorkbench.errors import GeometryError, ScanError
 
 #: Fewest body points that can describe a torso.
 MIN_BODY_POINTS = 2000
+
+#: A mesh's faces are sampled at its robust bounding-box diagonal / this (about 2.5 mm
+#: on an adult).
+MESH_SAMPLING_DIVISOR = 700.0
+
+#: Most points sampled on a mesh's faces (a mesh of few huge triangles is sampled coarser).
+MAX_MESH_SAMPLES = 3_000_000
+
+#: Stray-point filter: voxel edge in point spacings, and the density (relative to the
+#: scan's median) below which a neighbourhood is empty space.
+STRAY_VOXEL_SPACINGS = 1.5
+STRAY_DENSITY = 0.15
 
 
 @dataclass
@@ -27,8 +41,11 @@ class ScanPoints:
     levels : BodyLevels
     source : str
     n_raw, n_outliers : int
-        Points read and points removed as outliers.
+        Points read (with those sampled on a mesh's faces) and points removed as outliers.
     warnings : list of str
+    slicer : BodySlicer
+    sampling : ScanSampling
+        The scan's measured point spacing and noise.
     """
 
     points: np.ndarray
@@ -39,6 +56,7 @@ class ScanPoints:
     n_outliers: int
     warnings: List[str] = field(default_factory=list)
     slicer: BodySlicer = field(default=None, repr=False)
+    sampling: ScanSampling = None
 
     @property
     def stature(self):
@@ -50,18 +68,66 @@ def robust_top(z, count=20):
     return float(np.sort(z)[-count:].mean()) if len(z) >= count else float(z.max())
 
 
-def clean_and_orient(scan: RawScan, unit=None, up=None, front=None):
-    """Outlier removal and body frame of a raw scan.
+def surface_points(scan: RawScan, notes=None):
+    """The scan's points, and for a mesh points sampled on its faces too.
+
+    A scanner's mesh has edges of 13-19 mm: its vertices alone are too sparse for the
+    outlier cleaning and the unit detection, so its faces are sampled (`sample_faces`)
+    at a pitch of the mesh's own size, its robust bounding-box diagonal / 700 (about
+    2.5 mm on an adult, whatever the file's unit), like a point scan's rows. A mesh
+    already denser than that gains (almost) nothing.
+
+    Parameters
+    ----------
+    scan : RawScan
+    notes : list of str, optional
+        Appended to: how many points were sampled from how many faces.
+
+    Returns
+    -------
+    ndarray, shape (n + k, 3)
+        ``scan.points`` followed by the ``k`` sampled points (file units and axes).
+    """
+    points = np.asarray(scan.points, dtype=float)
+    if scan.faces is None or not len(scan.faces):
+        return points
+    low, high = np.percentile(points[np.unique(scan.faces)], [0.2, 99.8], axis=0)
+    spacing = float(np.sqrt(((high - low) ** 2).sum())) / MESH_SAMPLING_DIVISOR
+    if not spacing > 0.0:
+        return points
+    samples = sample_faces(points, scan.faces, spacing, max_points=MAX_MESH_SAMPLES)
+    if len(samples) and notes is not None:
+        notes.append(f"sampled {len(samples)} point(s) from the {scan.n_faces} face(s), "
+                     f"{spacing:.3g} file units apart")
+    return np.concatenate([points, samples])
+
+
+def clean_and_orient(scan: RawScan, unit=None, up=None, front=None, notes=None):
+    """Outlier removal and body frame of a raw scan (a mesh's faces sampled first).
+
+    Parameters
+    ----------
+    scan : RawScan
+    unit, up, front : str, optional
+        Overrides, see :func:`prepare_body`.
+    notes : list of str, optional
+        Appended to: the points sampled from the faces (see `surface_points`).
 
     Returns
     -------
     body_points : ndarray, shape (k, 3)
         The kept points in the body frame, mm.
     frame : BodyFrame
-    keep : ndarray, shape (n,), bool
-        Which raw points were kept.
+    keep : ndarray, shape (n + s,), bool
+        Which points were kept: the scan's ``n`` points, then the ``s`` sampled on its
+        faces.
+
+    Raises
+    ------
+    ScanError
+        Too few points, no surface among them (``"no body found: ..."``), or no unit.
     """
-    points = np.asarray(scan.points, dtype=float)
+    points = surface_points(scan, notes)
     if len(points) == 0:
         raise ScanError(scan.source, "the scan has no points")
     if len(points) < MIN_BODY_POINTS:
@@ -77,6 +143,8 @@ def clean_and_orient(scan: RawScan, unit=None, up=None, front=None):
 def prepare_body(scan: RawScan, unit=None, up=None, front=None) -> ScanPoints:
     """Clean a raw scan, find its body frame and its levels.
 
+    A mesh's faces are sampled into points first (see `surface_points`).
+
     Parameters
     ----------
     scan : RawScan
@@ -87,6 +155,7 @@ def prepare_body(scan: RawScan, unit=None, up=None, front=None) -> ScanPoints:
     Returns
     -------
     ScanPoints
+        ``n_raw`` counts the points read and those sampled on the faces.
 
     Raises
     ------
@@ -95,12 +164,12 @@ def prepare_body(scan: RawScan, unit=None, up=None, front=None) -> ScanPoints:
     GeometryError
         No torso in the scan (no crotch, armpits or neck found).
     """
-    body, frame, keep = clean_and_orient(scan, unit, up, front)
     warnings = list(scan.warnings)
+    body, frame, keep = clean_and_orient(scan, unit, up, front, notes=warnings)
     n_outliers = int((~keep).sum())
     if n_outliers:
         warnings.append(f"removed {n_outliers} outlier point(s)")
-    return body_from_points(body, frame, scan.source, n_raw=scan.n_points, warnings=warnings)
+    return body_from_points(body, frame, scan.source, n_raw=len(keep), warnings=warnings)
 
 
 def body_from_points(points, frame, source, n_raw=None, warnings=()):
@@ -110,7 +179,12 @@ def body_from_points(points, frame, source, n_raw=None, warnings=()):
     levels have to be found again.
     """
     points = np.asarray(points, dtype=float)
-    slicer = BodySlicer(points)
+    sampling = measure_sampling(points)
+    # Stray points near the surface (flying pixels, small clusters) at the scan's own
+    # scale, so that outline extremes are the body's.
+    points = points[outlier_mask(points, voxel=STRAY_VOXEL_SPACINGS * sampling.spacing,
+                                 min_density=STRAY_DENSITY, largest_component=False)]
+    slicer = BodySlicer(points, sampling)
     stature = robust_top(slicer.z)
     try:
         levels = find_levels(slicer, stature)
@@ -126,6 +200,7 @@ def body_from_points(points, frame, source, n_raw=None, warnings=()):
         n_outliers=n_raw - len(points),
         warnings=list(warnings),
         slicer=slicer,
+        sampling=sampling,
     )
 
 

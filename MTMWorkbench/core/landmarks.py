@@ -34,7 +34,7 @@ import json
 import numpy as np
 
 from MTMWorkbench.core.atomic import atomic_write
-from MTMWorkbench.errors import MTMError
+from MTMWorkbench.errors import GeometryError, MTMError
 
 #: Every landmark the product knows, with a one-line meaning.
 LANDMARKS = {
@@ -58,6 +58,10 @@ LANDMARKS = {
     "D2": "front side-panel point on the waistline, halfway between P2 and SWP",
     "D4": "back side-panel point on the waistline, halfway between P3 and SWP",
 }
+
+#: BP is the most anterior point of the right bust within this distance of the bust
+#: level, mm.
+BP_SEARCH_MM = 25.0
 
 #: How far below the shoulder points the sternoclavicular joints (FNP) sit, mm.
 FNP_BELOW_SP_MM = 20.0
@@ -93,9 +97,22 @@ def detect_landmarks(body, measurements):
         surface); ``levels``: name -> height in mm for FNP, BNP and the waist (``FWP``).
     """
     levels = body.levels
-    bust = _section_curve(body, measurements.bust_height)
-    right = bust[bust[:, 0] > 10.0]
-    bp = right[np.argmax(right[:, 1])]
+    bp = None
+    # The bust's apex: where the girth barely changes with height (a flat maximum), the
+    # girth's level alone does not say where the bust is most prominent.
+    for h in measurements.bust_height + np.arange(-BP_SEARCH_MM, BP_SEARCH_MM + 1e-9, 5.0):
+        if not (levels.crotch_z < h < levels.armpit_z - 3.0):
+            continue
+        curve = _section_curve(body, h)
+        right = curve[curve[:, 0] > 10.0]
+        if len(right) == 0:
+            continue
+        candidate = np.array([*right[np.argmax(right[:, 1])], h])
+        if bp is None or candidate[1] > bp[1] + 1e-9:
+            bp = candidate
+    if bp is None:
+        raise GeometryError("landmarks", f"BP: no torso section near the bust level {measurements.bust_height:.0f} mm "
+                                         f"(give BP in a landmark file)")
     blade_levels = np.linspace(levels.armpit["right"][2], levels.shoulder["right"][2] - 20.0, 6)
     blade = None
     for h in blade_levels:
@@ -109,7 +126,7 @@ def detect_landmarks(body, measurements):
             "SNP": levels.side_neck["right"].copy(),
             "SP": levels.shoulder["right"].copy(),
             "SXP": levels.armpit["right"].copy(),
-            "BP": np.array([bp[0], bp[1], measurements.bust_height]),
+            "BP": bp,
             "SBP": blade,
         },
         "levels": {

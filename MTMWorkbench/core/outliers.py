@@ -18,7 +18,7 @@ _OFFSETS = np.array(
 )
 
 
-def outlier_mask(points, voxel=None, min_density=0.08):
+def outlier_mask(points, voxel=None, min_density=0.08, largest_component=True):
     """Which points belong to the body surface.
 
     A point is kept when its voxel neighbourhood (3x3x3 voxels) holds at least
@@ -33,6 +33,8 @@ def outlier_mask(points, voxel=None, min_density=0.08):
         Voxel edge in the points' unit; default height / 300.
     min_density : float
         Relative density below which a neighbourhood counts as empty space.
+    largest_component : bool
+        Keep only the largest connected group of dense voxels (else every dense voxel).
 
     Returns
     -------
@@ -66,6 +68,8 @@ def outlier_mask(points, voxel=None, min_density=0.08):
             rows.append(np.flatnonzero(found))
             cols.append(where[found])
     dense = neighbour_count >= min_density * np.median(neighbour_count)
+    if not largest_component:
+        return dense[point_cell]
     rows = np.concatenate(rows)
     cols = np.concatenate(cols)
     link = dense[rows] & dense[cols]

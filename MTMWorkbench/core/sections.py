@@ -24,14 +24,15 @@ from scipy.spatial import ConvexHull
 
 from MTMWorkbench.core.atomic import atomic_write
 from MTMWorkbench.core.frame import BodyFrame
-from MTMWorkbench.core.torso import ARM_GAP_MM, SIDES, BodyLevels, lateral_gap
+from MTMWorkbench.core.torso import SIDES, BodyLevels
 from MTMWorkbench.errors import GeometryError, MTMError
 
 #: Angular bins used to sort and de-noise a slab (2 degrees each).
 SORT_BINS = 180
 
-#: Fewest filled angular bins for a slab to count as a section.
-MIN_FILLED_BINS = 60
+#: Widest stretch of a section's outline, as an angle about its centre, that the scan
+#: may leave unseen (a hole, a dropout under the bust); the fitted curve bridges it.
+MAX_UNSEEN_DEGREES = 75.0
 
 #: Dense samples of a fitted section curve used for O, rays and the hull.
 DENSE_SAMPLES = 720
@@ -47,13 +48,13 @@ def _angles(m):
 def torso_slab(slicer, levels, height, half=None):
     """The torso's points in the slab at ``height``: arms and hands removed, shape (k, 3).
 
-    Below each armpit everything lateral of the first gap in lateral coverage is an arm or
-    a hand. Above it the armscye plane through the armpit and the shoulder point (which
-    contains the anterior direction) cuts the arm off. In the last few millimetres below
-    the armpit, where the gap is narrower than a scan can show, the vertical through the
-    armpit point stands in for it.
+    Below each armpit everything lateral of the arm cut (the middle of the arm-torso gap
+    in the front view, :attr:`BodyLevels.arm_cut`) is an arm or a hand. Above it the
+    armscye plane through the armpit and the shoulder point (which contains the anterior
+    direction) cuts the arm off. The slab is about one scan row thick
+    (:attr:`ScanSampling.slab_half`) unless ``half`` is given.
     """
-    slab = slicer.slab(height) if half is None else slicer.slab(height, half)
+    slab = slicer.slab(height, half)
     keep = np.ones(len(slab), dtype=bool)
     cut_walls = []
     for side, sign in SIDES.items():
@@ -81,11 +82,7 @@ def torso_slab(slicer, levels, height, half=None):
                                                np.full(len(wall_y), height)], axis=1))
             keep &= ~arm
         else:
-            gap = lateral_gap(slab[keep], side, start=0.6 * armpit[0] * sign)
-            if gap is None and height > armpit[2] - 4.0 * ARM_GAP_MM:
-                gap = armpit[0] * sign
-            if gap is not None:
-                keep &= lateral < gap
+            keep &= lateral < levels.arm_cut_x(side, height)
     return np.vstack([slab[keep]] + cut_walls)
 
 
@@ -108,6 +105,15 @@ def _bin_by_angle(points_xy, centre, bins=SORT_BINS):
     r = 0.5 * (radius[low] + radius[high])  # radii are sorted within each bin
     a = -np.pi + (np.flatnonzero(filled) + 0.5) * 2.0 * np.pi / bins
     return centre + np.stack([r * np.cos(a), r * np.sin(a)], axis=1)
+
+
+def _widest_unseen_degrees(ordered_xy, centre):
+    """Widest angle about ``centre`` between consecutive outline points, degrees."""
+    if len(ordered_xy) < 8:
+        return 360.0
+    offset = ordered_xy - centre
+    angles = np.sort(np.degrees(np.arctan2(offset[:, 1], offset[:, 0])))
+    return float(np.diff(np.append(angles, angles[0] + 360.0)).max())
 
 
 def _fit_closed_curve(ordered_xy, smoothing_mm):
@@ -203,9 +209,11 @@ def process_section(points_xy, m=128, symmetrise=True, convex_hull=True, smoothi
     if m % 2 or m < 8:
         raise GeometryError("sections", f"samples per section must be even and at least 8, not {m}")
     rough_centre = _bounding_centre(points_xy)
-    ordered = _bin_by_angle(points_xy, rough_centre)
-    if len(ordered) < MIN_FILLED_BINS:
-        raise GeometryError("sections", f"too few points to close a section ({len(ordered)} of {SORT_BINS} directions seen)")
+    ordered = _bin_by_angle(points_xy, rough_centre) if len(points_xy) else np.zeros((0, 2))
+    unseen = _widest_unseen_degrees(ordered, rough_centre)
+    if unseen > MAX_UNSEEN_DEGREES:
+        raise GeometryError("sections", f"too few points to close a section ({unseen:.0f} degrees of its outline "
+                                        f"unseen, at most {MAX_UNSEEN_DEGREES:.0f})")
     curve = _fit_closed_curve(ordered, smoothing_mm)
     centre = _bounding_centre(curve)
     if symmetrise:

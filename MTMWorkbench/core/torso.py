@@ -3,15 +3,18 @@
 The body is read slab by slab (thin horizontal layers of points, in the body frame of
 :mod:`MTMWorkbench.core.frame`). Rules, each written down where it is applied:
 
-* crotch: the lowest level where the mid-sagittal strip of the slab holds the front and
-  the back wall of one pelvis loop and nothing in between (below it the strip is empty or
-  cuts the inner walls of the two thighs);
-* armpit (per side): the lowest level where no separate arm loop exists beside the torso,
-  i.e. where the gap in lateral coverage between torso and arm closes;
+* crotch: the gap between the legs in the front-view silhouette, followed up from the
+  knees, closes at or just below the crotch; from there up, the crotch is the first level
+  where the mid-sagittal strip of the slab meets a front or back wall of the pelvis loop
+  (where the thighs touch, the strip meets only their inner walls, mid-depth);
+* armpit (per side): the gap between arm and torso in the front-view silhouette, followed
+  up by continuity from where it is widest; the armpit is where it closes (see
+  :mod:`MTMWorkbench.core.silhouette`). The gap's middle, row by row, is the arm cut below
+  the armpit;
 * shoulder point and side neck point (per side): corners of the upper outline in the
   coronal view, traced as the lateral extent of each slab, where the outline turns from
   the arm's slope to the shoulder's and from the shoulder's to the neck's (mid-angle rule);
-* arms: below the armpit, everything lateral of the torso-arm gap is dropped; above it,
+* arms: below the armpit, everything lateral of the arm cut is dropped; above it,
   everything lateral of the armscye plane through the armpit and the shoulder point (the
   plane contains the anterior direction).
 """
@@ -21,15 +24,16 @@ from typing import Dict, List
 
 import numpy as np
 
+from MTMWorkbench.core.sampling import REFERENCE_SAMPLING, ScanSampling
+from MTMWorkbench.core.silhouette import PHASES, CoronalImage, empty_runs, track_gap
 from MTMWorkbench.errors import GeometryError
 
-#: Half thickness of the slab of scan points taken as one horizontal section, mm.
-SLAB_HALF_MM = 1.5
-
-#: A gap in lateral coverage wider than this separates an arm loop from the torso, mm.
-ARM_GAP_MM = 7.0
-
 SIDES = {"right": 1.0, "left": -1.0}
+
+#: Fraction of the slab's depth, at the front and at the back, where a point of the
+#: mid-sagittal strip counts as a wall of the pelvis loop (the inner walls of touching
+#: thighs lie in between).
+PELVIS_WALL_FRACTION = 0.3
 
 
 class BodySlicer:
@@ -39,15 +43,20 @@ class BodySlicer:
     ----------
     points : ndarray, shape (n, 3)
         Body-frame points, mm.
+    sampling : ScanSampling, optional
+        The scan's point spacing and noise; sets the default slab thickness.
     """
 
-    def __init__(self, points):
+    def __init__(self, points, sampling=None):
         order = np.argsort(points[:, 2], kind="stable")
         self.points = points[order]
         self.z = self.points[:, 2]
+        self.sampling = sampling or REFERENCE_SAMPLING
 
-    def slab(self, height, half=SLAB_HALF_MM):
-        """Points with ``|z - height| <= half``, shape (k, 3)."""
+    def slab(self, height, half=None):
+        """Points with ``|z - height| <= half``, shape (k, 3); ``half`` defaults to the
+        scan's :attr:`ScanSampling.slab_half`."""
+        half = self.sampling.slab_half if half is None else half
         lo, hi = np.searchsorted(self.z, [height - half, height + half], side="left")
         return self.points[lo:hi]
 
@@ -72,6 +81,9 @@ class BodyLevels:
         Side neck points (outline corner between shoulder slope and neck).
     neck_top_z : float
         Top of the torso sections (above the side neck points, on the neck column).
+    arm_cut : dict side -> ndarray (k, 2)
+        Below each armpit, the middle of the arm-torso gap: rows of (z, |x|), z
+        increasing. Points laterally beyond it are arm.
     """
 
     stature: float
@@ -81,6 +93,7 @@ class BodyLevels:
     side_neck: Dict[str, np.ndarray]
     neck_top_z: float
     notes: List[str] = field(default_factory=list)
+    arm_cut: Dict[str, np.ndarray] = field(default_factory=dict)
 
     @property
     def armpit_z(self):
@@ -95,6 +108,7 @@ class BodyLevels:
             "shoulder": {k: v.tolist() for k, v in self.shoulder.items()},
             "side_neck": {k: v.tolist() for k, v in self.side_neck.items()},
             "neck_top_z": self.neck_top_z,
+            "arm_cut": {k: np.round(v, 3).tolist() for k, v in self.arm_cut.items()},
         }
 
     @classmethod
@@ -107,87 +121,113 @@ class BodyLevels:
             shoulder=as_points(data["shoulder"]),
             side_neck=as_points(data["side_neck"]),
             neck_top_z=float(data["neck_top_z"]),
+            arm_cut={k: np.asarray(v, dtype=float).reshape(-1, 2) for k, v in data.get("arm_cut", {}).items()},
         )
 
+    def arm_cut_x(self, side, height):
+        """|x| beyond which the points of a slab below the armpit are arm, mm."""
+        cut = self.arm_cut.get(side)
+        if cut is None or len(cut) == 0:
+            return float(abs(self.armpit[side][0]))
+        return float(np.interp(height, cut[:, 0], cut[:, 1]))
 
-def _runs_true(flags, length):
-    """Index of the first run of at least ``length`` True values (one miss allowed)."""
-    misses = 0
-    start = None
-    for i, flag in enumerate(flags):
-        if flag:
-            if start is None:
-                start, misses = i, 0
-            if i - start + 1 >= length:
-                return start
-        elif start is not None:
-            misses += 1
-            if misses > 1:
-                start = None
+
+def _over_phases(measure):
+    """``measure(phase)`` for every grid phase; None if any phase finds nothing."""
+    results = [measure(phase) for phase in PHASES]
+    if any(r is None for r in results):
+        return None
+    return results
+
+
+def _leg_gap_closure(points, cell, stature, phase):
+    """Top of the gap between the legs in the front view, mm, or None."""
+    image = CoronalImage.of(points, cell, phase)
+    middle = image.col_of(0.0)
+    for row in range(image.row_of(0.25 * stature), image.row_of(0.4 * stature)):
+        runs = [r for r in empty_runs(image.occupied[row]) if r[0] <= middle + 1 and r[1] >= middle]
+        if runs:
+            trail = track_gap(image, row, runs[0], +1, image.row_of(0.7 * stature))
+            return image.z_top(trail[-1][0])
     return None
 
 
-def find_crotch(slicer, stature, step=2.0):
+def _meets_pelvis_wall(slab, strip_half):
+    if len(slab) < 20:
+        return False
+    front, back = slab[:, 1].max(), slab[:, 1].min()
+    depth = front - back
+    strip = slab[np.abs(slab[:, 0]) < strip_half, 1]
+    wall = PELVIS_WALL_FRACTION * depth
+    return bool(((strip < back + wall) | (strip > front - wall)).any())
+
+
+def find_crotch(slicer, stature):
     """Height of the crotch, mm (see the module notes for the rule)."""
-    heights = np.arange(0.35 * stature, 0.62 * stature, step)
-    joined = []
-    for h in heights:
-        slab = slicer.slab(h)
-        strip = np.sort(slab[np.abs(slab[:, 0]) < 6.0, 1])
-        if len(strip) < 2 or len(slab) < 20:
-            joined.append(False)
-            continue
-        depth = np.ptp(slab[:, 1])
-        gaps = np.diff(strip)
-        widest = int(np.argmax(gaps))
-        # One loop: the strip meets a front and a back wall with the body's inside between.
-        joined.append(gaps[widest] > 0.4 * depth)
-    start = _runs_true(joined, int(30.0 / step))
-    if start is None:
-        raise GeometryError("torso", "no crotch found: the legs never join into one pelvis loop")
-    return float(heights[start])
+    sampling = slicer.sampling
+    closures = _over_phases(lambda f: _leg_gap_closure(slicer.points, sampling.spacing, stature, f))
+    if closures is None:
+        raise GeometryError("torso", "no crotch found: no gap between the legs in the front view "
+                                     "(give crotch_z in a landmark file)")
+    closure = float(np.median(closures))
+    for height in np.arange(closure, closure + 0.1 * stature, 1.0):
+        if _meets_pelvis_wall(slicer.slab(height), sampling.strip_half):
+            return float(height)
+    raise GeometryError("torso", f"no crotch found: the legs' gap closes at {closure:.0f} mm "
+                                 f"but no pelvis loop follows")
 
 
-def lateral_gap(slab, side, start=0.0):
-    """Lateral coordinate (|x|) where the torso loop ends on one side of a slab.
-
-    Returns the middle of the first gap wider than :data:`ARM_GAP_MM` in the lateral
-    coverage of the slab beyond ``start``, or None if the coverage is unbroken (arm and
-    torso are one loop, or no arm is at this level). Callers that know the torso's width
-    start the search well inside it but past the middle, so that scanner holes near the
-    middle of the torso (under the bust, along the spine) do not pass for the arm gap.
-    """
-    lateral = np.sort(slab[:, 0] * SIDES[side])
-    lateral = lateral[lateral > start]
-    if len(lateral) < 2:
+def _arm_gap(points, sign, cell, crotch_z, stature, phase):
+    """The arm-torso gap of one side in the front view: its trail of (row, start, stop)
+    from the crotch level up to where it closes, and the image; None if there is none."""
+    lateral = points[:, 0] * sign
+    side = points[lateral > -2.0 * cell]
+    mirrored = np.column_stack([side[:, 0] * sign, side[:, 1], side[:, 2]])
+    image = CoronalImage.of(mirrored, cell, phase)
+    middle = image.col_of(0.0)
+    widest = None
+    for row in range(image.row_of(crotch_z + 0.1 * (stature - crotch_z)), image.row_of(0.85 * stature)):
+        for a, b in empty_runs(image.occupied[row]):
+            if a > middle and (widest is None or b - a > widest[0]):
+                widest = (b - a, row, (a, b))
+    if widest is None:
         return None
-    gaps = np.diff(lateral)
-    wide = np.flatnonzero(gaps > ARM_GAP_MM)
-    if len(wide) == 0:
-        return None
-    i = wide[0]
-    return float(0.5 * (lateral[i] + lateral[i + 1]))
+    _, row, run = widest
+    up = track_gap(image, row, run, +1, image.occupied.shape[0] - 2)
+    down = track_gap(image, row, run, -1, image.row_of(crotch_z))
+    return down[::-1] + up[1:], image
 
 
-def find_armpit(slicer, side, crotch_z, stature, step=2.0):
-    """Armpit point of one side, body-frame mm (see the module notes for the rule).
+def find_armpit(slicer, side, crotch_z, stature):
+    """Armpit point of one side and the arm cut below it (see the module notes for the rule).
 
-    Scans upwards from well below the armpit; the armpit height is the first level from
-    which the arm gap stays closed for 20 mm.
+    Returns
+    -------
+    armpit : ndarray, shape (3,)
+        Body-frame mm.
+    arm_cut : ndarray, shape (k, 2)
+        (z, |x|) of the gap's middle, z increasing, up to the armpit.
     """
-    start = crotch_z + 0.55 * (0.82 * stature - crotch_z)
-    heights = np.arange(start, 0.85 * stature, step)
-    gaps = [lateral_gap(slicer.slab(h), side) for h in heights]
-    closed = [g is None for g in gaps]
-    first = _runs_true(closed, int(20.0 / step))
-    if first is None or first == 0:
-        raise GeometryError("torso", f"no {side} armpit found: the {side} arm never separates from the torso")
-    below = heights[first - 1]
-    gap_x = next(g for g in reversed(gaps[:first]) if g is not None)
-    slab = slicer.slab(below, half=3.0)
-    near = slab[np.abs(slab[:, 0] * SIDES[side] - gap_x) < 15.0]
+    sign = SIDES[side]
+    cell = slicer.sampling.spacing
+    gaps = _over_phases(lambda f: _arm_gap(slicer.points, sign, cell, crotch_z, stature, f))
+    if gaps is None:
+        raise GeometryError("torso", f"no {side} armpit found: no gap between the {side} arm and the torso "
+                                     f"in the front view (give SXP in a landmark file)")
+    tops, xs = [], []
+    for trail, image in gaps:
+        row, a, b = trail[-1]
+        # The gap is open in its last row and closed in the next: take the middle of that.
+        tops.append(image.z_top(row) + 0.5 * cell)
+        xs.append(image.x_of(0.5 * (a + b)))
+    height, gap_x = float(np.median(tops)), float(np.median(xs))
+    trail, image = gaps[0]
+    cut = np.array([(image.z0 + (r + 0.5) * cell, image.x_of(0.5 * (a + b))) for r, a, b in trail])
+    cut = np.vstack([cut[cut[:, 0] < height], [[height, gap_x]]])
+    slab = slicer.slab(height - cell, half=2.0 * cell)
+    near = slab[np.abs(slab[:, 0] * sign - gap_x) < 15.0]
     y = float(np.median(near[:, 1])) if len(near) else 0.0
-    return np.array([SIDES[side] * gap_x, y, float(heights[first])])
+    return np.array([sign * gap_x, y, height]), cut
 
 
 def _smooth(values, width):
@@ -268,12 +308,13 @@ def find_levels(points, stature=None):
     if stature is None:
         stature = slicer.top
     crotch = find_crotch(slicer, stature)
-    armpit, shoulder, side_neck, neck_levels = {}, {}, {}, []
+    armpit, arm_cut, shoulder, side_neck, neck_levels = {}, {}, {}, {}, []
     for side in SIDES:
-        armpit[side] = find_armpit(slicer, side, crotch, stature)
+        armpit[side], arm_cut[side] = find_armpit(slicer, side, crotch, stature)
         sp, snp, neck_z = find_shoulder_and_neck(slicer, side, armpit[side], stature)
         shoulder[side], side_neck[side] = sp, snp
         neck_levels.append(neck_z)
+        check_order(side, armpit[side], sp, snp)
     # Sections stop on the neck column: above both side neck points (so that the
     # neckline through FNP, SNP and BNP lies on the surface) and below the narrowest neck.
     snp_top = max(p[2] for p in side_neck.values())
@@ -285,4 +326,19 @@ def find_levels(points, stature=None):
         shoulder=shoulder,
         side_neck=side_neck,
         neck_top_z=float(max(neck_top, snp_top)),
+        arm_cut=arm_cut,
     )
+
+
+def check_order(side, armpit, shoulder, side_neck):
+    """Levels and points that contradict each other stop the run, naming both."""
+    sign = SIDES[side]
+    if armpit[2] >= shoulder[2]:
+        raise GeometryError("torso", f"the {side} armpit ({armpit[2]:.0f} mm) is not below the {side} shoulder "
+                                     f"point ({shoulder[2]:.0f} mm)")
+    if armpit[0] * sign >= shoulder[0] * sign:
+        raise GeometryError("torso", f"the {side} armpit (|x| {abs(armpit[0]):.0f} mm) lies outside the {side} "
+                                     f"shoulder point (|x| {abs(shoulder[0]):.0f} mm)")
+    if side_neck[2] <= shoulder[2]:
+        raise GeometryError("torso", f"the {side} side neck point ({side_neck[2]:.0f} mm) is not above the {side} "
+                                     f"shoulder point ({shoulder[2]:.0f} mm)")

@@ -508,6 +508,101 @@ def test_point_list_errors(tmp_path, content, problem):
     assert problem in scan_error(write(tmp_path, "bad.txt", content))
 
 
+# --------------------------------------------------------------- NaN and infinity
+# Every spelling of a non-finite number that exporters write (C, Python, Java, MSVC's
+# printf with and without precision): read as NaN or infinity, the point dropped.
+NONFINITE = ["nan", "-nan", "NaN", "NAN", "+nan", "inf", "-inf", "INF", "+inf", "Infinity", "-Infinity",
+             "1.#QNAN", "-1.#QNAN", "1.#SNAN", "-1.#IND", "1.#INF", "-1.#INF", "1.#QNAN0", "-1.#IND00",
+             "1.#INF00e+000", "1.#R", "-1.#J", "nan(ind)", "-nan(ind)", "nan(0x7ff8)"]
+# Seven points; 1, 3 and 5 hold a non-finite value (x, y, z), the other four are kept.
+FINITE_ROWS = [0, 2, 4, 6]
+
+
+def nonfinite_rows(token):
+    rows = [[float(i), 10.0 + i, 20.0 + i] for i in range(7)]
+    text = [[f"{v:g}" for v in row] for row in rows]
+    text[1][0], text[3][1], text[5][2] = token, token, token
+    return np.array(rows)[FINITE_ROWS], text
+
+
+@pytest.mark.parametrize("token", NONFINITE)
+def test_vrml_nonfinite_spellings(tmp_path, token):
+    kept, rows = nonfinite_rows(token)
+    plain = "point [ " + ", ".join(" ".join(row) for row in rows) + " ]"
+    # comment lines, a comment right after a bad value, and one more bad point against the ']'
+    lines = [" ".join(row) + ("  # the bad x" if i == 1 else "") for i, row in enumerate(rows)]
+    commented = "point [\n  # x y z\n" + ",\n".join(lines) + f",\n7 17 {token}]  # last: {token}\n"
+    for points, n_bad in ((plain, 3), (commented, 4)):
+        text = HEADER + "Shape { geometry PointSet { coord Coordinate { " + points + " } } }\n"
+        scan = check_scan(read_scan(write(tmp_path, "nan.wrl", text)), "vrml")
+        np.testing.assert_array_equal(scan.points, kept)
+        assert scan.warnings == [f"dropped {n_bad} point(s) with non-finite coordinates"]
+
+
+@pytest.mark.parametrize("token", ["nan", "-1.#IND", "1.#QNAN", "Infinity"])
+def test_vrml_nonfinite_points_drop_their_faces(tmp_path, token):
+    kept, rows = nonfinite_rows(token)
+    text = HEADER + ("Shape { geometry IndexedFaceSet { coord Coordinate { point [ "
+                     + ", ".join(" ".join(row) for row in rows)
+                     + " ] } coordIndex [ 0 2 4 -1 0 1 2 -1 4 5 6 -1 2 4 6 -1 ] } }\n")
+    scan = check_scan(read_scan(write(tmp_path, "nan.wrl", text)), "vrml")
+    np.testing.assert_array_equal(scan.points, kept)
+    np.testing.assert_array_equal(scan.faces, [[0, 1, 2], [1, 2, 3]])
+    assert "skipped 2 face(s) using non-finite points" in scan.warnings
+
+
+def test_vrml_hash_after_a_number_is_still_a_comment(tmp_path):
+    text = HEADER + ("Shape { geometry PointSet { coord Coordinate { point [ 0 0 0, 1 2 3.#First point\n"
+                     " 4 5 6.#INFO\n ] } } }")
+    scan = check_scan(read_scan(write(tmp_path, "c.wrl", text)), "vrml")
+    np.testing.assert_array_equal(scan.points, [[0, 0, 0], [1, 2, 3], [4, 5, 6]])
+    assert scan.warnings == []
+
+
+@pytest.mark.parametrize("token", NONFINITE)
+def test_point_list_nonfinite_spellings(tmp_path, token):
+    kept, rows = nonfinite_rows(token)
+    plain = "\n".join(" ".join(row) for row in rows) + "\n"
+    first_bad = "\n".join(" ".join(row) for row in rows[1:]) + "\n"  # the first line is a point, not a header
+    busy = "# scan\nX,Y,Z\n" + "\n".join(",".join(row) + (" # note" if i % 2 else "") for i, row in enumerate(rows))
+    for text, expected in ((plain, kept), (first_bad, kept[1:]), (busy, kept)):
+        scan = check_scan(read_scan(write(tmp_path, "nan.xyz", text)), "xyz")
+        np.testing.assert_array_equal(scan.points, expected)
+        assert "dropped 3 point(s) with non-finite coordinates" in scan.warnings
+        assert not any(w.startswith("skipped header") for w in scan.warnings) or text is busy
+
+
+@pytest.mark.parametrize("token", NONFINITE)
+def test_ascii_ply_nonfinite_spellings(tmp_path, token):
+    kept, rows = nonfinite_rows(token)
+    header = ["ply", "format ascii 1.0", "element vertex 7", "property float x", "property float y",
+              "property float z", "element face 2", "property list uchar int vertex_indices", "end_header"]
+    text = "\n".join(header + [" ".join(row) for row in rows] + ["3 0 2 4", "3 4 5 6"]) + "\n"
+    scan = check_scan(read_scan(write(tmp_path, "nan.ply", text)), "ply")
+    np.testing.assert_array_equal(scan.points, kept)
+    np.testing.assert_array_equal(scan.faces, [[0, 1, 2]])
+    assert "dropped 3 point(s) with non-finite coordinates" in scan.warnings
+
+
+@pytest.mark.parametrize("token", NONFINITE)
+def test_obj_nonfinite_spellings(tmp_path, token):
+    kept, rows = nonfinite_rows(token)
+    text = "# made by hand\n" + "\n".join("v " + " ".join(row) + (" # c" if i == 3 else "")
+                                           for i, row in enumerate(rows)) + "\nf 1 3 5\nf 5 6 7\n"
+    scan = check_scan(read_scan(write(tmp_path, "nan.obj", text)), "obj")
+    np.testing.assert_array_equal(scan.points, kept)
+    np.testing.assert_array_equal(scan.faces, [[0, 1, 2]])
+    assert "skipped 1 face(s) using non-finite points" in scan.warnings
+
+
+@pytest.mark.parametrize("token", ["nan", "-1.#IND", "1.#QNAN", "-inf", "nan(ind)"])
+def test_ascii_stl_nonfinite_spellings(tmp_path, token):
+    text = ascii_stl(CUBE[CUBE_TRIANGLES]).replace("vertex 0.0 0.0 0.0", f"vertex {token} 0.0 0.0", 1)
+    scan = check_scan(read_scan(write(tmp_path, "nan.stl", text)), "stl")
+    assert scan.n_points == 8 and scan.n_faces == 12 - 1
+    assert "dropped 1 point(s) with non-finite coordinates" in scan.warnings
+
+
 # ------------------------------------------------------------------------ dispatch
 def test_read_scan_dispatch_sniffing_and_format_override(tmp_path):
     ply = write(tmp_path, "really_ply.wrl", busy_ply("binary_little_endian", quads=False))

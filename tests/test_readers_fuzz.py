@@ -81,14 +81,16 @@ def mutated(draw, seeds):
             data[at:at] = data[at:at + draw(st.integers(1, 40))]
         else:
             data[at:at] = draw(st.sampled_from([b"[", b"]", b"{", b"}", b'"', b"#", b"-1", b"DEF", b"USE C",
-                                                b"\x00", b"\xff", b"nan", b"1e999", b"\n", b"-"]))
+                                                b"\x00", b"\xff", b"nan", b"1e999", b"\n", b"-",
+                                                b" 1.#QNAN", b"-1.#IND ", b"1.#INF]", b" nan(ind)", b"#I"]))
     return bytes(data)
 
 
 VRML_ALPHABET = st.sampled_from(["Shape", "PointSet", "IndexedFaceSet", "Coordinate", "Transform", "Group",
                                  "children", "point", "coordIndex", "coord", "geometry", "translation",
                                  "rotation", "scale", "DEF", "USE", "A", "{", "}", "[", "]", "1", "-1", "0.5",
-                                 "nan", "#", "\n", '"', ",", " ", "PROTO", "ROUTE", "Switch", "choice"])
+                                 "nan", "#", "\n", '"', ",", " ", "PROTO", "ROUTE", "Switch", "choice",
+                                 "1.#QNAN", "-1.#IND", "1.#INF", "-nan(ind)", "Infinity"])
 
 
 @FUZZ

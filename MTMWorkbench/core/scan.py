@@ -5,6 +5,8 @@ from typing import List, Optional
 
 import numpy as np
 
+from ..errors import ScanError
+
 
 @dataclass
 class RawScan:
@@ -38,6 +40,21 @@ class RawScan:
     @property
     def n_faces(self):
         return 0 if self.faces is None else int(len(self.faces))
+
+
+class NoFinitePointsError(ScanError):
+    """A file read to its end whose points are all NaN or infinite.
+
+    Attributes
+    ----------
+    scan : RawScan
+        What was read: no points (faces, if any, none either), the format and the
+        warnings, so that a report (``info``) can still say what the file held.
+    """
+
+    def __init__(self, scan, problem):
+        super().__init__(scan.source, problem)
+        self.scan = scan
 
 
 def drop_nonfinite(points, faces, warnings):

@@ -9,7 +9,7 @@ import zlib
 import numpy as np
 
 from ...errors import ScanError
-from ..scan import RawScan, drop_nonfinite
+from ..scan import NoFinitePointsError, RawScan, drop_nonfinite
 
 GZIP_MAGIC = b"\x1f\x8b"
 _COUNTED = re.compile(r"skipped (\d+) (.*)$")
@@ -21,6 +21,23 @@ _DIGITS = np.zeros(256, dtype=bool)
 _DIGITS[ord("0"):ord("9") + 1] = True
 _INTEGER_BYTES = _BLANKS | _DIGITS
 _INTEGER_BYTES[[ord("+"), ord("-")]] = True
+
+# Spellings of NaN and infinity that C's strtod (behind np.fromstring) or Python's float()
+# do not all read: Microsoft's "1.#QNAN", "-1.#IND", "1.#INF" (with trailing digits or an
+# exponent, or rounded by a short precision to "1.#R", "-1.#J"), "nan(ind)", "nanq",
+# "qnan"; "nan", "inf" and "Infinity" (any case, signed) too, so that every reader agrees.
+# Only whole tokens count (between blanks, commas, semicolons and list brackets). The
+# patterns start where a literal or a few letters can be searched for at C speed; the
+# token's start (a sign, the digit and dot of "1.#") is checked by hand.
+_MSVC_TAIL = rb"#(?:QNAN|SNAN|IND|INF|[A-Z])[0-9]*(?:[eE][+-]?[0-9]+)?"
+_C_WORD = rb"(?i:[qs]?nan[qs]?(?:\([0-9a-z_]*\))?|inf(?:inity)?)"
+_TOKEN_END = rb"(?![^\s,;\]])"
+_MSVC_AT = re.compile(_MSVC_TAIL + _TOKEN_END)
+_C_AT = re.compile(_C_WORD + _TOKEN_END)
+_NONFINITE_TOKEN = re.compile(rb"[+-]?(?:[0-9]\." + _MSVC_TAIL + rb"|" + _C_WORD + rb")")
+_TOKEN_BOUNDARY = frozenset(b" \t\n\r\x0b\x0c,;[")
+_INFINITE_WORD = re.compile(rb"(?i)inf")
+_NAN_WORD = re.compile(rb"(?i)nan|ind")
 
 
 def read_bytes(path):
@@ -61,9 +78,88 @@ def line_number(data, offset):
     return data.count(b"\n", 0, offset) + 1
 
 
+def _nonfinite_value(token):
+    """``nan``, ``-nan``, ``inf`` or ``-inf`` for a non-finite token (bytes)."""
+    sign = b"-" if token[:1] == b"-" else b""
+    infinite = _INFINITE_WORD.search(token) is not None and _NAN_WORD.search(token) is None
+    return sign + (b"inf" if infinite else b"nan")
+
+
+def _token_start(buf, at, microsoft):
+    """Where the token holding the non-finite word found at ``at`` starts, or -1 when the
+    word is only part of a token. ``microsoft``: the word is the ``#...`` of ``1.#QNAN``."""
+    start = at
+    if microsoft:
+        start = at - 2
+        if start < 0 or buf[at - 1] != 0x2E or not 0x30 <= buf[start] <= 0x39:
+            return -1
+    if start > 0 and buf[start - 1] in b"+-":
+        start -= 1
+    if start > 0 and buf[start - 1] not in _TOKEN_BOUNDARY:
+        return -1
+    return start
+
+
+def _replace_nonfinite(buf, pattern, microsoft):
+    pieces, done = [], 0
+    for match in pattern.finditer(buf):
+        start = _token_start(buf, match.start(), microsoft)
+        if start >= 0:
+            pieces += [buf[done:start], _nonfinite_value(buf[start:match.end()])]
+            done = match.end()
+    if not pieces:
+        return buf
+    pieces.append(buf[done:])
+    return b"".join(pieces)
+
+
+def normalise_nonfinite(buf, microsoft_only=False):
+    """``buf`` with every spelling of NaN and infinity written ``nan``, ``-nan``, ``inf``
+    or ``-inf``, which C's strtod reads everywhere.
+
+    Used where the fast parse fails and, before comments are stripped, in formats whose
+    comments start with ``#`` (Microsoft's ``1.#QNAN`` would otherwise lose its tail).
+
+    Parameters
+    ----------
+    buf : bytes
+    microsoft_only : bool
+        Only the ``1.#QNAN`` family (fast: it is searched for by its ``#``).
+
+    Returns
+    -------
+    bytes
+    """
+    buf = _replace_nonfinite(buf, _MSVC_AT, True)
+    return buf if microsoft_only else _replace_nonfinite(buf, _C_AT, False)
+
+
+def has_hash_nonfinite(buf):
+    """True when ``buf`` may hold a Microsoft ``1.#QNAN``-style token (a cheap test)."""
+    return b".#" in buf
+
+
+def hash_is_in_nonfinite(buf, at):
+    """True when the ``#`` at byte ``at`` of ``buf`` is inside a token like ``1.#QNAN``
+    (not a comment)."""
+    return _token_start(buf, at, True) >= 0 and _MSVC_AT.match(buf, at) is not None
+
+
+def float_token(token):
+    """One number token (bytes or str) as a float; every NaN / infinity spelling of
+    `normalise_nonfinite` is accepted. Raises ValueError for anything else."""
+    try:
+        return float(token)
+    except ValueError:
+        raw = token.encode("ascii", "replace") if isinstance(token, str) else bytes(token)
+        if _NONFINITE_TOKEN.fullmatch(raw) is None:
+            raise
+        return float(_nonfinite_value(raw))
+
+
 def _first_bad_token(buf, integer):
     """The first whitespace-separated token of ``buf`` that is not a number (error path)."""
-    convert = int if integer else float
+    convert = int if integer else float_token
     for token in buf.split():
         try:
             convert(token)
@@ -94,7 +190,10 @@ def parse_numbers(buf, dtype, source, what, n_tokens=None):
     ``np.fromstring`` is fast but lenient (it stops silently at bad data, reads
     ``"1-2"`` as two numbers, a lone ``"-"`` as 0 in integer mode and blank input as -1),
     so the token count is checked independently and integer text is restricted to
-    digits and signs followed by a digit.
+    digits and signs followed by a digit. Floats may be NaN or infinite in any common
+    spelling (``nan``, ``-nan``, ``inf``, ``Infinity``, ``1.#QNAN``, ``-1.#IND``,
+    ``1.#INF``, ``nan(ind)``): when the fast parse stops short, the text is re-parsed once
+    with those tokens normalised (`normalise_nonfinite`), still at C speed.
 
     Parameters
     ----------
@@ -127,19 +226,26 @@ def parse_numbers(buf, dtype, source, what, n_tokens=None):
         if lone_sign or not _INTEGER_BYTES[codes].all():
             values = ()
     if values is None:
-        with _warnings.catch_warnings():
-            # numpy < 2 warns (later: raises) when the text cannot be read to its end
-            _warnings.simplefilter("error", DeprecationWarning)
-            try:
-                values = np.fromstring(buf, dtype=dtype, sep=" ")
-            except (DeprecationWarning, ValueError):
-                values = ()
+        values = _fromstring(buf, dtype)
+        if len(values) != n_tokens and not integer:
+            values = _fromstring(normalise_nonfinite(buf), dtype)
     if len(values) != n_tokens:
         bad = _first_bad_token(buf, integer)
         kind = "an integer" if integer else "a number"
         detail = f"'{bad[:40]}' is not {kind}" if bad is not None else f"malformed {'integers' if integer else 'numbers'}"
         raise ScanError(source, f"{what}: {detail}")
     return values
+
+
+def _fromstring(buf, dtype):
+    """``np.fromstring`` of blank-separated text; ``()`` when it cannot read to the end."""
+    with _warnings.catch_warnings():
+        # numpy < 2 warns (later: raises) when the text cannot be read to its end
+        _warnings.simplefilter("error", DeprecationWarning)
+        try:
+            return np.fromstring(buf, dtype=dtype, sep=" ")
+        except (DeprecationWarning, ValueError):
+            return ()
 
 
 def parse_rows(buf, dtype, source, what):
@@ -281,7 +387,8 @@ def mesh_arrays(vertices, faces):
 def finish(points, faces, source, fmt, warnings):
     """Drop non-finite points (and their faces) and build the RawScan.
 
-    Raises ScanError when no point is left.
+    Raises ScanError when there is no point, NoFinitePointsError (a ScanError holding
+    the empty RawScan) when no point is finite.
     """
     points = np.asarray(points, dtype=np.float64).reshape(-1, 3)
     if len(points) == 0:
@@ -289,9 +396,10 @@ def finish(points, faces, source, fmt, warnings):
     warnings[:] = merge_counted(warnings)
     n_read = len(points)
     points, faces = drop_nonfinite(points, faces, warnings)
-    if len(points) == 0:
-        raise ScanError(source, f"no points with finite coordinates (all {n_read} are NaN or infinite)")
     if faces is not None:
         faces = np.ascontiguousarray(faces, dtype=np.int64).reshape(-1, 3)
-    return RawScan(points=np.ascontiguousarray(points), faces=faces, source=os.fspath(source),
+    scan = RawScan(points=np.ascontiguousarray(points), faces=faces, source=os.fspath(source),
                    format=fmt, warnings=warnings)
+    if len(points) == 0:
+        raise NoFinitePointsError(scan, f"no points with finite coordinates (all {n_read} are NaN or infinite)")
+    return scan

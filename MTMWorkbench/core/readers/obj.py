@@ -6,8 +6,8 @@ import numpy as np
 
 from ...errors import ScanError
 from ..atomic import atomic_write
-from ._common import (finish, first_columns, line_number, mesh_arrays, parse_numbers, read_bytes, row_counts,
-                      token_starts, triangulate_polygons)
+from ._common import (finish, first_columns, float_token, has_hash_nonfinite, line_number, mesh_arrays,
+                      normalise_nonfinite, parse_numbers, read_bytes, row_counts, token_starts, triangulate_polygons)
 
 _VERTEX = re.compile(rb"^v[ \t]+([^\n]*)", re.M)
 _FACE = re.compile(rb"^f[ \t]+([^\n]*)", re.M)
@@ -84,7 +84,7 @@ def _bad_line(data, pattern, what, integer, source):
         if integer:
             text = _SLASH_TAIL.sub(b"", text)
         try:
-            [int(t) if integer else float(t) for t in text.split()]
+            [int(t) if integer else float_token(t) for t in text.split()]
         except ValueError:
             shown = match.group(0).strip()[:60].decode("utf-8", "replace")
             return ScanError(source, f"bad OBJ {what} at line {line_number(data, match.start())}: '{shown}'")
@@ -96,7 +96,9 @@ def parse_obj(data, source):
 
     ``v x y z [w | r g b]``: the first three numbers are the point. ``f`` corners may be
     ``i``, ``i/t``, ``i//n`` or ``i/t/n``, 1-based or negative (relative to the vertices
-    defined so far); polygons are fan-triangulated. Other statements are ignored.
+    defined so far); polygons are fan-triangulated. Other statements are ignored. NaN
+    and infinite coordinates in any common spelling (``nan``, ``inf``, ``1.#QNAN``, ...)
+    are read, and those vertices dropped with their faces and a warning.
 
     Returns
     -------
@@ -105,6 +107,8 @@ def parse_obj(data, source):
     """
     if b"\r" in data:
         data = data.replace(b"\r\n", b"\n").replace(b"\r", b"\n")
+    if has_hash_nonfinite(data):  # 1.#QNAN, -1.#IND: numbers, not comments
+        data = normalise_nonfinite(data, microsoft_only=True)
     lines = _Lines(data)
     if ((lines.heads[0] == 32) | (lines.heads[0] == 9)).any():
         data = _LEADING_BLANKS.sub(b"", data)

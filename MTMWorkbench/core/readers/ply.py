@@ -7,7 +7,7 @@ import numpy as np
 
 from ...errors import ScanError
 from ..atomic import atomic_write
-from ._common import finish, mesh_arrays, read_bytes, triangulate_polygons
+from ._common import finish, float_token, mesh_arrays, read_bytes, triangulate_polygons
 
 _TYPES = {
     "char": "i1", "int8": "i1", "uchar": "u1", "uint8": "u1",
@@ -225,6 +225,10 @@ def _read_ascii(tokens, cursor, element, wanted, source):
         try:
             return np.array(tokens[begin:end], dtype=np.float64)
         except ValueError:
+            pass
+        try:  # NaN or infinity spelt as Python does not read it (1.#QNAN, nan(ind), ...)
+            return np.array([float_token(token) for token in tokens[begin:end]], dtype=np.float64)
+        except ValueError:
             raise ScanError(source, f"bad PLY: non-numeric value in element '{element.name}'") from None
 
     if n * len(props) > available:
@@ -310,7 +314,9 @@ def parse_ply(data, source):
 
     The ``vertex`` element's ``x``, ``y``, ``z`` (any numeric type) are the points; the
     ``face`` element's ``vertex_indices`` (or ``vertex_index``) lists are the polygons,
-    fan-triangulated. Other properties and elements are skipped, with a warning.
+    fan-triangulated. Other properties and elements are skipped, with a warning. In ascii
+    files NaN and infinite coordinates in any common spelling (``nan``, ``inf``,
+    ``1.#QNAN``, ...) are read, and those vertices dropped with their faces and a warning.
 
     Returns
     -------

@@ -12,7 +12,8 @@ import re
 import numpy as np
 
 from ...errors import ScanError
-from ._common import finish, gunzip_if_needed, line_number, parse_numbers, read_bytes, triangulate_polygons
+from ._common import (finish, gunzip_if_needed, hash_is_in_nonfinite, line_number, normalise_nonfinite, parse_numbers,
+                      read_bytes, triangulate_polygons)
 
 HEADER = b"#VRML V2.0 utf8"
 _UTF8_BOM = b"\xef\xbb\xbf"
@@ -136,8 +137,13 @@ class _Lexer:
         if end < 0:
             raise self.truncated(f"'[' at line {self.line(pos)} is never closed")
         hash_at = text.find(b"#", start, end)
-        commented = hash_at >= 0
+        commented = nonfinite = False
         while hash_at >= 0:  # a ']' inside a comment does not close the list
+            if hash_is_in_nonfinite(text, hash_at):  # 1.#QNAN, -1.#IND: a number, not a comment
+                nonfinite = True
+                hash_at = text.find(b"#", hash_at + 1, end)
+                continue
+            commented = True
             eol = _END_OF_LINE.search(text, hash_at)
             eol = eol.start() if eol else len(text)
             if eol > end:
@@ -145,8 +151,12 @@ class _Lexer:
                 if end < 0:
                     raise self.truncated(f"'[' at line {self.line(pos)} is never closed")
             hash_at = text.find(b"#", eol, end)
-        if commented:
-            body = _COMMENT.sub(b" ", text[start:end])
+        if commented or nonfinite:
+            body = text[start:end]
+            if nonfinite:
+                body = normalise_nonfinite(body, microsoft_only=True)
+            if commented:
+                body = _COMMENT.sub(b" ", body)
             if any(char in body for char in (b"{", b"}", b"[", b'"')):
                 return None
         else:

@@ -5,7 +5,7 @@ import re
 import numpy as np
 
 from ...errors import ScanError
-from ._common import finish, first_columns, parse_rows, read_bytes
+from ._common import finish, first_columns, float_token, has_hash_nonfinite, normalise_nonfinite, parse_rows, read_bytes
 
 _COMMENT = re.compile(rb"(?:#|//)[^\n]*")
 _SEPARATORS = bytes.maketrans(b",;", b"  ")
@@ -13,7 +13,7 @@ _SEPARATORS = bytes.maketrans(b",;", b"  ")
 
 def _is_numeric_line(line):
     try:
-        [float(token) for token in line.split()]
+        [float_token(token) for token in line.split()]
     except ValueError:
         return False
     return True
@@ -24,7 +24,9 @@ def parse_xyz(data, source):
 
     Values may be separated by blanks, commas or semicolons; lines may have more than
     three columns (only x y z are read). Blank lines, ``#`` and ``//`` comments and one
-    non-numeric header line (before the first point) are skipped.
+    non-numeric header line (before the first point) are skipped. NaN and infinite
+    values in any common spelling (``nan``, ``inf``, ``1.#QNAN``, ``-1.#IND``, ...) are
+    read, and their points dropped with a warning.
 
     Returns
     -------
@@ -35,6 +37,8 @@ def parse_xyz(data, source):
     if b"\r" in data:
         data = data.replace(b"\r\n", b"\n").replace(b"\r", b"\n")
     if b"#" in data or b"//" in data:
+        if has_hash_nonfinite(data):  # 1.#QNAN, -1.#IND: numbers, not comments
+            data = normalise_nonfinite(data, microsoft_only=True)
         data = _COMMENT.sub(b"", data)  # keeps the newlines, so line numbers stay right
     data = data.translate(_SEPARATORS)
     start = 0

@@ -117,3 +117,61 @@ def test_failed_run_leaves_no_output(tmp_path, sample_points):
     assert_clean_failure(run_cli("sections", head, "--out", out), "head.xyz")
     assert not out.exists()
     assert not list(tmp_path.glob(".tmp-*"))
+
+
+def info_json(path):
+    """``info --json`` of a file that parses: exit 0, the report."""
+    result = run_cli("info", path, "--json")
+    assert result.returncode == 0, result.stderr
+    assert "Traceback" not in result.stderr
+    return json.loads(result.stdout)
+
+
+def assert_no_body(info, *words):
+    """The report of a parsed file without a body: the reading, no interpretation, the reason."""
+    assert info["body_found"] is False
+    for key in ("unit_detected", "up_axis_detected", "front_axis_detected", "stature_mm", "to_body_frame",
+                "sagittal_plane_file", "outliers"):
+        assert info[key] is None, key
+    reasons = [w for w in info["warnings"] if w.startswith("no body found: ")]
+    assert len(reasons) == 1, info["warnings"]
+    for word in words:
+        assert word in reasons[0], reasons[0]
+
+
+def test_info_reports_a_sparse_random_cloud(tmp_path):
+    points = np.random.default_rng(5).uniform(-500.0, 500.0, (500, 3))
+    info = info_json(write_xyz(tmp_path / "sparse.xyz", points))
+    assert info["format"] == "xyz" and info["points"] == 500 and info["faces"] == 0
+    np.testing.assert_allclose(info["bbox_min"], points.min(axis=0), atol=1e-3)
+    np.testing.assert_allclose(info["bbox_max"], points.max(axis=0), atol=1e-3)
+    assert_no_body(info, "500 points")
+    text = run_cli("info", tmp_path / "sparse.xyz")
+    assert text.returncode == 0
+    assert "warning: no body found: " in text.stdout and "unit           unknown" in text.stdout
+
+
+def test_info_reports_a_partial_body(tmp_path, sample_points):
+    top = sample_points[sample_points[:, 2] > 0.7 * sample_points[:, 2].max()]
+    info = info_json(write_xyz(tmp_path / "top.xyz", top))
+    assert info["points"] == len(top)
+    np.testing.assert_allclose(info["bbox_min"], top.min(axis=0), atol=1e-3)
+    assert_no_body(info)
+
+
+def test_info_reports_a_file_of_nan_points(tmp_path):
+    path = tmp_path / "nan.wrl"
+    path.write_text("#VRML V2.0 utf8\nShape { geometry IndexedFaceSet { coord Coordinate {\n"
+                    "  point [ nan 0 0, 1.#QNAN 1 1, -1.#IND 2 2, 0 inf 0 ] } coordIndex [ 0 1 2 -1 1 2 3 ] } }\n")
+    info = info_json(path)
+    assert (info["format"], info["points"], info["faces"]) == ("vrml", 0, 0)
+    assert info["bbox_min"] is None and info["bbox_max"] is None
+    assert "dropped 4 point(s) with non-finite coordinates" in info["warnings"]
+    assert_no_body(info, "no points with finite coordinates (all 4 are NaN or infinite)")
+
+
+def test_info_of_a_body_says_it_found_one():
+    info = info_json(SAMPLE)
+    assert info["body_found"] is True
+    assert not any(w.startswith("no body found") for w in info["warnings"])
+    assert 1600.0 < info["stature_mm"] < 1660.0

@@ -68,6 +68,38 @@ def robust_top(z, count=20):
     return float(np.sort(z)[-count:].mean()) if len(z) >= count else float(z.max())
 
 
+#: The crown is fitted over the points this far below the highest ones, mm.
+CROWN_BAND_MM = 60.0
+
+#: Radii a fitted crown may have, mm (a head's, child to large adult).
+CROWN_RADIUS_MM = (50.0, 150.0)
+
+
+def estimate_stature(points):
+    """Stature of a body-frame scan (floor at z = 0), mm.
+
+    Scanners see the top of the head at a grazing angle and leave the crown unsampled, so
+    the highest scan points lie 2-30 mm below it. The crown is taken as the top of the
+    sphere fitted (least squares) to the head points within :data:`CROWN_BAND_MM` of the
+    highest ones; where that fit is not a head's, the mean of the highest points.
+    """
+    top = robust_top(points[:, 2])
+    head = points[points[:, 2] > top - CROWN_BAND_MM]
+    if len(head) < 30:
+        return top
+    design = np.column_stack([2.0 * head, np.ones(len(head))])
+    solution, *_ = np.linalg.lstsq(design, (head**2).sum(axis=1), rcond=None)
+    centre = solution[:3]
+    radius_sq = solution[3] + centre @ centre
+    if not radius_sq > 0:
+        return top
+    radius = float(np.sqrt(radius_sq))
+    apex = float(centre[2] + radius)
+    if not (CROWN_RADIUS_MM[0] <= radius <= CROWN_RADIUS_MM[1]) or centre[2] > top:
+        return top
+    return max(top, apex)
+
+
 def surface_points(scan: RawScan, notes=None):
     """The scan's points, and for a mesh points sampled on its faces too.
 
@@ -185,7 +217,7 @@ def body_from_points(points, frame, source, n_raw=None, warnings=()):
     points = points[outlier_mask(points, voxel=STRAY_VOXEL_SPACINGS * sampling.spacing,
                                  min_density=STRAY_DENSITY, largest_component=False)]
     slicer = BodySlicer(points, sampling)
-    stature = robust_top(slicer.z)
+    stature = estimate_stature(slicer.points)
     try:
         levels = find_levels(slicer, stature)
     except GeometryError as exc:

@@ -92,7 +92,7 @@ def _overlapping(runs, start, stop):
     return best
 
 
-def track_gap(image, row, run, step, last_row):
+def track_gap(image, row, run, step, last_row, narrowing=False):
     """Follow an empty run row by row while it stays continuous.
 
     Parameters
@@ -106,6 +106,11 @@ def track_gap(image, row, run, step, last_row):
         Up or down.
     last_row : int
         Stop here at the latest.
+    narrowing : bool
+        The gap is a wedge closing in this direction (arm and torso towards the
+        armpit): where, near its apex (a quarter of its first width or less), it widens
+        again by more than two cells (sampling noise at each edge), it has run into a
+        hole of the scan, and the trail ends where it was narrowest.
 
     Returns
     -------
@@ -113,10 +118,17 @@ def track_gap(image, row, run, step, last_row):
         The run in every row it reaches, starting with ``row``.
     """
     trail = [(row, run[0], run[1])]
+    narrowest = 0
     while row != last_row:
         following = _overlapping(empty_runs(image.occupied[row + step]), *run)
         if following is None:
             break
         row, run = row + step, following
         trail.append((row, run[0], run[1]))
+        width = run[1] - run[0]
+        if width <= trail[narrowest][2] - trail[narrowest][1]:
+            narrowest = len(trail) - 1
+        elif narrowing and width > trail[narrowest][2] - trail[narrowest][1] + 2 \
+                and trail[narrowest][2] - trail[narrowest][1] <= 0.25 * (trail[0][2] - trail[0][1]):
+            return trail[: narrowest + 1]
     return trail

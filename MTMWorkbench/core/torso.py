@@ -193,7 +193,7 @@ def _arm_gap(points, sign, cell, crotch_z, stature, phase):
     if widest is None:
         return None
     _, row, run = widest
-    up = track_gap(image, row, run, +1, image.occupied.shape[0] - 2)
+    up = track_gap(image, row, run, +1, image.occupied.shape[0] - 2, narrowing=True)
     down = track_gap(image, row, run, -1, image.row_of(crotch_z))
     return down[::-1] + up[1:], image
 
@@ -274,8 +274,11 @@ def find_shoulder_and_neck(slicer, side, armpit, stature, step=2.0):
     # trapezius behind fills it out), so the side neck corner is taken 10 degrees earlier;
     # this puts SNP within about 10 mm of the shared bodies' reference points.
     corner_high = (shoulder_angle + neck_angle) / 2.0 - 10.0
+    # A bump on the shoulder (a muscular deltoid, the acromion's edge) steepens the
+    # outline for a few millimetres: the arm begins only where it stays steep.
+    steep_run = max(3, int(np.ceil(3.0 * slicer.sampling.spacing / step)))
     sp_index = flattest
-    while sp_index > 0 and angle[sp_index - 1] < corner_low:
+    while sp_index > 0 and not (angle[max(0, sp_index - steep_run) : sp_index] >= corner_low).all():
         sp_index -= 1
     snp_index = flattest
     while snp_index < neck_index and angle[snp_index] < corner_high:
@@ -314,7 +317,14 @@ def find_levels(points, stature=None):
         sp, snp, neck_z = find_shoulder_and_neck(slicer, side, armpit[side], stature)
         shoulder[side], side_neck[side] = sp, snp
         neck_levels.append(neck_z)
-        check_order(side, armpit[side], sp, snp)
+    # The torso is made symmetric about the sagittal plane (its sections are), so are its
+    # points: each is the mean of its two sides' findings, which also halves what a hole
+    # or a bump on one side of the scan does to it.
+    for points in (armpit, shoulder, side_neck):
+        mean = 0.5 * (points["right"] + points["left"] * np.array([-1.0, 1.0, 1.0]))
+        points["right"], points["left"] = mean, mean * np.array([-1.0, 1.0, 1.0])
+    for side in SIDES:
+        check_order(side, armpit[side], shoulder[side], side_neck[side])
     # Sections stop on the neck column: above both side neck points (so that the
     # neckline through FNP, SNP and BNP lies on the surface) and below the narrowest neck.
     snp_top = max(p[2] for p in side_neck.values())

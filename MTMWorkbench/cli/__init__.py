@@ -32,7 +32,7 @@ import traceback
 from MTMWorkbench import __version__
 from MTMWorkbench.errors import MTMError
 
-COMMANDS = ("info", "measure", "sections", "landmarks", "pieces", "mesh", "flatten", "run")
+COMMANDS = ("info", "measure", "sections", "landmarks", "pieces", "mesh", "flatten", "run", "diagnose")
 
 EXIT_USER_ERROR = 2
 EXIT_INTERNAL_ERROR = 3

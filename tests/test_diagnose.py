@@ -125,9 +125,11 @@ def test_arm_points_lie_beside_the_torso_below_the_armpits(sample_body):
 
 
 def test_the_runs_picture_draws_sections_and_landmarks(sample_body):
+    from MTMWorkbench.cad.pipeline import FILES
     from MTMWorkbench.core.sections import torso_sections
     from MTMWorkbench.diagnosis import diagnosis_of, diagnosis_png, level_lines
 
+    assert "diagnosis.png" in FILES
     stack = torso_sections(sample_body)
     levels = sample_body.levels
     landmarks = {"SP": levels.shoulder["right"], "SXP": levels.armpit["right"], "SNP": levels.side_neck["right"]}

@@ -35,7 +35,7 @@ INTERNAL_LINE_STEP_MM = 5.0
 ON_PIECE_MM = 0.5
 
 FILES = ("model.FCStd", "pattern.dxf", "pattern.svg", "pattern-A4.pdf", "pattern-Letter.pdf",
-         "torso.step", "pieces.step", "layout.png", "report.json", "report.md", "report.csv")
+         "torso.step", "pieces.step", "layout.png", "report.json", "report.md", "report.csv", "diagnosis.png")
 
 
 @dataclass
@@ -151,16 +151,18 @@ def run_pipeline(scan, out, schemes="all", landmarks_file=None, seam_allowance=D
     doc = FreeCAD.newDocument("MTMRun", hidden=True)  # no tab flashing up in the GUI
     try:
         stages.start("scan", f"reading {os.path.basename(scan)} and cutting its torso sections")
-        _points, sections = import_scan(scan, doc, unit=unit, up=up, front=front)
+        points_obj, sections = import_scan(scan, doc, unit=unit, up=up, front=front)
         stages.start("torso", "skinning the torso surface; landmarks and feature lines")
         surface_obj, landmarks_obj, line_objs = add_torso_model(doc, sections, landmarks_file=landmarks_file)
         model = _model_of(surface_obj, landmarks_obj, line_objs, landmarks_file)
+        stages.start("diagnosis", "drawing the diagnosis picture: levels, arm cuts, sections, landmarks")
+        diagnosis = _diagnosis_png(points_obj, sections, model)
         body_name = _body_name(scan)
         try:
             os.makedirs(out, exist_ok=True)
         except OSError as exc:
             raise MTMError(out, f"cannot make the output folder: {exc.strerror or exc}") from None
-        jobs = [(doc, model, scheme, surface_obj, landmarks_obj, out, body_name, scan, seam_allowance, h)
+        jobs = [(doc, model, scheme, surface_obj, landmarks_obj, out, body_name, scan, seam_allowance, h, diagnosis)
                 for scheme in scheme_data]
         runs = _run_schemes(jobs, stages, parallel)
         stages.start("compare", "comparing the schemes")
@@ -245,7 +247,17 @@ def _model_of(surface_obj, landmarks_obj, line_objs, landmarks_file):
                            lines={obj.LineName: obj.Shape for obj in line_objs})
 
 
-def _run_scheme(doc, model, scheme, surface_obj, landmarks_obj, out, body_name, scan, seam_allowance, h, stages):
+def _diagnosis_png(points_obj, sections_obj, model):
+    """``diagnosis.png`` of the run: the body, its levels and arm cuts, the sections, the landmarks."""
+    from MTMWorkbench.cad.scan_points import body_of
+    from MTMWorkbench.cad.torso_sections import stack_of
+    from MTMWorkbench.diagnosis import diagnosis_of, diagnosis_png
+
+    return diagnosis_png(diagnosis_of(body_of(points_obj), stack_of(sections_obj), model.landmarks))
+
+
+def _run_scheme(doc, model, scheme, surface_obj, landmarks_obj, out, body_name, scan, seam_allowance, h, diagnosis,
+                stages):
     name = scheme["name"]
     stages.start(f"{name}: pieces", f"scheme {name}: cutting the surface into pieces")
     pieces = build_pieces(model, scheme)
@@ -260,7 +272,7 @@ def _run_scheme(doc, model, scheme, surface_obj, landmarks_obj, out, body_name, 
     staging = tempfile.mkdtemp(prefix=f".{_folder_name(name)}-", dir=out)
     try:
         stages.start(f"{name}: files", f"scheme {name}: DXF, SVG, PDF, STEP, strain maps, report")
-        files = _write_files(staging, pattern, report, results, pieces, surface_obj)
+        files = _write_files(staging, pattern, report, results, pieces, surface_obj, diagnosis)
         stages.start(f"{name}: model", f"scheme {name}: the FreeCAD model (sketches, report sheet)")
         files.append(_save_model(doc, staging, landmarks_obj, scheme, pieces, results, pattern, report))
         _replace_folder(staging, final)
@@ -441,10 +453,10 @@ def scheme_report(scan, scheme, pieces, results):
 
 # --- files -----------------------------------------------------------------------------------
 
-def _write_files(folder, pattern, report, results, pieces, surface_obj):
+def _write_files(folder, pattern, report, results, pieces, surface_obj, diagnosis):
     from MTMWorkbench.cad.torso_surface import export_step
     from MTMWorkbench.pattern.dxf import write_dxf
-    from MTMWorkbench.pattern.pdf import write_tiled_pdf
+    from MTMWorkbench.pattern.pdf import write_bytes, write_tiled_pdf
     from MTMWorkbench.pattern.report import write_report_csv, write_report_json, write_report_md
     from MTMWorkbench.pattern.strain_map import write_layout_png, write_strain_png
     from MTMWorkbench.pattern.svg import write_svg
@@ -468,6 +480,7 @@ def _write_files(folder, pattern, report, results, pieces, surface_obj):
     write_report_json(report, path("report.json"))
     write_report_md(report, path("report.md"))
     write_report_csv(report, path("report.csv"))
+    write_bytes(path("diagnosis.png"), diagnosis)
     return [path(f) for f in FILES if f != "model.FCStd"] + strain
 
 

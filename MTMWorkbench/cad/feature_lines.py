@@ -406,9 +406,17 @@ def _construct(geometry, key, rule, points, rules):
                 t = (level - p[2]) / (q[2] - p[2])
                 candidates.append(p + t * (q - p))
         candidates = [c for c in candidates if c[0] > 0 and np.linalg.norm(c - low) < reach]
-        if not candidates:
-            raise GeometryError(what, f"its plane does not pass between {rule['between'][0]} and {rule['between'][1]}")
         sign = 1.0 if rule.get("via") == "front" else -1.0
+        if not candidates:
+            # Where the torso's side is steeper than the plane (the armpit well inside the
+            # shoulder point), the plane meets the surface in two curves with the level in
+            # the gap between them: the point of either, on the asked side, nearest it.
+            near = [q for samples, _ in _polylines(geometry.plane_curves(origin, normal, what)) for q in samples
+                    if q[0] > 0 and sign * (q[1] - low[1]) > 0 and np.linalg.norm(q - low) < reach]
+            if not near:
+                raise GeometryError(what, f"its plane does not pass between {rule['between'][0]} and "
+                                          f"{rule['between'][1]} (give {key} in a landmark file)")
+            candidates = [min(near, key=lambda q: abs(q[2] - level))]
         points[key] = geometry.project(max(candidates, key=lambda c: sign * c[1]))[0]
     elif kind == "along":
         line = next((r for r in rules["lines"] if r["name"] == rule["line"]), None)

@@ -32,7 +32,7 @@ SORT_BINS = 180
 
 #: Widest stretch of a section's outline, as an angle about its centre, that the scan
 #: may leave unseen (a hole, a dropout under the bust); the fitted curve bridges it.
-MAX_UNSEEN_DEGREES = 75.0
+MAX_UNSEEN_DEGREES = 90.0
 
 #: Dense samples of a fitted section curve used for O, rays and the hull.
 DENSE_SAMPLES = 720

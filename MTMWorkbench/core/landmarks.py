@@ -59,9 +59,8 @@ LANDMARKS = {
     "D4": "back side-panel point on the waistline, halfway between P3 and SWP",
 }
 
-#: BP is the most anterior point of the right bust within this distance of the bust
-#: level, mm.
-BP_SEARCH_MM = 25.0
+#: Depth of the bust's front taken as its apex region, mm.
+BUST_FRONT_MM = 2.0
 
 #: How far below the shoulder points the sternoclavicular joints (FNP) sit, mm.
 FNP_BELOW_SP_MM = 20.0
@@ -97,22 +96,15 @@ def detect_landmarks(body, measurements):
         surface); ``levels``: name -> height in mm for FNP, BNP and the waist (``FWP``).
     """
     levels = body.levels
-    bp = None
-    # The bust's apex: where the girth barely changes with height (a flat maximum), the
-    # girth's level alone does not say where the bust is most prominent.
-    for h in measurements.bust_height + np.arange(-BP_SEARCH_MM, BP_SEARCH_MM + 1e-9, 5.0):
-        if not (levels.crotch_z < h < levels.armpit_z - 3.0):
-            continue
-        curve = _section_curve(body, h)
-        right = curve[curve[:, 0] > 10.0]
-        if len(right) == 0:
-            continue
-        candidate = np.array([*right[np.argmax(right[:, 1])], h])
-        if bp is None or candidate[1] > bp[1] + 1e-9:
-            bp = candidate
-    if bp is None:
-        raise GeometryError("landmarks", f"BP: no torso section near the bust level {measurements.bust_height:.0f} mm "
+    bust = _section_curve(body, measurements.bust_height)
+    right = bust[bust[:, 0] > 10.0]
+    if len(right) == 0:
+        raise GeometryError("landmarks", f"BP: no torso section at the bust level {measurements.bust_height:.0f} mm "
                                          f"(give BP in a landmark file)")
+    # The front of a scanned bust is flat to within the scan's noise over centimetres, so
+    # its single most anterior sample wanders along it: BP is the middle of that front.
+    front = right[right[:, 1] >= right[:, 1].max() - BUST_FRONT_MM]
+    bp = np.array([0.5 * (front[:, 0].min() + front[:, 0].max()), right[:, 1].max(), measurements.bust_height])
     blade_levels = np.linspace(levels.armpit["right"][2], levels.shoulder["right"][2] - 20.0, 6)
     blade = None
     for h in blade_levels:

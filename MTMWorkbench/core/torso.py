@@ -224,6 +224,9 @@ def find_armpit(slicer, side, crotch_z, stature):
     trail, image = gaps[0]
     cut = np.array([(image.z0 + (r + 0.5) * cell, image.x_of(0.5 * (a + b))) for r, a, b in trail])
     cut = np.vstack([cut[cut[:, 0] < height], [[height, gap_x]]])
+    # The gap's middle steps by whole cells; sections at any level must see the same
+    # smooth cut (so the surface does not depend on where the sections fall).
+    cut[:-1, 1] = _smooth(cut[:, 1], 5)[:-1]
     slab = slicer.slab(height - cell, half=2.0 * cell)
     near = slab[np.abs(slab[:, 0] * sign - gap_x) < 15.0]
     y = float(np.median(near[:, 1])) if len(near) else 0.0

@@ -377,6 +377,16 @@ def place_landmarks(geometry, body, measurements, rules=None, given=None):
     return points
 
 
+def _level_crossings(curves, level):
+    """Points where sampled curves cross the height ``level``, shape (k, 3)."""
+    found = []
+    for samples, _ in _polylines(curves):
+        for i in np.flatnonzero(np.diff(np.sign(samples[:, 2] - level)) != 0):
+            p, q = samples[i], samples[i + 1]
+            found.append(p + (level - p[2]) / (q[2] - p[2]) * (q - p))
+    return np.array(found).reshape(-1, 3)
+
+
 def _construct(geometry, key, rule, points, rules):
     what = f"landmark {key}"
     kind = rule["rule"]
@@ -398,20 +408,14 @@ def _construct(geometry, key, rule, points, rules):
         low, high = (points[n] for n in rule["between"])
         level = low[2] + float(rule["fraction"]) * (high[2] - low[2])
         reach = float(rule.get("reach_mm", 150.0))
-        candidates = []
-        for samples, _ in _polylines(geometry.plane_curves(origin, normal, what)):
-            crossing = np.flatnonzero(np.diff(np.sign(samples[:, 2] - level)) != 0)
-            for i in crossing:
-                p, q = samples[i], samples[i + 1]
-                t = (level - p[2]) / (q[2] - p[2])
-                candidates.append(p + t * (q - p))
-        candidates = [c for c in candidates if c[0] > 0 and np.linalg.norm(c - low) < reach]
+        curves = geometry.plane_curves(origin, normal, what)
+        candidates = [c for c in _level_crossings(curves, level) if c[0] > 0 and np.linalg.norm(c - low) < reach]
         sign = 1.0 if rule.get("via") == "front" else -1.0
         if not candidates:
             # Where the torso's side is steeper than the plane (the armpit well inside the
             # shoulder point), the plane meets the surface in two curves with the level in
             # the gap between them: the point of either, on the asked side, nearest it.
-            near = [q for samples, _ in _polylines(geometry.plane_curves(origin, normal, what)) for q in samples
+            near = [q for samples, _ in _polylines(curves) for q in samples
                     if q[0] > 0 and sign * (q[1] - low[1]) > 0 and np.linalg.norm(q - low) < reach]
             if not near:
                 raise GeometryError(what, f"its plane does not pass between {rule['between'][0]} and "

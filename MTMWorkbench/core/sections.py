@@ -52,8 +52,79 @@ def torso_slab(slicer, levels, height, half=None):
     in the front view, :attr:`BodyLevels.arm_cut`) is an arm or a hand. Above it the
     armscye plane through the armpit and the shoulder point (which contains the anterior
     direction) cuts the arm off. The slab is about one scan row thick
-    (:attr:`ScanSampling.slab_half`) unless ``half`` is given.
+    (:attr:`ScanSampling.slab_half`) unless ``half`` is given. Where a hole of the scan
+    leaves a stretch of the outline unseen, the nearest slabs above and below that see
+    it lend their points there (at this height).
     """
+    points = _torso_points(slicer, levels, height, half)
+    armpit = levels.armpit_z
+
+    def lender(other):
+        # Never across the armpit: above it the arm is cut by a plane, below by the gap.
+        if (other - armpit) * (height - armpit) < 0:
+            return np.zeros((0, 3))
+        return _torso_points(slicer, levels, other, half)
+
+    return _fill_unseen(points, lender, height, 2.0 * slicer.sampling.slab_half if half is None else 2.0 * half)
+
+
+#: A run of at least this many empty angular bins is a hole, not sampling sparsity.
+HOLE_BINS = 8
+
+#: How far above and below a hole its stand-in points may come from, mm.
+HOLE_REACH_MM = 50.0
+
+
+def _empty_bins(points_xy, centre, bins=SORT_BINS):
+    """Angular bin (about ``centre``) of each point and which bins lie in runs of at least
+    :data:`HOLE_BINS` empty ones (circularly)."""
+    offset = points_xy - centre
+    index = np.minimum(((np.arctan2(offset[:, 1], offset[:, 0]) + np.pi) / (2.0 * np.pi) * bins).astype(int), bins - 1)
+    filled = np.zeros(bins, dtype=bool)
+    filled[index] = True
+    if filled.all() or not filled.any():
+        return index, ~filled
+    start = int(np.argmax(filled))  # runs are counted from a filled bin, so none wraps
+    rolled = np.roll(~filled, -start)
+    hole = np.zeros(bins, dtype=bool)
+    run = 0
+    for i in range(bins + 1):
+        if i < bins and rolled[i]:
+            run += 1
+            continue
+        if run >= HOLE_BINS:
+            hole[i - run : i] = True
+        run = 0
+    return index, np.roll(hole, start)
+
+
+def _fill_unseen(points, points_at, height, step):
+    """Add, for the angular bins a slab leaves unseen, the points of the nearest slab above
+    and the nearest below that see them, moved to ``height``."""
+    if len(points) < 8:
+        return points
+    centre = 0.5 * (points[:, :2].min(axis=0) + points[:, :2].max(axis=0))
+    _, hole = _empty_bins(points[:, :2], centre)
+    if not hole.any():
+        return points
+    lent = []
+    for direction in (+1.0, -1.0):
+        wanted = hole.copy()
+        for k in range(1, int(HOLE_REACH_MM / step) + 1):
+            other = points_at(height + direction * k * step)
+            if len(other) == 0:
+                break
+            index, _ = _empty_bins(other[:, :2], centre)
+            take = wanted[index]
+            if take.any():
+                lent.append(np.column_stack([other[take, :2], np.full(int(take.sum()), height)]))
+                wanted[index[take]] = False
+            if not wanted.any():
+                break
+    return np.vstack([points] + lent) if lent else points
+
+
+def _torso_points(slicer, levels, height, half):
     slab = slicer.slab(height, half)
     keep = np.ones(len(slab), dtype=bool)
     cut_walls = []

@@ -35,7 +35,7 @@ bench: deps
 	@for script in bench/*.py; do echo "== $$script"; $(PYTHON) $$script || exit 1; done
 
 # Every population and shared body, points and scanner mesh, through the whole run against its
-# ground truth: tables in $(OUT)/population/, docs/accuracy.md regenerated (takes about 20 min).
+# ground truth: tables in $(OUT)/population/, docs/accuracy.md regenerated (about 30 min).
 .PHONY: population
 population: deps
 	$(PYTHON) bench/population.py --doc --out $(OUT)/population

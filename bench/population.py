@@ -8,7 +8,7 @@ same function). Writes ``population.md``, ``population.csv`` and ``population.js
 ``--out`` and, with ``--doc``, ``docs/accuracy.md``.
 
     /usr/bin/python3 bench/population.py [--out DIR] [--only ID ...] [--jobs N] [--points-only]
-                                         [--timeout S] [--keep DIR] [--doc]
+                                         [--timeout S] [--keep DIR] [--doc] [--from JSON]
 
 ``make population`` runs every case and regenerates ``docs/accuracy.md``.
 """
@@ -143,7 +143,7 @@ def write_markdown(results, path, title="Population report", intro=()):
 
 def doc_intro(results, seconds):
     """The intro of docs/accuracy.md: how it is made, the tolerances and why."""
-    head = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True, text=True).stdout
+    stamp = results[0].get("run") or {} if results else {}
     lines = [
         "Every body of `../shared/bodies-population/` (24 simulated people and scanners) and "
         "`../shared/bodies/` (3), from its point file and, where it has one, its scanner mesh, through "
@@ -156,7 +156,7 @@ def doc_intro(results, seconds):
         "",
         f"Regenerate with `make population` (or `/usr/bin/python3 bench/population.py --doc`; "
         f"`--only ID`, `--jobs N`, `--points-only`; the tables also go to `out/population/`). "
-        f"This one: {datetime.date.today().isoformat()}, commit {head.strip() or '?'}, "
+        f"This one: {stamp.get('date', '?')}, commit {stamp.get('commit', '?')}, "
         f"{len(results)} cases in {seconds / 60:.0f} min. `tests/test_population.py` asserts every row.",
         "",
         "## Tolerances",
@@ -203,27 +203,18 @@ def main(argv=None):
     parser.add_argument("--points-only", action="store_true", help="skip the scanner meshes")
     parser.add_argument("--timeout", type=float, default=ps.DEFAULT_TIMEOUT_S, help="seconds per case")
     parser.add_argument("--keep", metavar="DIR", help="keep each run's pattern files in DIR/<case id>/")
+    parser.add_argument("--from", dest="saved", metavar="JSON",
+                        help="no run: write the tables (and with --doc the doc) from a saved population.json")
     parser.add_argument("--doc", action="store_true", help=f"write {DOC.relative_to(ROOT)} too")
     args = parser.parse_args(argv)
     if args.doc and (args.only or args.points_only):
         parser.error("--doc describes the whole population: not with --only or --points-only")
-    cases = select(ps.population_cases(), args.only, args.points_only)
-    if not cases:
-        sys.exit(f"population: no bodies in {ps.POPULATION_DIR} or {ps.BODIES_DIR}")
     os.makedirs(args.out, exist_ok=True)
-    started = time.perf_counter()
-    results = {}
-    with concurrent.futures.ThreadPoolExecutor(max(1, args.jobs)) as pool:
-        futures = {pool.submit(ps.evaluate_in_subprocess, case, args.timeout,
-                               os.path.join(args.keep, case["id"]) if args.keep else None): case for case in cases}
-        for future in concurrent.futures.as_completed(futures):
-            result = future.result()
-            results[result["id"]] = result
-            line = f"{result['id']:<34} {result['stage']:<9} {result.get('seconds', 0):5.0f} s  {ps.verdict(result)}"
-            line = line if len(line) < 140 else line[:137] + "..."
-            print(line + (f"\n{'':<34} {result['error']}" if result.get("error") else ""), flush=True)
-    ordered = [results[c["id"]] for c in cases]
-    seconds = time.perf_counter() - started
+    if args.saved:
+        ordered = json.loads(pathlib.Path(args.saved).read_text())
+        seconds = sum(r.get("seconds", 0.0) for r in ordered)
+    else:
+        ordered, seconds = run_cases(args)
     out = pathlib.Path(args.out)
     (out / "population.json").write_text(json.dumps(ordered, indent=1))
     write_csv(ordered, out / "population.csv")
@@ -233,6 +224,27 @@ def main(argv=None):
     print("\n".join(summary_lines(ordered)))
     print(f"tables in {out}/population.md, .csv, .json" + (f"; {DOC}" if args.doc else "")
           + f"; {seconds:.0f} s")
+
+
+def run_cases(args):
+    """Every selected case, ``--jobs`` at a time: (results in case order, seconds)."""
+    cases = select(ps.population_cases(), args.only, args.points_only)
+    if not cases:
+        sys.exit(f"population: no bodies in {ps.POPULATION_DIR} or {ps.BODIES_DIR}")
+    started = time.perf_counter()
+    commit = subprocess.run(["git", "describe", "--always", "--dirty"], cwd=ROOT, capture_output=True, text=True)
+    stamp = {"commit": commit.stdout.strip() or "?", "date": datetime.date.today().isoformat()}
+    results = {}
+    with concurrent.futures.ThreadPoolExecutor(max(1, args.jobs)) as pool:
+        futures = {pool.submit(ps.evaluate_in_subprocess, case, args.timeout,
+                               os.path.join(args.keep, case["id"]) if args.keep else None): case for case in cases}
+        for future in concurrent.futures.as_completed(futures):
+            result = dict(future.result(), run=stamp)
+            results[result["id"]] = result
+            line = f"{result['id']:<34} {result['stage']:<9} {result.get('seconds', 0):5.0f} s  {ps.verdict(result)}"
+            line = line if len(line) < 140 else line[:137] + "..."
+            print(line + (f"\n{'':<34} {result['error']}" if result.get("error") else ""), flush=True)
+    return [results[c["id"]] for c in cases], time.perf_counter() - started
 
 
 if __name__ == "__main__":

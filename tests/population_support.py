@@ -37,17 +37,20 @@ PYTHON = "/usr/bin/python3"
 #: 30-40 s on two cores).
 DEFAULT_TIMEOUT_S = 300.0
 
-#: The stages of one case, in order; ``done`` means every stage finished.
-STAGES = ("read", "measure", "landmarks", "run", "done")
+#: The stages of one case, in order (load: ``load_body``, reading the file, cleaning it and
+#: finding its levels; measure; landmarks: ``build_torso_model``; run: ``run_pipeline``);
+#: ``done`` means every stage finished.
+STAGES = ("load", "measure", "landmarks", "run", "done")
 
 # --- tolerances: one table for the tests and the docs -------------------------------------
 
 #: Measurement tolerances, mm, with why.
 TOLERANCE_MM = {
-    "stature": (10.0, "issue 11; the top of the head is not sampled, so stature is an estimate"),
-    "level": (10.0, "crotch and armpit heights: exact definitions in the meta (section topology)"),
+    "stature": (10.0, "exact in the meta; the scanner does not see the top of the head, so ours is an estimate"),
+    "level": (10.0, "exact in the meta (section topology, to 0.1 mm); a level sets every girth below it"),
     "girth": (9.0, "ISO 20685-1's maximum allowable error for large girths"),
-    "median_girth": (4.0, "median |error| per girth over the population (ISO 20685 mean-error spirit)"),
+    "median_girth": (4.0, "the median of the absolute errors of each girth over the "
+                     "population: no bias hides inside the 9 mm"),
     "seam": (1.0, "the two flat sides of a seam must sew without easing"),
 }
 
@@ -193,7 +196,7 @@ def evaluate_case(case, out_dir=None, schemes="all", progress=None):
     progress : callable(dict), optional
         Called with the result so far after each stage.
     """
-    result = dict(case, stage="read", error=None, error_at=None, seconds=0.0, stage_seconds={}, truth=None,
+    result = dict(case, stage="load", error=None, error_at=None, seconds=0.0, stage_seconds={}, truth=None,
                   measured={}, errors_mm={}, landmarks={}, levels={}, schemes={})
     started = time.perf_counter()
     stage_started = [started]
@@ -297,7 +300,10 @@ def evaluate_in_subprocess(case, timeout=DEFAULT_TIMEOUT_S, out_dir=None):
             os.killpg(child.pid, 9)  # the worker and the scheme processes it forked
             _, stderr = child.communicate()
             problem = f"timed out after {timeout:.0f} s"
-        result = json.loads(path.read_text()) if path.is_file() else dict(case, stage="read", schemes={})
+        except BaseException:  # interrupted: take the worker down too
+            os.killpg(child.pid, 9)
+            raise
+        result = json.loads(path.read_text()) if path.is_file() else dict(case, stage="load", schemes={})
         result.update({k: case[k] for k in ("id", "body", "kind", "group")})
         if problem and not result.get("error"):
             tail = [line for line in (stderr or "").splitlines() if line.strip()][-1:]
@@ -322,8 +328,10 @@ ORDER_CHECKS = {
     and v["armpit"]["right"][0] < v["shoulder"]["right"][0],
     "SNP above SP": lambda p, v, m: p["SNP"][2] > p["SP"][2],
     "SP lateral of SNP lateral of the centre": lambda p, v, m: p["SP"][0] > p["SNP"][0] > 0.0,
-    "SNP > SP > SXP > BP > FWP in height": lambda p, v, m: p["SNP"][2] > p["SP"][2] > p["SXP"][2] > p["BP"][2]
-    > p["FWP"][2],
+    "SNP > SP > SXP in height": lambda p, v, m: p["SNP"][2] > p["SP"][2] > p["SXP"][2],
+    # the bust level lies at most at the armpit level - 3 mm (the meta's definition, ours too);
+    # on men it is often right there, so BP may be above the armpit landmark SXP
+    "BP between the waist and the armpit level": lambda p, v, m: p["FWP"][2] < p["BP"][2] < m["armpit_height"],
     "BP in front of the side and back waist points": lambda p, v, m: p["BP"][1] > p["SWP"][1] > p["BWP"][1],
     "FNP in front of BNP": lambda p, v, m: p["FNP"][1] > p["BNP"][1],
     "FWP in front of BWP": lambda p, v, m: p["FWP"][1] > p["BWP"][1],
@@ -353,7 +361,7 @@ def checks(result):
     if landmarks:
         for name, (_, tol, _) in LANDMARK_TOLERANCE_MM.items():
             error = landmarks.get(name, {}).get("error_mm")
-            ok = error is not None and error <= tol
+            ok = error is not None and round(error, 1) <= tol  # at the 0.1 mm the tables show
             rows.append(("landmarks", name, ok, f"{name} {error if error is not None else math.nan:.1f} mm "
                                                 f"from the meta's point (<= {tol:g})"))
         points = {n: r["point"] for n, r in landmarks.items()}

@@ -40,7 +40,7 @@ _SPENT = [0.0]
 def result_of(case):
     if case["id"] not in _RESULTS:
         if _SPENT[0] > BUDGET_S:
-            return dict(case, stage="read", error=f"not run: the population tests' {BUDGET_S:.0f} s budget is spent",
+            return dict(case, stage="load", error=f"not run: the population tests' {BUDGET_S:.0f} s budget is spent",
                         schemes={})
         started = time.perf_counter()
         _RESULTS[case["id"]] = ps.evaluate_in_subprocess(case)
@@ -123,7 +123,7 @@ def test_checks_and_verdict_of_a_made_up_result():
     result = {"id": "x-points", "stage": "done", "error": None, "landmarks": landmarks, "measured": measured,
               "levels": {"armpit": {"right": [150, 0, 1250]}, "shoulder": {"right": [180, 0, 1350]}},
               "errors_mm": {"stature": 2.0, "crotch": 3.0, "armpit": -4.0, "bust": 1.0, "waist": -9.5, "hip": 0.0},
-              "schemes": {name: dict(scheme) for name in ps.SCHEMES}}
+              "schemes": {name: dict(scheme) for name in ps.SCHEMES}, "comparison_written": True}
     result["schemes"]["B"]["worst_seam_mm"] = 1.2
     assert ps.verdict(result) == "FAIL: waist, B seam"
     assert ps.failures(result, ["girths"]) == ["waist girth -9.5 mm (<= 9)"]

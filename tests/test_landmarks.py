@@ -89,20 +89,12 @@ def test_lines_start_and_end_at_their_landmarks(body_id):
                 assert q[0] > -0.5, name
 
 
-#: Lines through SXP move more: SXP is snapped to the bottom of the armhole curve, which
-#: lies between the armpit's section and the next one below (3-4 mm of SXP height between
-#: 10 and 8 mm spacing since the armpit is the silhouette's apex; issue 11, open).
-STABLE_PCT, STABLE_THROUGH_SXP_PCT = 1.0, 5.0
-
-
 def test_line_lengths_stable_under_section_spacing(body_id):
     coarse = model_of(body_id, 10.0).line_lengths()
     fine = model_of(body_id, 8.0).line_lengths()
-    through_sxp = {"SXP-SWP", "SP-SXP-front", "SP-SXP-back", "C2-D2", "B2-D4"}
     for name, length in coarse.items():
         change = abs(fine[name] - length) / length * 100.0
-        bound = STABLE_THROUGH_SXP_PCT if name in through_sxp else STABLE_PCT
-        assert change < bound, f"{body_id} {name}: {change:.2f} %"
+        assert change < 1.0, f"{body_id} {name}: {change:.2f} %"
 
 
 def test_armholes_go_round_the_arm(body_id):

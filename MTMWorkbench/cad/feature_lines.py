@@ -362,6 +362,8 @@ def place_landmarks(geometry, body, measurements, rules=None, given=None):
     waist = geometry.plane_curves(points["FWP"], np.array([0.0, 0.0, 1.0]), "waistline")
     samples = np.vstack([chain for chain, _ in _polylines(waist)])
     points["SWP"] = geometry.project(given.get("SWP", samples[np.argmax(samples[:, 0])]))[0]
+    if "SXP" not in given:
+        points["SXP"] = _flank_point(geometry, detected["points"]["SXP"][2])
     for key, rule in rules.get("construction", {}).items():
         produced = rule["snap"] if rule["rule"] == "snap" else [key]
         if all(name in given for name in produced if name):
@@ -375,6 +377,20 @@ def place_landmarks(geometry, body, measurements, rules=None, given=None):
     if unknown:
         raise GeometryError("landmarks", f"unknown landmark(s) {', '.join(sorted(unknown))}")
     return points
+
+
+#: The flank of the torso at a level: its points within this of the most lateral one, mm.
+FLANK_DEPTH_MM = 1.0
+
+
+def _flank_point(geometry, height):
+    """The middle of the torso's side at ``height``: on the armpit's section the arm cut
+    leaves a flat wall there, whose single most lateral sample would wander along it."""
+    level = geometry.plane_curves(np.array([0.0, 0.0, height]), np.array([0.0, 0.0, 1.0]), "SXP's level")
+    samples = np.vstack([chain for chain, _ in _polylines(level)])
+    flank = samples[samples[:, 0] >= samples[:, 0].max() - FLANK_DEPTH_MM]
+    middle = np.array([flank[:, 0].mean(), 0.5 * (flank[:, 1].min() + flank[:, 1].max()), height])
+    return geometry.project(middle)[0]
 
 
 def _level_crossings(curves, level):

@@ -169,7 +169,14 @@ def clean_and_orient(scan: RawScan, unit=None, up=None, front=None, notes=None):
     if len(body) < MIN_BODY_POINTS:
         raise ScanError(scan.source, "no body found: the points are scattered, not a surface")
     frame = detect_frame(body, source=scan.source, unit=unit, up=up, front=front)
-    return frame.points_to_body(body), frame, keep
+    body = frame.points_to_body(body)
+    # Stray points near the surface (flying pixels, small clusters) at the scan's own
+    # scale, so that outline extremes are the body's.
+    sampling = measure_sampling(body)
+    surface = outlier_mask(body, voxel=STRAY_VOXEL_SPACINGS * sampling.spacing, min_density=STRAY_DENSITY,
+                           largest_component=False)
+    keep[np.flatnonzero(keep)[~surface]] = False
+    return body[surface], frame, keep
 
 
 def prepare_body(scan: RawScan, unit=None, up=None, front=None) -> ScanPoints:
@@ -211,12 +218,7 @@ def body_from_points(points, frame, source, n_raw=None, warnings=()):
     levels have to be found again.
     """
     points = np.asarray(points, dtype=float)
-    sampling = measure_sampling(points)
-    # Stray points near the surface (flying pixels, small clusters) at the scan's own
-    # scale, so that outline extremes are the body's.
-    points = points[outlier_mask(points, voxel=STRAY_VOXEL_SPACINGS * sampling.spacing,
-                                 min_density=STRAY_DENSITY, largest_component=False)]
-    slicer = BodySlicer(points, sampling)
+    slicer = BodySlicer(points, measure_sampling(points))
     stature = estimate_stature(slicer.points)
     try:
         levels = find_levels(slicer, stature)
@@ -232,7 +234,7 @@ def body_from_points(points, frame, source, n_raw=None, warnings=()):
         n_outliers=n_raw - len(points),
         warnings=list(warnings),
         slicer=slicer,
-        sampling=sampling,
+        sampling=slicer.sampling,
     )
 
 

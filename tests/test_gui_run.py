@@ -44,8 +44,8 @@ def test_run_pipeline_command_writes_scheme_a_and_opens_its_model(tmp_path):
     folder = out / "run" / "A"
     assert state["folders"] == {"A": str(folder)}
     stages = state["stages"]
-    assert stages[:2] == ["scan", "torso"] and stages[-1] == "compare"
-    assert len(stages) > 3 and all(s.startswith("A: ") for s in stages[2:-1])
+    assert stages[:3] == ["scan", "torso", "diagnosis"] and stages[-1] == "compare"
+    assert len(stages) > 4 and all(s.startswith("A: ") for s in stages[3:-1])
     assert state["seam_allowances"] and set(state["seam_allowances"]) == {12.5}
     report = json.loads((folder / "report.json").read_text())
     assert report["scheme"] == "A" and len(report["pieces"]) == 2

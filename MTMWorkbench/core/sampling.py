@@ -85,8 +85,10 @@ def measure_sampling(points, probes=PROBES):
     if len(points) < PLANE_NEIGHBOURS + 1:
         return REFERENCE_SAMPLING
     tree = cKDTree(points)
+    # Probes picked in an order of the points themselves, so that the same cloud stored
+    # in another order (a reopened document) measures the same.
     step = max(1, len(points) // probes)
-    probe = points[::step]
+    probe = points[np.lexsort(points.T[::-1])[::step]]
     distances, neighbours = tree.query(probe, k=PLANE_NEIGHBOURS + 1)
     radius = np.median(distances[:, DENSITY_NEIGHBOURS])
     # k points in a disc of radius r: each covers pi r^2 / k of the surface.

@@ -52,18 +52,21 @@ def torso_slab(slicer, levels, height, half=None):
     in the front view, :attr:`BodyLevels.arm_cut`) is an arm or a hand. Above it the
     armscye plane through the armpit and the shoulder point (which contains the anterior
     direction) cuts the arm off. The slab is about one scan row thick
-    (:attr:`ScanSampling.slab_half`) unless ``half`` is given. Where a hole of the scan
-    leaves a stretch of the outline unseen, the nearest slabs above and below that see
-    it lend their points there (at this height).
+    (:attr:`ScanSampling.slab_half`) unless ``half`` is given. Above the armpits, where a
+    hole of the scan leaves a stretch of the outline unseen, the nearest slabs above and
+    below that see it lend their points there (at this height).
     """
     points = _torso_points(slicer, levels, height, half)
     armpit = levels.armpit_z
+    if height < armpit:
+        # Below the armpits a hole is bridged by the section's fit, as a tape bridges it;
+        # the flank just under the arm, which scanners rarely see, is narrower than the
+        # flank lower down that would lend its points.
+        return points
 
     def lender(other):
         # Never across the armpit: above it the arm is cut by a plane, below by the gap.
-        if (other - armpit) * (height - armpit) < 0:
-            return np.zeros((0, 3))
-        return _torso_points(slicer, levels, other, half)
+        return _torso_points(slicer, levels, other, half) if other >= armpit else np.zeros((0, 3))
 
     return _fill_unseen(points, lender, height, 2.0 * slicer.sampling.slab_half if half is None else 2.0 * half)
 
@@ -187,6 +190,25 @@ def _widest_unseen_degrees(ordered_xy, centre):
     return float(np.diff(np.append(angles, angles[0] + 360.0)).max())
 
 
+def _bridge_unseen(ordered_xy, centre, bins=SORT_BINS):
+    """Ordered outline points with every unseen stretch bridged: points at each empty
+    bin's angle, their radius interpolated linearly between the stretch's ends, so that
+    the fitted spline cannot swing out across a hole."""
+    offset = ordered_xy - centre
+    angle = np.arctan2(offset[:, 1], offset[:, 0])
+    radius = np.hypot(offset[:, 0], offset[:, 1])
+    step = 2.0 * np.pi / bins
+    wanted = -np.pi + (np.arange(bins) + 0.5) * step
+    seen = np.abs(((wanted[:, None] - angle[None, :] + np.pi) % (2.0 * np.pi)) - np.pi).min(axis=1) < 0.75 * step
+    if seen.all():
+        return ordered_xy
+    fill = wanted[~seen]
+    r = np.interp(fill, angle, radius, period=2.0 * np.pi)
+    merged_angle = np.concatenate([angle, fill])
+    merged = np.vstack([ordered_xy, centre + np.stack([r * np.cos(fill), r * np.sin(fill)], axis=1)])
+    return merged[np.argsort(merged_angle, kind="stable")]
+
+
 def _fit_closed_curve(ordered_xy, smoothing_mm):
     """Step 2: periodic cubic smoothing B-spline through ordered points; dense samples (D, 2)."""
     closed = np.vstack([ordered_xy, ordered_xy[:1]])
@@ -285,7 +307,7 @@ def process_section(points_xy, m=128, symmetrise=True, convex_hull=True, smoothi
     if unseen > MAX_UNSEEN_DEGREES:
         raise GeometryError("sections", f"too few points to close a section ({unseen:.0f} degrees of its outline "
                                         f"unseen, at most {MAX_UNSEEN_DEGREES:.0f})")
-    curve = _fit_closed_curve(ordered, smoothing_mm)
+    curve = _fit_closed_curve(_bridge_unseen(ordered, rough_centre), smoothing_mm)
     centre = _bounding_centre(curve)
     if symmetrise:
         centre = np.array([0.0, centre[1]])  # rays from the sagittal plane pair up k and M-k

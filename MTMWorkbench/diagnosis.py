@@ -142,13 +142,14 @@ def diagnose(path, unit=None, up=None, front=None, landmarks_file=None):
         d.points = np.asarray(scan.points, dtype=float)
 
     def clean():
-        from MTMWorkbench.core.body import clean_and_orient
+        from MTMWorkbench.core.body import clean_and_orient, surface_points
 
         scan = state["scan"]
         points, frame, keep = clean_and_orient(scan, unit=unit, up=up, front=front)
         state["frame"] = frame
         d.points, d.oriented = points, True
-        d.outliers = frame.points_to_body(np.asarray(scan.points, dtype=float)[~keep])
+        # ``keep`` also covers the points sampled on a mesh's faces, after the scan's own.
+        d.outliers = frame.points_to_body(surface_points(scan)[~keep])
         d.n_outliers = int((~keep).sum())
 
     def levels():

@@ -471,6 +471,20 @@ def section_heights(bottom, top, spacing, keys=()):
     return np.concatenate(heights)
 
 
+def _taper_above(points, centres, level):
+    """Above the shoulder points the torso only narrows towards the neck: a section
+    reaching out past the one below it, in any direction, stands on a hole of the scan
+    below it (the surface would fold over). Each is held within the one below, ray by
+    ray about its own centre, in place."""
+    above = np.flatnonzero(points[:, 0, 2] > level)
+    for i in above[above > 0]:
+        offset = points[i, :, :2] - centres[i, :2]
+        radius = np.linalg.norm(offset, axis=1)
+        below = np.linalg.norm(points[i - 1, :, :2] - centres[i - 1, :2], axis=1)
+        scale = np.minimum(1.0, below / np.maximum(radius, 1e-9))
+        points[i, :, :2] = centres[i, :2] + offset * scale[:, None]
+
+
 def build_sections(slicer, levels, frame, bottom, top, spacing=10.0, samples=128,
                    symmetrise=True, convex_hull=True, source="", keys=()):
     """Section stack of the torso between two levels.
@@ -508,6 +522,7 @@ def build_sections(slicer, levels, frame, bottom, top, spacing=10.0, samples=128
         points[i, :, :2] = xy
         points[i, :, 2] = h
         centres[i] = (centre[0], centre[1], h)
+    _taper_above(points, centres, max(p[2] for p in levels.shoulder.values()))
     return SectionStack(
         heights=heights,
         points=points,

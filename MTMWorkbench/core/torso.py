@@ -26,7 +26,7 @@ import numpy as np
 
 from MTMWorkbench.core.sampling import REFERENCE_SAMPLING, ScanSampling
 from MTMWorkbench.core.silhouette import PHASES, CoronalImage, empty_runs, track_gap
-from MTMWorkbench.errors import GeometryError
+from MTMWorkbench.errors import GeometryError, LevelsNotFound, give_hint
 
 SIDES = {"right": 1.0, "left": -1.0}
 
@@ -168,13 +168,13 @@ def find_crotch(slicer, stature):
     closures = _over_phases(lambda f: _leg_gap_closure(slicer.points, sampling.spacing, stature, f))
     if closures is None:
         raise GeometryError("torso", "no crotch found: no gap between the legs in the front view "
-                                     "(give crotch_z in a landmark file)")
+                                     + give_hint("CROTCH"))
     closure = float(np.median(closures))
     for height in np.arange(closure, closure + 0.1 * stature, 1.0):
         if _meets_pelvis_wall(slicer.slab(height), sampling.strip_half):
             return float(height)
     raise GeometryError("torso", f"no crotch found: the legs' gap closes at {closure:.0f} mm "
-                                 f"but no pelvis loop follows")
+                                 f"but no pelvis loop follows " + give_hint("CROTCH"))
 
 
 def _arm_gap(points, sign, cell, crotch_z, stature, phase):
@@ -213,7 +213,7 @@ def find_armpit(slicer, side, crotch_z, stature):
     gaps = _over_phases(lambda f: _arm_gap(slicer.points, sign, cell, crotch_z, stature, f))
     if gaps is None:
         raise GeometryError("torso", f"no {side} armpit found: no gap between the {side} arm and the torso "
-                                     f"in the front view (give SXP in a landmark file)")
+                                     f"in the front view " + give_hint("SXP"))
     tops, xs = [], []
     for trail, image in gaps:
         row, a, b = trail[-1]
@@ -243,18 +243,21 @@ def find_shoulder_and_neck(slicer, side, armpit, stature, step=2.0):
     """Shoulder point and side neck point of one side, and the neck's narrowest level.
 
     The coronal upper outline is traced as the lateral extent w(z) of each slab above the
-    armpit (in the A-pose the arm's top edge, then the shoulder, then the neck). Its slope
-    angle is about 45-60 degrees on the arm, 15-30 on the shoulder and near 90 on the
-    neck; each corner is where the angle crosses the mean of the two neighbouring ones.
+    armpit, the wider of the two sides' (in the A-pose the arm's top edge, then the
+    shoulder, then the neck). Its slope angle is about 45-60 degrees on the arm, 15-30 on
+    the shoulder and near 90 on the neck; each corner is where the angle crosses the mean
+    of the two neighbouring ones.
     """
     sign = SIDES[side]
     heights = np.arange(armpit[2] + 10.0, 0.95 * stature, step)
+    # Both sides' outlines, the wider at each level: a hole in the scan narrows one side's
+    # outline, never widens it (stray points are gone), and the torso is symmetrised.
     extent = np.full(len(heights), np.nan)
     for i, h in enumerate(heights):
-        lateral = slicer.slab(h)[:, 0] * sign
-        lateral = lateral[lateral > 0]
-        if len(lateral) >= 5:
-            extent[i] = np.percentile(lateral, 99.0)
+        x = slicer.slab(h)[:, 0]
+        for lateral in (x[x > 0], -x[x < 0]):
+            if len(lateral) >= 5:
+                extent[i] = np.fmax(extent[i], np.percentile(lateral, 99.0))
     valid = np.isfinite(extent)
     extent = np.interp(heights, heights[valid], extent[valid])
     extent = _smooth(extent, 5)
@@ -266,7 +269,7 @@ def find_shoulder_and_neck(slicer, side, armpit, stature, step=2.0):
             neck_index = i
             break
     if neck_index is None:
-        raise GeometryError("torso", f"no neck found above the {side} shoulder")
+        raise GeometryError("torso", f"no neck found above the {side} shoulder " + give_hint("SP", "SNP"))
     angle = np.degrees(np.arctan2(step, -np.gradient(extent)))  # 90 = vertical outline
     arm_angle = float(np.median(angle[: int(60.0 / step)]))
     flattest = int(np.argmin(angle[: neck_index]))
@@ -291,47 +294,133 @@ def find_shoulder_and_neck(slicer, side, armpit, stature, step=2.0):
         h = heights[index]
         slab = slicer.slab(h, half=2.0)
         lateral = slab[:, 0] * sign
-        rim = slab[lateral > extent[index] - 6.0]
-        y = float(np.median(rim[:, 1])) if len(rim) else 0.0
+        # This side's own rim (its outline may lie inside the wider side's).
+        own = lateral[lateral > 0]
+        edge = min(extent[index], np.percentile(own, 99.0)) if len(own) >= 5 else extent[index]
+        rim = slab[lateral > edge - 6.0]
+        # The middle of the rim from front to back: scanners see one side of a shoulder's
+        # top better than the other, which pulls a median that way.
+        y = float(np.mean(np.percentile(rim[:, 1], [10.0, 90.0]))) if len(rim) else 0.0
         return np.array([sign * extent[index], y, h])
 
     return outline_point(sp_index), outline_point(snp_index), float(heights[neck_index])
 
 
-def find_levels(points, stature=None):
+#: The landmarks that give body preparation's levels by hand (the subject's right; the
+#: left side takes their mirror): the crotch (only its height is used), the armpit, the
+#: shoulder point and the side neck point.
+LEVEL_LANDMARKS = ("CROTCH", "SXP", "SP", "SNP")
+
+#: What each level's search needs found first.
+_NEEDS = {"SXP": "CROTCH", "SP": "SXP", "SNP": "SXP"}
+
+#: A given armpit, shoulder or side neck point this close to the one found (in the coronal
+#: |x|-z plane) is the found one written back: the landmark file holds the surface's
+#: landmarks, which lie a few millimetres from the levels' points, mm.
+LEVEL_MATCH_MM = 3.0
+
+#: The SP landmark lies on the armhole, the torso surface's curve this far inside the
+#: arm's cut (``offset_mm`` of the rules' SP+SXP plane, ``schemes/feature_lines.json``):
+#: the cut for a given SP passes this far outside it, mm.
+GIVEN_SP_INSIDE_CUT_MM = 5.0
+
+
+def find_levels(points, stature=None, given=None):
     """Crotch, armpits, shoulder and side neck points of a cleaned body-frame scan.
 
     Parameters
     ----------
-    points : ndarray, shape (n, 3)
+    points : ndarray, shape (n, 3) or BodySlicer
         Body-frame points (mm, floor at z = 0), outliers removed.
+    stature : float, optional
+    given : dict name -> ndarray (3,), optional
+        Landmarks set by the user (body frame, the subject's right; other names are
+        ignored): ``CROTCH``'s height is the crotch level, ``SXP`` the armpit, ``SP`` the
+        shoulder point and ``SNP`` the side neck point, each in place of the search (the
+        left side takes the mirror). Below a given armpit the arm cut is the arm gap's
+        middle where the gap can be followed, else the vertical at the armpit's |x|.
+        A given SP is the landmark on the armhole: the arm's cut above the armpit passes
+        :data:`GIVEN_SP_INSIDE_CUT_MM` outside it. A given point within
+        :data:`LEVEL_MATCH_MM` of the found one is taken as the found one, so a landmark
+        file written by the ``landmarks`` command gives back the levels it was found with.
 
     Returns
     -------
     BodyLevels
+
+    Raises
+    ------
+    LevelsNotFound
+        A level neither found nor given, or levels that contradict each other: the first
+        problem met; its ``found`` and ``missing`` say what was decided and what was not.
     """
     slicer = points if isinstance(points, BodySlicer) else BodySlicer(points)
     if stature is None:
         stature = slicer.top
-    crotch = find_crotch(slicer, stature)
+    given = {name: np.asarray(given[name], dtype=float) for name in LEVEL_LANDMARKS if name in (given or {})}
+    missing, problems = {}, []
+
+    def undecided(names, exc):
+        for name in names:
+            missing.setdefault(name, exc.problem)
+        problems.append(exc.problem)
+
+    crotch = float(given["CROTCH"][2]) if "CROTCH" in given else None
+    if crotch is None:
+        try:
+            crotch = find_crotch(slicer, stature)
+        except GeometryError as exc:
+            undecided(["CROTCH"], exc)
     armpit, arm_cut, shoulder, side_neck, neck_levels = {}, {}, {}, {}, []
-    for side in SIDES:
-        armpit[side], arm_cut[side] = find_armpit(slicer, side, crotch, stature)
-        sp, snp, neck_z = find_shoulder_and_neck(slicer, side, armpit[side], stature)
-        shoulder[side], side_neck[side] = sp, snp
-        neck_levels.append(neck_z)
+    for side in SIDES if crotch is not None else ():
+        try:
+            armpit[side], arm_cut[side] = _armpit_of(slicer, side, crotch, stature, given)
+        except GeometryError as exc:
+            undecided(["SXP"], exc)
+            continue
+        try:
+            sp, snp, neck_z = find_shoulder_and_neck(slicer, side, armpit[side], stature)
+            neck_levels.append(neck_z)
+        except GeometryError as exc:
+            if "SP" not in given or "SNP" not in given:
+                undecided([n for n in ("SP", "SNP") if n not in given], exc)
+                continue
+            sp = snp = None
+        shoulder[side] = _given_or_found(_cut_top(given["SP"], armpit[side]) if "SP" in given else None, sp, side)
+        side_neck[side] = _given_or_found(given.get("SNP"), snp, side)
     # The torso is made symmetric about the sagittal plane (its sections are), so are its
     # points: each is the mean of its two sides' findings, which also halves what a hole
     # or a bump on one side of the scan does to it.
     for points in (armpit, shoulder, side_neck):
-        mean = 0.5 * (points["right"] + points["left"] * np.array([-1.0, 1.0, 1.0]))
-        points["right"], points["left"] = mean, mean * np.array([-1.0, 1.0, 1.0])
-    for side in SIDES:
-        check_order(side, armpit[side], shoulder[side], side_neck[side])
+        if len(points) == len(SIDES):
+            mean = 0.5 * (points["right"] + points["left"] * np.array([-1.0, 1.0, 1.0]))
+            points["right"], points["left"] = mean, mean * np.array([-1.0, 1.0, 1.0])
+    found = {"CROTCH": np.array([0.0, 0.0, crotch])} if crotch is not None else {}
+    for name, points in (("SXP", armpit), ("SP", shoulder), ("SNP", side_neck)):
+        if name in missing:
+            continue
+        if len(points) == len(SIDES):
+            found[name] = points["right"].copy()
+        else:
+            missing[name] = f"not searched: needs {_NEEDS[name]}"
+    if missing:
+        raise LevelsNotFound("torso", problems[0], found=found, missing=missing)
+    try:
+        for side in SIDES:
+            check_order(side, armpit[side], shoulder[side], side_neck[side])
+    except GeometryError as exc:
+        names = getattr(exc, "landmarks", ("SXP", "SP", "SNP"))
+        raise LevelsNotFound("torso", exc.problem, found={k: v for k, v in found.items() if k not in names},
+                             missing={n: exc.problem for n in names}) from None
+    if crotch >= armpit["right"][2]:
+        problem = (f"the crotch ({crotch:.0f} mm) is not below the armpits ({armpit['right'][2]:.0f} mm) "
+                   + give_hint("CROTCH", "SXP", verb="give or correct"))
+        raise LevelsNotFound("torso", problem, found={"SP": found["SP"], "SNP": found["SNP"]},
+                             missing={"CROTCH": problem, "SXP": problem})
     # Sections stop on the neck column: above both side neck points (so that the
     # neckline through FNP, SNP and BNP lies on the surface) and below the narrowest neck.
     snp_top = max(p[2] for p in side_neck.values())
-    neck_top = min(snp_top + 15.0, min(neck_levels))
+    neck_top = min([snp_top + 15.0] + neck_levels)
     return BodyLevels(
         stature=float(stature),
         crotch_z=crotch,
@@ -339,19 +428,77 @@ def find_levels(points, stature=None):
         shoulder=shoulder,
         side_neck=side_neck,
         neck_top_z=float(max(neck_top, snp_top)),
+        notes=[f"{name} given in a landmark file" for name in given],
         arm_cut=arm_cut,
     )
+
+
+def _on_side(point, side):
+    """A right-side landmark (or its mirror) on ``side``."""
+    return np.array([SIDES[side] * abs(point[0]), point[1], point[2]])
+
+
+def _cut_top(sp, armpit, inside=GIVEN_SP_INSIDE_CUT_MM):
+    """The shoulder point of the arm's cut for a given SP landmark, on the subject's right.
+
+    The cut is the plane through the armpit and the shoulder point containing +Y, a line
+    A-S in the coronal (|x|, z) plane; the landmark P lies ``inside`` mm inside it. S is P
+    moved ``inside`` mm along the line's outward normal n, with n . (P - A) = -inside.
+    """
+    p, a = np.array([abs(sp[0]), sp[2]]), np.array([abs(armpit[0]), armpit[2]])
+    w = p - a
+    d = float(np.linalg.norm(w))
+    if d <= inside:
+        return np.array([abs(sp[0]), sp[1], sp[2]])
+    along = w / d
+    across = np.array([along[1], -along[0]]) * (1.0 if along[1] >= 0 else -1.0)  # lateral
+    sin_phi = -inside / d
+    normal = np.sqrt(1.0 - sin_phi**2) * across + sin_phi * along
+    top = p + inside * normal
+    return np.array([top[0], sp[1], top[1]])
+
+
+def _given_or_found(given, found, side):
+    """A level's point on ``side``: the given one (right side), unless it is the found one."""
+    if given is None:
+        return found
+    point = _on_side(given, side)
+    if found is not None and np.hypot(abs(point[0]) - abs(found[0]), point[2] - found[2]) <= LEVEL_MATCH_MM:
+        return found
+    return point
+
+
+def _armpit_of(slicer, side, crotch_z, stature, given):
+    """Armpit and arm cut of one side: found, or the given SXP with the arm gap's middle
+    below it (an empty cut, the vertical at the armpit's |x|, where no gap is found)."""
+    if "SXP" not in given:
+        return find_armpit(slicer, side, crotch_z, stature)
+    try:
+        found, cut = find_armpit(slicer, side, crotch_z, stature)
+    except GeometryError:
+        return _on_side(given["SXP"], side), np.empty((0, 2))
+    point = _given_or_found(given["SXP"], found, side)
+    if point is found:
+        return found, cut
+    return point, np.vstack([cut[cut[:, 0] < point[2]], [[point[2], abs(point[0])]]])
 
 
 def check_order(side, armpit, shoulder, side_neck):
     """Levels and points that contradict each other stop the run, naming both."""
     sign = SIDES[side]
     if armpit[2] >= shoulder[2]:
-        raise GeometryError("torso", f"the {side} armpit ({armpit[2]:.0f} mm) is not below the {side} shoulder "
-                                     f"point ({shoulder[2]:.0f} mm)")
+        raise _contradiction(f"the {side} armpit ({armpit[2]:.0f} mm) is not below the {side} shoulder "
+                             f"point ({shoulder[2]:.0f} mm)", "SXP", "SP")
     if armpit[0] * sign >= shoulder[0] * sign:
-        raise GeometryError("torso", f"the {side} armpit (|x| {abs(armpit[0]):.0f} mm) lies outside the {side} "
-                                     f"shoulder point (|x| {abs(shoulder[0]):.0f} mm)")
+        raise _contradiction(f"the {side} armpit (|x| {abs(armpit[0]):.0f} mm) lies outside the {side} "
+                             f"shoulder point (|x| {abs(shoulder[0]):.0f} mm)", "SXP", "SP")
     if side_neck[2] <= shoulder[2]:
-        raise GeometryError("torso", f"the {side} side neck point ({side_neck[2]:.0f} mm) is not above the {side} "
-                                     f"shoulder point ({shoulder[2]:.0f} mm)")
+        raise _contradiction(f"the {side} side neck point ({side_neck[2]:.0f} mm) is not above the {side} "
+                             f"shoulder point ({shoulder[2]:.0f} mm)", "SNP", "SP")
+
+
+def _contradiction(problem, *names):
+    """The error of two levels that contradict each other; ``landmarks`` names them."""
+    error = GeometryError("torso", f"{problem} " + give_hint(*names, verb="give or correct"))
+    error.landmarks = names
+    return error

@@ -56,22 +56,28 @@ TOLERANCE_MM = {
 
 #: Per landmark: the meta's name, the tolerance (3-D distance, mm; 20 at most) and why.
 LANDMARK_TOLERANCE_MM = {
-    "SNP": ("side_neck_point_right", 15.0,
-            "meta: mid-angle corner of the neck/shoulder outline, +-10 mm; ours is a corner of the same outline"),
+    "SNP": ("side_neck_point_right", 20.0,
+            "meta: mid-angle corner of the neck/shoulder outline, +-10 mm; ours is a corner of the "
+            "silhouette, whose neck side the trapezius fills out"),
     "SP": ("shoulder_point_right", 20.0,
            "meta: approximate acromion (shoulder/arm corner), +-20 mm"),
     "FNP": ("front_neck_point", 20.0,
-            "meta: suprasternal notch from the clavicle joints, +-15 mm; ours on the neck-base outline"),
+            "meta: suprasternal notch from the clavicle joints, +-15 mm; ours 20 mm below SP (the hull "
+            "bridges the notch)"),
     "BNP": ("back_neck_point", 20.0,
             "meta: cervicale from the neck joint height, +-15 mm; the back neck has no sharp feature"),
     "SXP": ("armpit_right", 20.0,
-            "meta: midpoint of the arm-torso gap where the arm joins; ours lies on the armhole, "
-            "half a gap inside"),
-    "BP": ("bust_point_right", 15.0,
-           "meta: most anterior point of the bust section; the same rule at our bust level"),
-    "FWP": ("waist_front", 10.0, "meta: waist section at x = 0, front; the same rule at our waist level"),
-    "BWP": ("waist_back", 10.0, "meta: waist section at x = 0, back; the same rule at our waist level"),
-    "SWP": ("waist_side_right", 10.0, "meta: widest point of the waist section; the same rule"),
+            "meta: midpoint of the arm-torso gap where the arm joins; ours is the middle of the torso's "
+            "side on the armpit's section"),
+    "BP": ("bust_point_right", 20.0,
+           "meta: most anterior point of the bust section; the same rule at our bust level, whose girth "
+           "is flat over centimetres"),
+    "FWP": ("waist_front", 15.0, "meta: waist section at x = 0, front; the same rule at our waist level "
+            "(a flat minimum: +-10 mm of level)"),
+    "BWP": ("waist_back", 15.0, "meta: waist section at x = 0, back; the same rule at our waist level "
+            "(a flat minimum: +-10 mm of level)"),
+    "SWP": ("waist_side_right", 15.0, "meta: widest point of the waist section; the same rule at our waist "
+            "level (a flat minimum: +-10 mm of level)"),
 }
 
 GIRTHS = ("bust", "waist", "hip")

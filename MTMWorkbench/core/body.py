@@ -10,8 +10,8 @@ from MTMWorkbench.core.outliers import outlier_mask
 from MTMWorkbench.core.sampling import ScanSampling, measure_sampling
 from MTMWorkbench.core.scan import RawScan
 from MTMWorkbench.core.surface_sampling import sample_faces
-from MTMWorkbench.core.torso import BodyLevels, BodySlicer, find_levels
-from MTMWorkbench.errors import GeometryError, ScanError
+from MTMWorkbench.core.torso import LEVEL_LANDMARKS, BodyLevels, BodySlicer, find_levels
+from MTMWorkbench.errors import GeometryError, LevelsNotFound, ScanError
 
 #: Fewest body points that can describe a torso.
 MIN_BODY_POINTS = 2000
@@ -46,6 +46,8 @@ class ScanPoints:
     slicer : BodySlicer
     sampling : ScanSampling
         The scan's measured point spacing and noise.
+    given : dict name -> ndarray (3,)
+        The landmarks the levels were given by (body frame; see `find_levels`).
     """
 
     points: np.ndarray
@@ -57,6 +59,7 @@ class ScanPoints:
     warnings: List[str] = field(default_factory=list)
     slicer: BodySlicer = field(default=None, repr=False)
     sampling: ScanSampling = None
+    given: dict = field(default_factory=dict)
 
     @property
     def stature(self):
@@ -179,7 +182,7 @@ def clean_and_orient(scan: RawScan, unit=None, up=None, front=None, notes=None):
     return body[surface], frame, keep
 
 
-def prepare_body(scan: RawScan, unit=None, up=None, front=None) -> ScanPoints:
+def prepare_body(scan: RawScan, unit=None, up=None, front=None, given=None, landmarks_file=None) -> ScanPoints:
     """Clean a raw scan, find its body frame and its levels.
 
     A mesh's faces are sampled into points first (see `surface_points`).
@@ -190,6 +193,13 @@ def prepare_body(scan: RawScan, unit=None, up=None, front=None) -> ScanPoints:
     unit, up, front : str, optional
         Overrides of the detected unit (``mm``, ``cm``, ``m``, ``inch``), up axis and
         front axis (``+X`` ... ``-Z``).
+    given : dict name -> (3,), optional
+        Landmarks in the body frame giving levels by hand (``CROTCH``, ``SXP``, ``SP``,
+        ``SNP``; see `MTMWorkbench.core.torso.find_levels`); other names are kept for later
+        stages but do not change the levels.
+    landmarks_file : str, optional
+        A landmark file (mm, the scan's axes), read once the body frame is known; merged
+        under ``given``.
 
     Returns
     -------
@@ -200,28 +210,45 @@ def prepare_body(scan: RawScan, unit=None, up=None, front=None) -> ScanPoints:
     ------
     ScanError
         Empty scan or unreadable unit.
-    GeometryError
-        No torso in the scan (no crotch, armpits or neck found).
+    LevelsNotFound
+        No torso in the scan: a level (crotch, armpits, shoulder or side neck points)
+        neither found nor given, or levels that contradict each other.
+    MTMError
+        An unreadable landmark file.
     """
     warnings = list(scan.warnings)
     body, frame, keep = clean_and_orient(scan, unit, up, front, notes=warnings)
     n_outliers = int((~keep).sum())
     if n_outliers:
         warnings.append(f"removed {n_outliers} outlier point(s)")
-    return body_from_points(body, frame, scan.source, n_raw=len(keep), warnings=warnings)
+    if landmarks_file:
+        from MTMWorkbench.core.landmarks import read_landmarks
+
+        given = {**read_landmarks(landmarks_file, frame), **(given or {})}
+    return body_from_points(body, frame, scan.source, n_raw=len(keep), warnings=warnings, given=given)
 
 
-def body_from_points(points, frame, source, n_raw=None, warnings=()):
+def body_from_points(points, frame, source, n_raw=None, warnings=(), given=None):
     """A prepared body from points already cleaned and in the body frame.
 
     Used when the cleaned points are stored (e.g. in a FreeCAD document) and only the
-    levels have to be found again.
+    levels have to be found again. ``given``: landmarks (body frame) giving levels by
+    hand, see `prepare_body`.
+
+    Raises
+    ------
+    LevelsNotFound
+        Its ``frame`` is ``frame``, its ``found`` and ``missing`` those of `find_levels`.
     """
     points = np.asarray(points, dtype=float)
+    given = {name: np.asarray(p, dtype=float) for name, p in (given or {}).items()}
     slicer = BodySlicer(points, measure_sampling(points))
     stature = estimate_stature(slicer.points)
     try:
-        levels = find_levels(slicer, stature)
+        levels = find_levels(slicer, stature, given=given)
+    except LevelsNotFound as exc:
+        raise LevelsNotFound(source, f"no torso found ({exc.problem})", found=exc.found, missing=exc.missing,
+                             frame=frame) from None
     except GeometryError as exc:
         raise GeometryError(source, f"no torso found ({exc.problem})") from None
     n_raw = len(points) if n_raw is None else n_raw
@@ -235,10 +262,11 @@ def body_from_points(points, frame, source, n_raw=None, warnings=()):
         warnings=list(warnings),
         slicer=slicer,
         sampling=slicer.sampling,
+        given={name: p for name, p in given.items() if name in LEVEL_LANDMARKS},
     )
 
 
-def load_body(path, unit=None, up=None, front=None, format=None) -> ScanPoints:
+def load_body(path, unit=None, up=None, front=None, format=None, landmarks_file=None) -> ScanPoints:
     """Read a scan file and prepare its body: the first step of every script.
 
     Parameters
@@ -247,7 +275,12 @@ def load_body(path, unit=None, up=None, front=None, format=None) -> ScanPoints:
         VRML97 (.wrl, .wrl.gz), PLY, OBJ, STL or point list (.xyz, .asc, .txt).
     unit, up, front : str, optional
         Overrides, see :func:`prepare_body`.
+    landmarks_file : str, optional
+        Landmarks (mm, the scan's axes) whose CROTCH, SXP, SP and SNP give the levels
+        by hand (see :func:`prepare_body`); pass the same file to
+        ``build_torso_model(landmarks_file=...)`` for the surface landmarks.
     """
     from MTMWorkbench.core.readers import read_scan
 
-    return prepare_body(read_scan(path, format=format), unit=unit, up=up, front=front)
+    return prepare_body(read_scan(path, format=format), unit=unit, up=up, front=front,
+                        landmarks_file=landmarks_file)

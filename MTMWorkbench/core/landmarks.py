@@ -34,7 +34,7 @@ import json
 import numpy as np
 
 from MTMWorkbench.core.atomic import atomic_write
-from MTMWorkbench.errors import GeometryError, MTMError
+from MTMWorkbench.errors import GeometryError, MTMError, give_hint
 
 #: Every landmark the product knows, with a one-line meaning.
 LANDMARKS = {
@@ -57,6 +57,7 @@ LANDMARKS = {
     "B2": "back side-panel point on the armhole, halfway between BAP and SXP",
     "D2": "front side-panel point on the waistline, halfway between P2 and SWP",
     "D4": "back side-panel point on the waistline, halfway between P3 and SWP",
+    "CROTCH": "crotch point (only its height is used: the crotch level)",
 }
 
 #: Depth of the bust's front taken as its apex region, mm.
@@ -66,6 +67,16 @@ BUST_FRONT_MM = 2.0
 FNP_BELOW_SP_MM = 20.0
 
 FILE_FORMAT = "MTMWorkbench.Landmarks"
+
+#: Landmarks that only give a level of body preparation and are not placed on the surface.
+LEVEL_ONLY = ("CROTCH",)
+
+#: What a landmark file with missing landmarks tells its user to do.
+HOW_MISSING = ("add the missing landmarks as [x, y, z] in mm, scan axes, and pass this file back "
+               "with --landmarks")
+
+#: Keys of a landmark file that are not landmarks.
+FILE_KEYS = ("format", "units", "frame", "scan", "missing", "how")
 
 
 def mirror(point):
@@ -81,13 +92,46 @@ def _section_curve(body, height):
     return curve
 
 
-def detect_landmarks(body, measurements):
+def _bust_point(body, measurements):
+    bust = _section_curve(body, measurements.bust_height)
+    right = bust[bust[:, 0] > 10.0]
+    if len(right) == 0:
+        raise GeometryError("landmark BP", f"no torso section at the bust level {measurements.bust_height:.0f} mm "
+                                           + give_hint("BP"))
+    # The front of a scanned bust is flat to within the scan's noise over centimetres, so
+    # its single most anterior sample wanders along it: BP is the middle of that front.
+    front = right[right[:, 1] >= right[:, 1].max() - BUST_FRONT_MM]
+    return np.array([0.5 * (front[:, 0].min() + front[:, 0].max()), right[:, 1].max(), measurements.bust_height])
+
+
+def _blade_point(body):
+    levels = body.levels
+    blade = None
+    for h in np.linspace(levels.armpit["right"][2], levels.shoulder["right"][2] - 20.0, 6):
+        curve = _section_curve(body, h)
+        back = curve[(curve[:, 0] > 20.0) & (curve[:, 0] < 0.8 * levels.armpit["right"][0])]
+        if len(back) == 0:
+            continue
+        candidate = np.array([*back[np.argmin(back[:, 1])], h])
+        if blade is None or candidate[1] < blade[1]:
+            blade = candidate
+    if blade is None:
+        raise GeometryError("landmark SBP", "no back between the armpit and the shoulder levels " + give_hint("SBP"))
+    return blade
+
+
+def detect_landmarks(body, measurements, skip=(), missing=None):
     """Approximate landmarks of a prepared body, body-frame mm.
 
     Parameters
     ----------
     body : MTMWorkbench.core.body.ScanPoints
     measurements : MTMWorkbench.core.measurements.Measurements
+    skip : collection of str
+        Landmarks not to search (the user gives them).
+    missing : dict, optional
+        Where given, a landmark whose search fails is recorded here (name -> one-line
+        reason) and left out, instead of stopping.
 
     Returns
     -------
@@ -96,31 +140,22 @@ def detect_landmarks(body, measurements):
         surface); ``levels``: name -> height in mm for FNP, BNP and the waist (``FWP``).
     """
     levels = body.levels
-    bust = _section_curve(body, measurements.bust_height)
-    right = bust[bust[:, 0] > 10.0]
-    if len(right) == 0:
-        raise GeometryError("landmarks", f"BP: no torso section at the bust level {measurements.bust_height:.0f} mm "
-                                         f"(give BP in a landmark file)")
-    # The front of a scanned bust is flat to within the scan's noise over centimetres, so
-    # its single most anterior sample wanders along it: BP is the middle of that front.
-    front = right[right[:, 1] >= right[:, 1].max() - BUST_FRONT_MM]
-    bp = np.array([0.5 * (front[:, 0].min() + front[:, 0].max()), right[:, 1].max(), measurements.bust_height])
-    blade_levels = np.linspace(levels.armpit["right"][2], levels.shoulder["right"][2] - 20.0, 6)
-    blade = None
-    for h in blade_levels:
-        curve = _section_curve(body, h)
-        back = curve[(curve[:, 0] > 20.0) & (curve[:, 0] < 0.8 * levels.armpit["right"][0])]
-        candidate = np.array([*back[np.argmin(back[:, 1])], h])
-        if blade is None or candidate[1] < blade[1]:
-            blade = candidate
+    points = {
+        "SNP": levels.side_neck["right"].copy(),
+        "SP": levels.shoulder["right"].copy(),
+        "SXP": levels.armpit["right"].copy(),
+    }
+    for name, search in (("BP", lambda: _bust_point(body, measurements)), ("SBP", lambda: _blade_point(body))):
+        if name in skip:
+            continue
+        try:
+            points[name] = search()
+        except GeometryError as exc:
+            if missing is None:
+                raise
+            missing[name] = exc.problem
     return {
-        "points": {
-            "SNP": levels.side_neck["right"].copy(),
-            "SP": levels.shoulder["right"].copy(),
-            "SXP": levels.armpit["right"].copy(),
-            "BP": bp,
-            "SBP": blade,
-        },
+        "points": points,
         "levels": {
             "FNP": float(levels.shoulder["right"][2] - FNP_BELOW_SP_MM),
             "BNP": float(levels.side_neck["right"][2]),
@@ -129,12 +164,19 @@ def detect_landmarks(body, measurements):
     }
 
 
-def write_landmarks(path, landmarks, frame, source=""):
-    """Write landmarks (body-frame mm) as JSON: name -> [x, y, z] in the scan's axes, mm."""
-    points = {name: np.round(frame.points_to_file_axes_mm(np.asarray(p)[None])[0], 3).tolist()
+def write_landmarks(path, landmarks, frame, source="", missing=None):
+    """Write landmarks (body-frame mm) as JSON: name -> [x, y, z] in the scan's axes, mm.
+
+    ``missing`` (name -> one-line reason) lists what could not be found (``{}``: nothing);
+    where it lists any, the file says how to give them (``how``).
+    """
+    points = {name: np.round(frame.points_to_file_axes_mm(np.asarray(p, dtype=float)[None])[0], 3).tolist()
               for name, p in landmarks.items()}
     data = {"format": FILE_FORMAT, "units": "mm", "frame": "scan axes, unit converted to mm",
             "scan": source, "landmarks": points}
+    data["missing"] = dict(missing or {})
+    if missing:
+        data["how"] = HOW_MISSING
     with atomic_write(path, "w") as handle:
         json.dump(data, handle, indent=1)
 
@@ -158,7 +200,7 @@ def read_landmarks(path, frame):
         raise MTMError(path, "landmarks must be a JSON object of name: [x, y, z]")
     result = {}
     for name, value in entries.items():
-        if name in ("format", "units", "frame", "scan"):
+        if name in FILE_KEYS:
             continue
         if name not in LANDMARKS:
             raise MTMError(path, f"unknown landmark {name!r} (known: {', '.join(LANDMARKS)})")

@@ -17,8 +17,8 @@ import os
 import numpy as np
 from scipy.spatial import cKDTree
 
-from MTMWorkbench.core.landmarks import LANDMARKS, detect_landmarks, mirror
-from MTMWorkbench.errors import GeometryError
+from MTMWorkbench.core.landmarks import LANDMARKS, LEVEL_ONLY, detect_landmarks, mirror
+from MTMWorkbench.errors import GeometryError, give_hint
 
 LINES_FILE = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "schemes",
                           "feature_lines.json")
@@ -330,7 +330,7 @@ def _length_at(shape, point, spacing=0.5):
     return best[1]
 
 
-def place_landmarks(geometry, body, measurements, rules=None, given=None):
+def place_landmarks(geometry, body, measurements, rules=None, given=None, partial=False):
     """All landmarks, exactly on the torso surface (body-frame mm).
 
     Parameters
@@ -341,42 +341,111 @@ def place_landmarks(geometry, body, measurements, rules=None, given=None):
         The feature-line rules (default: ``schemes/feature_lines.json``).
     given : dict name -> ndarray (3,), optional
         Landmarks set by the user (body frame); they override detection and are only
-        projected onto the surface.
+        projected onto the surface (``CROTCH`` sets a level only and is not placed).
+    partial : bool
+        Carry on past a landmark whose rule fails or whose inputs are missing, leaving it
+        out: then ``(points, missing)`` is returned, ``missing`` name -> one-line reason.
 
     Returns
     -------
     dict name -> ndarray (3,)
         Includes ``SNP_L``, the mirror of SNP, used by the neckline planes.
+
+    Raises
+    ------
+    GeometryError
+        (Without ``partial``) a rule that fails, naming the landmark and how to give it.
     """
     rules = rules or load_line_rules()
     given = dict(given or {})
-    detected = detect_landmarks(body, measurements)
-    points = {}
-    for name, approx in detected["points"].items():
-        points[name] = geometry.project(given.get(name, approx))[0]
-    levels = detected["levels"]
-    for name, side in (("FNP", "front"), ("BNP", "back"), ("FWP", "front"), ("BWP", "back")):
-        height = given[name][2] if name in given else levels.get(name, levels["FWP"])
-        points[name] = geometry.centre_point(side, height)[0]
-    # The side waist point: the most lateral point of the waistline.
-    waist = geometry.plane_curves(points["FWP"], np.array([0.0, 0.0, 1.0]), "waistline")
-    samples = np.vstack([chain for chain, _ in _polylines(waist)])
-    points["SWP"] = geometry.project(given.get("SWP", samples[np.argmax(samples[:, 0])]))[0]
-    if "SXP" not in given:
-        points["SXP"] = _flank_point(geometry, detected["points"]["SXP"][2])
-    for key, rule in rules.get("construction", {}).items():
-        produced = rule["snap"] if rule["rule"] == "snap" else [key]
-        if all(name in given for name in produced if name):
-            for name in produced:
-                if name:
-                    points[name] = geometry.project(given[name])[0]
-            continue
-        _construct(geometry, key, rule, points, rules)
-    points["SNP_L"] = mirror(points["SNP"])
     unknown = set(given) - set(LANDMARKS)
     if unknown:
         raise GeometryError("landmarks", f"unknown landmark(s) {', '.join(sorted(unknown))}")
-    return points
+    given = {name: p for name, p in given.items() if name not in LEVEL_ONLY}
+    missing = {}
+
+    def attempt(names, make):
+        """``make()``; a GeometryError names how to give ``names`` and is raised, or with
+        ``partial`` recorded for each of them. True where it worked."""
+        try:
+            make()
+            return True
+        except GeometryError as exc:
+            problem = exc.problem if "in a landmark file" in exc.problem else f"{exc.problem} {give_hint(*names)}"
+            where = exc.where
+            if not where.startswith("landmark "):  # name the landmark, keep what failed
+                where, problem = f"landmark {'+'.join(names)}", (
+                    problem if exc.where == "landmarks" else f"{exc.where}: {problem}")
+            if not partial:
+                raise GeometryError(where, problem) from None
+            for name in names:
+                points.pop(name, None)
+                missing[name] = problem
+            return False
+
+    def needing(names, inputs):
+        """True if every input is there; else (partial only) ``names`` are missing for want of them."""
+        lacking = [n for n in sorted(inputs) if n not in points]
+        for name in names if lacking else ():
+            points.pop(name, None)
+            missing[name] = f"not built: needs {', '.join(lacking)}"
+        return not lacking
+
+    detected = detect_landmarks(body, measurements, skip=given, missing=missing if partial else None)
+    points = {}
+    for name in ("SNP", "SP", "SXP", "BP", "SBP"):
+        if name in given or name in detected["points"]:
+            points[name] = geometry.project(given.get(name, detected["points"].get(name)))[0]
+    levels = detected["levels"]
+    for name, side in (("FNP", "front"), ("BNP", "back"), ("FWP", "front"), ("BWP", "back")):
+        height = given[name][2] if name in given else levels.get(name, levels["FWP"])
+        attempt([name], lambda: points.__setitem__(name, geometry.centre_point(side, height)[0]))
+    if "SWP" in given:
+        points["SWP"] = geometry.project(given["SWP"])[0]
+    elif needing(["SWP"], ["FWP"]):
+        attempt(["SWP"], lambda: points.__setitem__("SWP", _side_waist_point(geometry, points["FWP"])))
+    if "SXP" not in given:
+        attempt(["SXP"], lambda: points.__setitem__("SXP", _flank_point(geometry, detected["points"]["SXP"][2])))
+    for key, rule in rules.get("construction", {}).items():
+        produced = [name for name in (rule["snap"] if rule["rule"] == "snap" else [key]) if name]
+        if all(name in given for name in produced):
+            for name in produced:
+                points[name] = geometry.project(given[name])[0]
+            continue
+        if partial and not needing(produced, rule_landmarks(rule, rules)):
+            continue
+        attempt(produced, lambda: _construct(geometry, key, rule, points, rules))
+    if "SNP" in points:
+        points["SNP_L"] = mirror(points["SNP"])
+    return (points, missing) if partial else points
+
+
+def _side_waist_point(geometry, front_waist_point):
+    """The most lateral point of the waistline."""
+    waist = geometry.plane_curves(front_waist_point, np.array([0.0, 0.0, 1.0]), "waistline")
+    samples = np.vstack([chain for chain, _ in _polylines(waist)])
+    return geometry.project(samples[np.argmax(samples[:, 0])])[0]
+
+
+def rule_landmarks(rule, rules=None):
+    """The landmarks a line or construction rule needs (``SNP_L`` counts as SNP)."""
+    names = set()
+    through = rule.get("plane", {}).get("through", [])
+    names.update([through] if isinstance(through, str) else through)
+    for key in ("between", "snap"):
+        names.update(rule.get(key, []))
+    for key in ("level", "x_of", "from", "to"):
+        if key in rule:
+            names.add(rule[key])
+    if rule.get("via") not in (None, "front", "back", "shortest"):
+        names.add(rule["via"])
+    for segment in rule.get("segments", []):
+        names |= rule_landmarks(segment, rules)
+    if "line" in rule and rules is not None:
+        line = next((r for r in rules["lines"] if r["name"] == rule["line"]), None)
+        if line is not None:
+            names |= rule_landmarks(line, rules)
+    return {"SNP" if name == "SNP_L" else name for name in names}
 
 
 #: The flank of the torso at a level: its points within this of the most lateral one, mm.
@@ -435,7 +504,7 @@ def _construct(geometry, key, rule, points, rules):
                     if q[0] > 0 and sign * (q[1] - low[1]) > 0 and np.linalg.norm(q - low) < reach]
             if not near:
                 raise GeometryError(what, f"its plane does not pass between {rule['between'][0]} and "
-                                          f"{rule['between'][1]} (give {key} in a landmark file)")
+                                          f"{rule['between'][1]} " + give_hint(key))
             candidates = [min(near, key=lambda q: abs(q[2] - level))]
         points[key] = geometry.project(max(candidates, key=lambda c: sign * c[1]))[0]
     elif kind == "along":
@@ -469,7 +538,27 @@ def _construct(geometry, key, rule, points, rules):
         raise GeometryError(what, f"unknown construction rule {kind!r}")
 
 
-def all_feature_lines(geometry, points, rules=None):
-    """name -> edge/wire for every line of the rules."""
+def all_feature_lines(geometry, points, rules=None, partial=False):
+    """name -> edge/wire for every line of the rules.
+
+    A line that cannot be built is an error naming it and the landmarks to correct; with
+    ``partial`` it is left out and ``(lines, missing)`` returned, ``missing``
+    ``"line <name>"`` -> one-line reason (``not built: needs SXP`` where a landmark is
+    missing).
+    """
     rules = rules or load_line_rules()
-    return {rule["name"]: feature_line(geometry, rule, points) for rule in rules["lines"]}
+    lines, missing = {}, {}
+    for rule in rules["lines"]:
+        needs = sorted(rule_landmarks(rule, rules))
+        lacking = [n for n in needs if n not in points]
+        if partial and lacking:
+            missing[f"line {rule['name']}"] = f"not built: needs {', '.join(lacking)}"
+            continue
+        try:
+            lines[rule["name"]] = feature_line(geometry, rule, points)
+        except GeometryError as exc:
+            problem = f"{exc.problem} " + give_hint(*needs, verb="give or correct")
+            if not partial:
+                raise GeometryError(exc.where, problem) from None
+            missing[f"line {rule['name']}"] = f"{exc.where}: {problem}"
+    return (lines, missing) if partial else lines

@@ -7,7 +7,7 @@ from MTMWorkbench.errors import MTMError
 
 
 def import_scan(path, doc=None, unit=None, up=None, front=None, spacing=10.0, samples=128,
-                symmetrise=True, convex_hull=True):
+                symmetrise=True, convex_hull=True, landmarks_file=None):
     """Read a scan, add its Scan points and a parametric Torso sections object to ``doc``.
 
     Everything that can fail on bad input (reading, cleaning, finding the torso) happens
@@ -20,6 +20,9 @@ def import_scan(path, doc=None, unit=None, up=None, front=None, spacing=10.0, sa
         Scan file (VRML97, PLY, OBJ, STL, XYZ/ASC/TXT).
     doc : FreeCAD.Document, optional
         Target document; a new one if None.
+    landmarks_file : str, optional
+        Landmarks (mm, the scan's axes) whose CROTCH, SXP, SP and SNP give the body's
+        levels by hand (kept with the Scan points); pass it to `add_torso_model` too.
 
     Returns
     -------
@@ -27,7 +30,7 @@ def import_scan(path, doc=None, unit=None, up=None, front=None, spacing=10.0, sa
     """
     import FreeCAD
 
-    body = load_body(path, unit=unit, up=up, front=front)
+    body = load_body(path, unit=unit, up=up, front=front, landmarks_file=landmarks_file)
     if doc is None:
         doc = FreeCAD.newDocument("BodyScan")
     before = {o.Name for o in doc.Objects}
@@ -59,9 +62,10 @@ def add_torso_model(doc, sections_obj, landmarks_file=None, side="right"):
     from MTMWorkbench.cad.landmark_objects import make_feature_lines, make_landmarks
     from MTMWorkbench.cad.scan_points import body_of
     from MTMWorkbench.cad.torso_surface import make_torso_surface
-    from MTMWorkbench.core.landmarks import read_landmarks
+    from MTMWorkbench.core.landmarks import LEVEL_ONLY, read_landmarks
 
-    given = read_landmarks(landmarks_file, body_of(sections_obj.Scan).frame) if landmarks_file else None
+    given = read_landmarks(landmarks_file, body_of(sections_obj.Scan).frame) if landmarks_file else {}
+    given = {name: p for name, p in given.items() if name not in LEVEL_ONLY}  # levels: the Scan points
     before = {o.Name for o in doc.Objects}
     try:
         surface = make_torso_surface(doc, sections_obj, side=side)

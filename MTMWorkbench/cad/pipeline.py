@@ -116,7 +116,8 @@ def run_pipeline(scan, out, schemes="all", landmarks_file=None, seam_allowance=D
     schemes : str or list
         ``"all"``, ``"A,B"``, a list of names or scheme files.
     landmarks_file : str, optional
-        JSON landmarks (mm, the scan's axes) overriding the detected ones.
+        JSON landmarks (mm, the scan's axes) overriding the detected ones: its CROTCH,
+        SXP, SP and SNP give the body's levels, all of them the surface landmarks.
     seam_allowance : float
         mm around the net line; 0 gives the net prototype.
     h : float
@@ -151,7 +152,7 @@ def run_pipeline(scan, out, schemes="all", landmarks_file=None, seam_allowance=D
     doc = FreeCAD.newDocument("MTMRun", hidden=True)  # no tab flashing up in the GUI
     try:
         stages.start("scan", f"reading {os.path.basename(scan)} and cutting its torso sections")
-        points_obj, sections = import_scan(scan, doc, unit=unit, up=up, front=front)
+        points_obj, sections = import_scan(scan, doc, unit=unit, up=up, front=front, landmarks_file=landmarks_file)
         stages.start("torso", "skinning the torso surface; landmarks and feature lines")
         surface_obj, landmarks_obj, line_objs = add_torso_model(doc, sections, landmarks_file=landmarks_file)
         model = _model_of(surface_obj, landmarks_obj, line_objs, landmarks_file)

@@ -35,12 +35,16 @@ def make_scan_points(doc, body, name="ScanPoints"):
     obj.addProperty("App::PropertyInteger", "RawPoints", "Scan", "Points in the file")
     obj.addProperty("App::PropertyInteger", "OutliersRemoved", "Scan", "Points removed as outliers")
     obj.addProperty("App::PropertyStringList", "Warnings", "Scan", "What the reader had to repair")
+    obj.addProperty("App::PropertyMap", "GivenLevels", "Scan",
+                    "Landmarks that gave the body's levels by hand (CROTCH, SXP, SP, SNP): name -> 'x y z' "
+                    "(mm, body frame)")
     obj.SourceFile = body.source
     obj.FrameJson = json.dumps(body.frame.to_dict())
     obj.RawPoints = body.n_raw
     obj.OutliersRemoved = body.n_outliers
     obj.Warnings = list(body.warnings)
-    for prop in ("FrameJson", "RawPoints", "OutliersRemoved", "Warnings"):
+    obj.GivenLevels = {name: " ".join(repr(float(c)) for c in p) for name, p in getattr(body, "given", {}).items()}
+    for prop in ("FrameJson", "RawPoints", "OutliersRemoved", "Warnings", "GivenLevels"):
         obj.setEditorMode(prop, 1)  # read-only
     attach_icon(obj, "ScanPoints.svg", PointSize=1.0, ShapeColor=(0.75, 0.75, 0.78), Transparency=60)
     _BODY_CACHE[_key(obj)] = body
@@ -48,7 +52,12 @@ def make_scan_points(doc, body, name="ScanPoints"):
 
 
 def _key(obj):
-    return (obj.Document.Name, obj.Name, obj.FrameJson, len(obj.Points.Points))
+    return (obj.Document.Name, obj.Name, obj.FrameJson, len(obj.Points.Points), tuple(sorted(_given(obj).items())))
+
+
+def _given(obj):
+    """The Scan points' given levels, name -> 'x y z' (documents made before they were kept have none)."""
+    return dict(getattr(obj, "GivenLevels", None) or {})
 
 
 def body_of(obj):
@@ -59,6 +68,7 @@ def body_of(obj):
         if len(points) == 0:
             raise GeometryError(obj.Label, "the scan points object holds no points")
         frame = BodyFrame.from_dict(json.loads(obj.FrameJson))
+        given = {name: np.array([float(c) for c in text.split()]) for name, text in _given(obj).items()}
         _BODY_CACHE[key] = body_from_points(points, frame, obj.SourceFile or obj.Label,
-                                            n_raw=obj.RawPoints, warnings=list(obj.Warnings))
+                                            n_raw=obj.RawPoints, warnings=list(obj.Warnings), given=given)
     return _BODY_CACHE[key]

@@ -17,7 +17,7 @@ ensure_freecad()  # Part must be importable before the geometry modules use it
 from MTMWorkbench.cad.feature_lines import (  # noqa: E402
     TorsoGeometry, all_feature_lines, load_line_rules, place_landmarks)
 from MTMWorkbench.cad.torso_surface import half_torso_face, skin_sections
-from MTMWorkbench.core.landmarks import LANDMARKS, read_landmarks
+from MTMWorkbench.core.landmarks import LANDMARKS, LEVEL_ONLY, read_landmarks
 from MTMWorkbench.core.measurements import measure
 from MTMWorkbench.core.sections import torso_sections
 from MTMWorkbench.errors import GeometryError
@@ -39,6 +39,10 @@ class TorsoModel:
     lines : dict name -> Part.Edge or Part.Wire
     given : dict
         The landmarks the user set (they override detection).
+    missing : dict
+        With ``build_torso_model(partial=True)``: name -> one-line reason for each
+        landmark that could not be placed and ``"line <name>"`` for each line that could
+        not be built; empty when everything was.
     """
 
     body: object
@@ -50,6 +54,7 @@ class TorsoModel:
     landmarks: Dict[str, np.ndarray]
     lines: Dict[str, object]
     given: Dict[str, np.ndarray] = field(default_factory=dict)
+    missing: Dict[str, str] = field(default_factory=dict)
 
     def line_lengths(self):
         return {name: float(shape.Length) for name, shape in self.lines.items()}
@@ -61,7 +66,8 @@ class TorsoModel:
                 if name in LANDMARKS}
 
 
-def build_torso_model(body, spacing=10.0, samples=128, landmarks=None, landmarks_file=None, rules=None):
+def build_torso_model(body, spacing=10.0, samples=128, landmarks=None, landmarks_file=None, rules=None,
+                      partial=False):
     """Sections, surface, landmarks and lines of a prepared body.
 
     Parameters
@@ -74,10 +80,19 @@ def build_torso_model(body, spacing=10.0, samples=128, landmarks=None, landmarks
         JSON landmarks in the scan's axes (mm); merged under ``landmarks``.
     rules : dict, optional
         Feature-line rules (default ``schemes/feature_lines.json``).
+    partial : bool
+        Carry on past landmarks and lines that cannot be made: they are left out and
+        listed in the model's ``missing`` (see `place_landmarks`).
 
     Returns
     -------
     TorsoModel
+
+    Raises
+    ------
+    GeometryError
+        A landmark given off the surface; (without ``partial``) a landmark or line that
+        cannot be made, naming it and how to give it by hand.
     """
     given = {}
     if landmarks_file:
@@ -88,14 +103,22 @@ def build_torso_model(body, spacing=10.0, samples=128, landmarks=None, landmarks
     surface = skin_sections(stack.points, stack.heights)
     geometry = TorsoGeometry(surface)
     for name, point in given.items():
+        if name in LEVEL_ONLY:
+            continue  # a level (the crotch), not a point of the torso surface
         on_surface, _ = geometry.project(point)
         if np.linalg.norm(on_surface - point) > 30.0:
             where = landmarks_file or "landmarks"
             raise GeometryError(where, f"landmark {name} lies {np.linalg.norm(on_surface - point):.0f} mm "
                                        f"off the torso surface (outside the body?)")
     rules = rules or load_line_rules()
-    points = place_landmarks(geometry, body, measured, rules=rules, given=given)
-    lines = all_feature_lines(geometry, points, rules=rules)
+    missing = {}
+    if partial:
+        points, missing = place_landmarks(geometry, body, measured, rules=rules, given=given, partial=True)
+        lines, missing_lines = all_feature_lines(geometry, points, rules=rules, partial=True)
+        missing.update(missing_lines)
+    else:
+        points = place_landmarks(geometry, body, measured, rules=rules, given=given)
+        lines = all_feature_lines(geometry, points, rules=rules)
     return TorsoModel(body=body, measurements=measured, stack=stack, surface=surface,
                       half_face=half_torso_face(surface), geometry=geometry, landmarks=points,
-                      lines=lines, given=given)
+                      lines=lines, given=given, missing=missing)

@@ -154,13 +154,15 @@ def diagnose(path, unit=None, up=None, front=None, landmarks_file=None):
 
     def levels():
         from MTMWorkbench.core.body import body_from_points
+        from MTMWorkbench.core.landmarks import read_landmarks
 
         scan = state["scan"]
+        state["given"] = read_landmarks(landmarks_file, state["frame"]) if landmarks_file else {}
         try:
             body = body_from_points(d.points, state["frame"], scan.source, n_raw=scan.n_points,
-                                    warnings=scan.warnings)
+                                    warnings=scan.warnings, given=state["given"])
         except MTMError:
-            d.levels = _partial_levels(d.points)
+            d.levels = _partial_levels(d.points, state["given"])
             raise
         d.body, d.points, d.levels = body, body.points, body.levels
         missing = _missing_levels(body.levels)
@@ -217,12 +219,12 @@ def diagnosis_of(body, stack=None, landmarks=None):
                      passed=passed)
 
 
-def _partial_levels(points):
+def _partial_levels(points, given=None):
     """What ``find_levels`` returns on points where the prepared body failed (None when it raises)."""
     from MTMWorkbench.core.torso import find_levels
 
     try:
-        return find_levels(points)
+        return find_levels(points, given=given)
     except Exception:  # noqa: BLE001 - partial results are a bonus
         return None
 

@@ -38,9 +38,10 @@ def measure_scan(path, unit=None, up=None, front=None, landmarks_file=None, with
 
     With landmarks (the default), ``landmarks`` maps each landmark to [x, y, z] in mm in
     the scan's own axes (unit converted only) and ``lines`` each feature line to its
-    length in mm.
+    length in mm. ``landmarks_file`` gives landmarks by hand: its CROTCH, SXP, SP and SNP
+    the body's levels, all of them the surface landmarks.
     """
-    body = load_body(path, unit=unit, up=up, front=front)
+    body = load_body(path, unit=unit, up=up, front=front, landmarks_file=landmarks_file)
     result = measure(body).to_dict()
     if with_landmarks:
         from MTMWorkbench.cad.torso_model import build_torso_model

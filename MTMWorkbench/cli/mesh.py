@@ -61,7 +61,7 @@ def mesh_scan(scan, out, h=10.0, size="curvature", overrides=None, scheme=None, 
         _, _, cut = scheme_pieces(scan, scheme, landmarks_file, **(overrides or {}))
         pieces = {name: piece["face"] for name, piece in cut.items()}
     else:
-        body = load_body(scan, **(overrides or {}))
+        body = load_body(scan, landmarks_file=landmarks_file, **(overrides or {}))
         stack = torso_sections(body)
         pieces = {"half-torso": half_torso_face(skin_sections(stack.points, stack.heights))}
     meshes = mesh_faces(list(pieces.values()), h=h, names=list(pieces),

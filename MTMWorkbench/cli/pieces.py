@@ -22,7 +22,7 @@ def scheme_pieces(path, scheme="A", landmarks_file=None, unit=None, up=None, fro
     from MTMWorkbench.cad.torso_model import build_torso_model
 
     scheme_data = load_scheme(scheme)
-    body = load_body(path, unit=unit, up=up, front=front)
+    body = load_body(path, unit=unit, up=up, front=front, landmarks_file=landmarks_file)
     model = build_torso_model(body, landmarks_file=landmarks_file)
     return model, scheme_data, build_pieces(model, scheme_data)
 

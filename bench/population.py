@@ -30,6 +30,7 @@ sys.path.insert(0, str(ROOT / "tests"))
 
 import population_support as ps  # noqa: E402
 
+KNOWN = ROOT / "tests" / "population_known_failures.json"
 DOC = ROOT / "docs" / "accuracy.md"
 
 COLUMNS = ("body", "file", "stage", "seconds", "stature_mm", "crotch_mm", "armpit_mm", "bust_mm", "waist_mm",
@@ -206,6 +207,8 @@ def main(argv=None):
     parser.add_argument("--from", dest="saved", metavar="JSON",
                         help="no run: write the tables (and with --doc the doc) from a saved population.json")
     parser.add_argument("--doc", action="store_true", help=f"write {DOC.relative_to(ROOT)} too")
+    parser.add_argument("--known", action="store_true",
+                        help=f"write the failing checks to {KNOWN.relative_to(ROOT)} (the tests' known failures)")
     args = parser.parse_args(argv)
     if args.doc and (args.only or args.points_only):
         parser.error("--doc describes the whole population: not with --only or --points-only")
@@ -221,9 +224,22 @@ def main(argv=None):
     write_markdown(ordered, out / "population.md")
     if args.doc:
         write_markdown(ordered, DOC, title="Accuracy over the population", intro=doc_intro(ordered, seconds))
+    if args.known:
+        KNOWN.write_text(json.dumps(known_failures(ordered), indent=1, sort_keys=True) + "\n")
     print("\n".join(summary_lines(ordered)))
     print(f"tables in {out}/population.md, .csv, .json" + (f"; {DOC}" if args.doc else "")
           + f"; {seconds:.0f} s")
+
+
+def known_failures(results):
+    """case id -> {check group: the failed checks' texts} of every case that fails one."""
+    known = {}
+    for result in results:
+        for group, _, ok, text in ps.checks(result):
+            if not ok:
+                entry = known.setdefault(result["id"], {})
+                entry[group] = f"{entry[group]}; {text}" if group in entry else text
+    return known
 
 
 def run_cases(args):

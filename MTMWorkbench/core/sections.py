@@ -451,19 +451,18 @@ def section_heights(bottom, top, spacing, keys=()):
     ``keys`` are levels that must be sections themselves (the armpits and the shoulder
     points, where the section shape changes fastest): the surface then does not depend
     on where the regular levels happen to fall, so feature lines stay put when the
-    spacing changes.
+    spacing changes. Of two keys closer than half the spacing the one named first stays
+    (whatever the spacing, so the same key is a section at every spacing).
     """
     if not spacing > 0:
         raise GeometryError("sections", f"section spacing must be positive, not {spacing}")
     if top <= bottom:
         raise GeometryError("sections", f"no torso between {bottom:.0f} and {top:.0f} mm")
-    breaks = [bottom] + sorted(k for k in keys if bottom + spacing / 2 < k < top - spacing / 2) + [top]
-    merged = [breaks[0]]
-    for level in breaks[1:]:
-        if level - merged[-1] >= spacing / 2 or level == top:
-            merged.append(level)
-    if len(merged) > 2 and merged[-1] - merged[-2] < spacing / 2:
-        merged.pop(-2)
+    kept = []
+    for key in keys:
+        if bottom + spacing / 2 < key < top - spacing / 2 and all(abs(key - k) >= spacing / 2 for k in kept):
+            kept.append(key)
+    merged = [bottom] + sorted(kept) + [top]
     heights = [np.array([merged[0]])]
     for low, high in zip(merged[:-1], merged[1:]):
         count = max(1, int(round((high - low) / spacing)))
@@ -503,13 +502,14 @@ def build_sections(slicer, levels, frame, bottom, top, spacing=10.0, samples=128
         Samples per section (M), even.
     keys : sequence of float
         Extra levels that must be sections (e.g. the waist and bust levels); the armpits
-        and shoulder points always are.
+        and shoulder points always are, and win over an extra level closer than half the
+        spacing.
 
     Returns
     -------
     SectionStack
     """
-    keys = list(keys) + [p[2] for p in levels.armpit.values()] + [p[2] for p in levels.shoulder.values()]
+    keys = [p[2] for p in levels.armpit.values()] + [p[2] for p in levels.shoulder.values()] + list(keys)
     heights = section_heights(bottom, top, spacing, keys)
     points = np.empty((len(heights), samples, 3))
     centres = np.empty((len(heights), 3))

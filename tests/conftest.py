@@ -51,14 +51,14 @@ def sample_body():
     return prepared_body(SAMPLE)
 
 
-#: The population run (tests/test_population.py, 35 scans through the whole run) is opt-in
-#: until every body passes: ``make population`` or ``MTM_POPULATION=1``.
-RUN_POPULATION = os.environ.get("MTM_POPULATION") == "1"
+#: The population run (tests/test_population.py: 36 scans through the whole run, about 25
+#: minutes) is part of the suite; ``MTM_POPULATION=0`` leaves it out of a quick local run.
+RUN_POPULATION = os.environ.get("MTM_POPULATION") != "0"
 
 
 def pytest_collection_modifyitems(config, items):
     if not RUN_POPULATION:
-        skip_population = pytest.mark.skip(reason="population run is opt-in: make population (MTM_POPULATION=1)")
+        skip_population = pytest.mark.skip(reason="population run left out (MTM_POPULATION=0)")
         for item in items:
             if item.fspath.basename == "test_population.py" and "made_up" not in item.name:
                 item.add_marker(skip_population)

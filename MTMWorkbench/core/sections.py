@@ -82,7 +82,8 @@ def _empty_bins(points_xy, centre, bins=SORT_BINS):
     """Angular bin (about ``centre``) of each point and which bins lie in runs of at least
     :data:`HOLE_BINS` empty ones (circularly)."""
     offset = points_xy - centre
-    index = np.minimum(((np.arctan2(offset[:, 1], offset[:, 0]) + np.pi) / (2.0 * np.pi) * bins).astype(int), bins - 1)
+    angle = np.arctan2(offset[:, 1], offset[:, 0])
+    index = np.minimum(((angle + np.pi) / (2.0 * np.pi) * bins).astype(int), bins - 1)
     filled = np.zeros(bins, dtype=bool)
     filled[index] = True
     if filled.all() or not filled.any():

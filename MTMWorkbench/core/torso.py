@@ -24,7 +24,7 @@ from typing import Dict, List
 
 import numpy as np
 
-from MTMWorkbench.core.sampling import REFERENCE_SAMPLING, ScanSampling
+from MTMWorkbench.core.sampling import REFERENCE_SAMPLING
 from MTMWorkbench.core.silhouette import PHASES, CoronalImage, empty_runs, track_gap
 from MTMWorkbench.errors import GeometryError, LevelsNotFound, give_hint
 

@@ -11,16 +11,15 @@ pytestmark = [pytest.mark.freecad, pytest.mark.skipif(not freecad_available(), r
 
 #: Detected landmark vs the meta's approximate reference: max 3-D distance, mm. The meta
 #: gives +-10 (SNP), +-20 (SP), +-15 (FNP, BNP) for its own estimates; our rules add their
-#: own spread (see docs/landmarks.md), measured on the three shared bodies.
+#: own spread (see docs/landmarks.md). The population's bounds (tests/population_support.py)
+#: are 20 mm and 15 mm at the waist; the shared bodies keep within 18 and 10.
 TOLERANCE_MM = {
     "SNP": ("side_neck_point_right", 20.0),
-    "SP": ("shoulder_point_right", 25.0),
-    "FNP": ("front_neck_point", 25.0),
-    "BNP": ("back_neck_point", 50.0),  # weakest rule: f02 (rounded upper back) is 47 mm off
-    "SXP": ("armpit_right", 30.0),  # the reference floats in the arm gap; ours is on the armhole
-    # f01: the bust girth's maximum is flat over 30 mm and the level found lies 14 mm above
-    # the reference's, which moves BP along the flat front (issue 11, open).
-    "BP": ("bust_point_right", 35.0),
+    "SP": ("shoulder_point_right", 20.0),
+    "FNP": ("front_neck_point", 20.0),
+    "BNP": ("back_neck_point", 20.0),
+    "SXP": ("armpit_right", 20.0),
+    "BP": ("bust_point_right", 20.0),
     "FWP": ("waist_front", 10.0),
     "BWP": ("waist_back", 10.0),
     "SWP": ("waist_side_right", 10.0),

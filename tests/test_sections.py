@@ -135,3 +135,39 @@ def test_stack_json_round_trip(stack, tmp_path):
     assert np.array_equal(again.heights, stack.heights)
     assert np.allclose(again.frame.to_body, stack.frame.to_body)
     assert again.levels.armpit["left"] == pytest.approx(stack.levels.armpit["left"])
+
+
+def test_a_section_above_the_shoulders_is_held_inside_the_one_below_along_its_own_rays():
+    from MTMWorkbench.core.sections import _taper_above
+
+    angles = np.linspace(-np.pi, np.pi, 64, endpoint=False)
+    ring = np.stack([np.cos(angles), np.sin(angles)], axis=1)
+    below = 50.0 * ring
+    # The upper section's centre sits 15 mm forward (a bump in front) and it reaches out
+    # past the one below only at its front; its back lies inside and must not move.
+    centre = np.array([0.0, 15.0])
+    upper = centre + 45.0 * ring
+    points = np.stack([np.column_stack([below, np.full(64, 100.0)]), np.column_stack([upper, np.full(64, 110.0)])])
+    centres = np.array([[0.0, 0.0, 100.0], [0.0, 15.0, 110.0]])
+    kept = points.copy()
+    _taper_above(kept, centres, level=105.0)
+    radius = np.linalg.norm(kept[1, :, :2], axis=1)
+    assert radius.max() <= 50.0 + 1e-6  # inside the circle below (its polygon, to 0.2 %)
+    outside = np.linalg.norm(upper, axis=1) > 50.0
+    assert outside.any() and not outside.all()
+    assert np.allclose(kept[1, ~outside, :2], upper[~outside])  # the back is where it was
+    direction = upper - centre
+    moved = kept[1, :, :2] - centre
+    cross = direction[:, 0] * moved[:, 1] - direction[:, 1] * moved[:, 0]
+    assert np.abs(cross).max() < 1e-9  # each sample stayed on its own ray
+    assert np.allclose(kept[0], points[0])
+
+
+def test_ray_exits_measure_the_distance_to_a_polygon_edge():
+    from MTMWorkbench.core.sections import _ray_exits
+
+    square = np.array([[-1.0, -1.0], [1.0, -1.0], [1.0, 1.0], [-1.0, 1.0]])
+    rays = np.array([[1.0, 0.0], [0.0, 1.0], [np.sqrt(0.5), np.sqrt(0.5)]])
+    assert _ray_exits(np.zeros(2), rays, square) == pytest.approx([1.0, 1.0, np.sqrt(2.0)])
+    assert _ray_exits(np.array([0.5, 0.0]), rays, square) == pytest.approx([0.5, 1.0, np.sqrt(0.5)])
+    assert np.isinf(_ray_exits(np.array([5.0, 0.0]), rays, square)).all()

@@ -405,7 +405,7 @@ def place_landmarks(geometry, body, measurements, rules=None, given=None, partia
     elif needing(["SWP"], ["FWP"]):
         attempt(["SWP"], lambda: points.__setitem__("SWP", _side_waist_point(geometry, points["FWP"])))
     if "SXP" not in given:
-        attempt(["SXP"], lambda: points.__setitem__("SXP", _flank_point(geometry, detected["points"]["SXP"][2])))
+        attempt(["SXP"], lambda: points.__setitem__("SXP", _armpit_surface_point(geometry, detected["points"]["SXP"])))
     for key, rule in rules.get("construction", {}).items():
         produced = [name for name in (rule["snap"] if rule["rule"] == "snap" else [key]) if name]
         if all(name in given for name in produced):
@@ -452,11 +452,24 @@ def rule_landmarks(rule, rules=None):
 FLANK_DEPTH_MM = 1.0
 
 
-def _flank_point(geometry, height):
-    """The middle of the torso's side at ``height``: on the armpit's section the arm cut
-    leaves a flat wall there, whose single most lateral sample would wander along it."""
+def _armpit_surface_point(geometry, armpit):
+    """SXP on the surface: the torso's side at the armpit's height and front-to-back place
+    (the surface's most lateral crossing of that place); where the level's curve never
+    reaches it, the middle of the torso's side there, whose single most lateral sample
+    would wander along the flat wall the arm cut leaves."""
+    height = float(armpit[2])
     level = geometry.plane_curves(np.array([0.0, 0.0, height]), np.array([0.0, 0.0, 1.0]), "SXP's level")
-    samples = np.vstack([chain for chain, _ in _polylines(level)])
+    chains = [chain for chain, _ in _polylines(level)]
+    crossings = []
+    for chain in chains:
+        offset = chain[:, 1] - armpit[1]
+        for i in np.flatnonzero(np.sign(offset[:-1]) * np.sign(offset[1:]) < 0):
+            t = offset[i] / (offset[i] - offset[i + 1])
+            crossings.append(chain[i] + t * (chain[i + 1] - chain[i]))
+    crossings = [p for p in crossings if p[0] > 0.0]
+    if crossings:
+        return geometry.project(max(crossings, key=lambda p: p[0]))[0]
+    samples = np.vstack(chains)
     flank = samples[samples[:, 0] >= samples[:, 0].max() - FLANK_DEPTH_MM]
     middle = np.array([flank[:, 0].mean(), 0.5 * (flank[:, 1].min() + flank[:, 1].max()), height])
     return geometry.project(middle)[0]

@@ -11,15 +11,19 @@ the construction points (P1, P2, P3) from the feature lines. Rules, in short (de
 ``docs/landmarks.md``):
 
 * SNP, SP: corners of the coronal silhouette (see :mod:`MTMWorkbench.core.torso`);
-* SXP: the armpit (where the arm loop joins the torso), then the lowest point of the
-  armhole curve;
+* SXP: the armpit (where the arm loop joins the torso), front to back under the middle of
+  the arm's inner quarter (the side of the arm that meets the torso);
 * FNP: centre front at the level of the sternoclavicular joints, taken 20 mm below the
   shoulder points (the clavicles rise gently towards the acromion);
 * BNP: centre back at the side neck points' level (the neck base runs level from SNP
-  round the back to the cervicale);
+  round the back to the cervicale), but no higher than the cervicale height expected for
+  the stature: soft tissue over the neck base hides the vertebra and lifts the surface's
+  neck corner above it;
 * FWP, BWP, SWP: the waistline (the natural waist level of the measurements) at the
   centre front, centre back and its most lateral point;
-* BP: the most anterior point of the right bust at the bust level (before the hull);
+* BP: the most anterior point of the right bust at its most prominent level near the bust
+  level (before the hull): a bust's fullest girth often holds within a millimetre over
+  centimetres, its prominence does not;
 * SBP (shoulder blade point): the most posterior point of the right back between the
   armpit and the shoulder level, before the hull; the back princess line passes over it;
 * FAP, BAP (armpit fold points): where the armhole plane (through SP and SXP, containing
@@ -32,8 +36,10 @@ the construction points (P1, P2, P3) from the feature lines. Rules, in short (de
 import json
 
 import numpy as np
+from scipy.spatial import ConvexHull, QhullError
 
 from MTMWorkbench.core.atomic import atomic_write
+from MTMWorkbench.core.measurements import SectionProbe
 from MTMWorkbench.errors import GeometryError, MTMError, give_hint
 
 #: Every landmark the product knows, with a one-line meaning.
@@ -61,10 +67,34 @@ LANDMARKS = {
 }
 
 #: Depth of the bust's front taken as its apex region, mm.
-BUST_FRONT_MM = 2.0
+BUST_FRONT_MM = 0.5
+
+#: BP's level is the bust's most prominent level within this of the fullest girth's, mm,
+BUST_APEX_REACH_MM = 40.0
+#: where it stands at least this far in front of that reach's two ends, mm,
+BUST_APEX_PROMINENCE_MM = 3.0
+#: and the girth there is within this fraction of the fullest; else the bust level.
+BUST_APEX_GIRTH_FRACTION = 0.015
 
 #: How far below the shoulder points the sternoclavicular joints (FNP) sit, mm.
 FNP_BELOW_SP_MM = 20.0
+
+#: Cervicale height expected for a stature: ``CERVICALE_PER_STATURE * stature +
+#: CERVICALE_OFFSET_MM``, the least-squares line through the 27 reference bodies'
+#: cervicale heights (residual 5 mm rms, 10 mm at most; about 0.85 of stature, as in
+#: anthropometric surveys).
+CERVICALE_PER_STATURE = 0.941
+CERVICALE_OFFSET_MM = -152.0
+
+#: How far above that expected height the side-neck level may still place BNP, mm.
+CERVICALE_MARGIN_MM = 5.0
+
+#: The arm's inner part, as a fraction of its thickness across, whose middle front to
+#: back is the armpit's: the side of the arm that meets the torso.
+ARM_INNER_FRACTION = 0.25
+
+#: Arm sections read below the armpit for SXP's front-to-back place.
+ARM_PROBES = 5
 
 FILE_FORMAT = "MTMWorkbench.Landmarks"
 
@@ -92,16 +122,86 @@ def _section_curve(body, height):
     return curve
 
 
+def _bust_apex_level(body, measurements):
+    """The level where the right bust stands out most near the fullest girth, mm."""
+    levels, bust = body.levels, measurements.bust_height
+    armpit = levels.armpit_z
+    low = max(bust - BUST_APEX_REACH_MM, armpit - 0.3 * (armpit - levels.crotch_z))
+    high = min(bust + BUST_APEX_REACH_MM, armpit - 3.0)
+    heights = np.linspace(low, high, max(3, int(round((high - low) / 2.0)) + 1))
+    probe = SectionProbe(body)
+    front = np.full(len(heights), np.nan)
+    for i, h in enumerate(heights):
+        curve = probe.curve(h)
+        right = curve[curve[:, 0] > 10.0] if curve is not None else np.empty((0, 2))
+        if len(right):
+            front[i] = right[:, 1].max()
+    if not np.isfinite(front).any():
+        return bust
+    apex = int(np.nanargmax(front))
+    stands_out = 0 < apex < len(heights) - 1 and front[apex] >= np.nanmax(front[[0, -1]]) + BUST_APEX_PROMINENCE_MM
+    if stands_out and probe.girth(heights[apex]) >= (1.0 - BUST_APEX_GIRTH_FRACTION) * measurements.bust_girth:
+        return float(heights[apex])
+    return bust
+
+
 def _bust_point(body, measurements):
-    bust = _section_curve(body, measurements.bust_height)
+    level = _bust_apex_level(body, measurements)
+    bust = _section_curve(body, level)
     right = bust[bust[:, 0] > 10.0]
     if len(right) == 0:
-        raise GeometryError("landmark BP", f"no torso section at the bust level {measurements.bust_height:.0f} mm "
+        raise GeometryError("landmark BP", f"no torso section at the bust level {level:.0f} mm "
                                            + give_hint("BP"))
-    # The front of a scanned bust is flat to within the scan's noise over centimetres, so
-    # its single most anterior sample wanders along it: BP is the middle of that front.
+    # The front of a fitted bust section is often flat to within a millimetre over
+    # centimetres, so its single most anterior sample wanders along it: BP is the middle
+    # of what lies within half a millimetre of the front.
     front = right[right[:, 1] >= right[:, 1].max() - BUST_FRONT_MM]
-    return np.array([0.5 * (front[:, 0].min() + front[:, 0].max()), right[:, 1].max(), measurements.bust_height])
+    return np.array([0.5 * (front[:, 0].min() + front[:, 0].max()), right[:, 1].max(), level])
+
+
+def back_neck_level(levels):
+    """BNP's height: the side neck level, capped by the stature's expected cervicale, mm."""
+    expected = CERVICALE_PER_STATURE * levels.stature + CERVICALE_OFFSET_MM
+    return float(min(levels.side_neck["right"][2], expected + CERVICALE_MARGIN_MM))
+
+
+def _armpit_point(body):
+    """SXP at the armpit's height, front to back where the arm's inner side meets the torso.
+
+    Just below the armpit the arm is a loop of its own; the middle (front to back) of its
+    inner quarter, across from the side facing the torso, is where arm and torso close
+    first. The loop is taken as a tape would go round it (its convex hull), since the
+    scanner often leaves the arm's inner side, which faces the torso, unseen. The torso's
+    own side there is a flat wall left by the arm cut, so it cannot place SXP.
+    """
+    levels, slicer = body.levels, body.slicer
+    armpit = levels.armpit["right"]
+    step = max(4.0, 2.0 * slicer.sampling.slab_half)
+    places = []
+    for k in range(1, ARM_PROBES + 1):
+        height = armpit[2] - k * step
+        slab = slicer.slab(height)
+        arm = slab[slab[:, 0] > levels.arm_cut_x("right", height), :2]
+        try:
+            places.append(_inner_middle(arm, ARM_INNER_FRACTION))
+        except (ValueError, QhullError):  # fewer than three points, or all in a line
+            continue
+    if not places:
+        return armpit.copy()
+    return np.array([armpit[0], float(np.median(places)), armpit[2]])
+
+
+def _inner_middle(section, fraction):
+    """Middle in y of the part of ``section``'s convex hull (points (k, 2), mm) within
+    ``fraction`` of its width from its least x."""
+    hull = section[ConvexHull(section).vertices]
+    limit = hull[:, 0].min() + fraction * np.ptp(hull[:, 0])
+    ends = np.roll(hull, -1, axis=0)
+    ys = list(hull[hull[:, 0] <= limit, 1])
+    crossing = (hull[:, 0] - limit) * (ends[:, 0] - limit) < 0
+    t = (limit - hull[crossing, 0]) / (ends[crossing, 0] - hull[crossing, 0])
+    ys.extend(hull[crossing, 1] + t * (ends[crossing, 1] - hull[crossing, 1]))
+    return 0.5 * (min(ys) + max(ys))
 
 
 def _blade_point(body):
@@ -143,7 +243,7 @@ def detect_landmarks(body, measurements, skip=(), missing=None):
     points = {
         "SNP": levels.side_neck["right"].copy(),
         "SP": levels.shoulder["right"].copy(),
-        "SXP": levels.armpit["right"].copy(),
+        "SXP": _armpit_point(body),
     }
     for name, search in (("BP", lambda: _bust_point(body, measurements)), ("SBP", lambda: _blade_point(body))):
         if name in skip:
@@ -158,7 +258,7 @@ def detect_landmarks(body, measurements, skip=(), missing=None):
         "points": points,
         "levels": {
             "FNP": float(levels.shoulder["right"][2] - FNP_BELOW_SP_MM),
-            "BNP": float(levels.side_neck["right"][2]),
+            "BNP": back_neck_level(levels),
             "FWP": float(measurements.waist_height),
         },
     }

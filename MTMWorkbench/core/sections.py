@@ -64,9 +64,15 @@ def torso_slab(slicer, levels, height, half=None):
         # flank lower down that would lend its points.
         return points
 
+    neck = height > max(p[2] for p in levels.shoulder.values())
+
     def lender(other):
         # Never across the armpit: above it the arm is cut by a plane, below by the gap.
-        return _torso_points(slicer, levels, other, half) if other >= armpit else np.zeros((0, 3))
+        # Above the shoulders only from below: the chin juts out over the neck's front,
+        # which it hides from the scanner, so what lies above a neck hole is no stand-in.
+        if other < armpit or (neck and other > height):
+            return np.zeros((0, 3))
+        return _torso_points(slicer, levels, other, half)
 
     return _fill_unseen(points, lender, height, 2.0 * slicer.sampling.slab_half if half is None else 2.0 * half)
 
@@ -474,15 +480,30 @@ def section_heights(bottom, top, spacing, keys=()):
 def _taper_above(points, centres, level):
     """Above the shoulder points the torso only narrows towards the neck: a section
     reaching out past the one below it, in any direction, stands on a hole of the scan
-    below it (the surface would fold over). Each is held within the one below, ray by
-    ray about its own centre, in place."""
+    below it (the surface would fold over). Each is held within the one below: a sample
+    outside it moves in along its ray from its own centre (so samples keep their angles)
+    to where the ray leaves the section below, in place."""
     above = np.flatnonzero(points[:, 0, 2] > level)
     for i in above[above > 0]:
-        offset = points[i, :, :2] - centres[i, :2]
+        origin = centres[i, :2]
+        offset = points[i, :, :2] - origin
         radius = np.linalg.norm(offset, axis=1)
-        below = np.linalg.norm(points[i - 1, :, :2] - centres[i - 1, :2], axis=1)
-        scale = np.minimum(1.0, below / np.maximum(radius, 1e-9))
-        points[i, :, :2] = centres[i, :2] + offset * scale[:, None]
+        exit_radius = _ray_exits(origin, offset / np.maximum(radius, 1e-9)[:, None], points[i - 1, :, :2])
+        scale = np.minimum(1.0, exit_radius / np.maximum(radius, 1e-9))
+        points[i, :, :2] = origin + offset * scale[:, None]
+
+
+def _ray_exits(origin, directions, polygon):
+    """Distance along each unit ray from ``origin`` to the first crossing of the closed
+    ``polygon`` (k, 2), shape (n,); infinite where a ray never crosses it."""
+    start = polygon - origin
+    edge = np.roll(polygon, -1, axis=0) - polygon
+    denominator = directions[:, None, 0] * edge[None, :, 1] - directions[:, None, 1] * edge[None, :, 0]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = (start[None, :, 0] * edge[None, :, 1] - start[None, :, 1] * edge[None, :, 0]) / denominator
+        u = (start[None, :, 0] * directions[:, None, 1] - start[None, :, 1] * directions[:, None, 0]) / denominator
+    crossing = (np.abs(denominator) > 1e-12) & (u >= 0.0) & (u <= 1.0) & (t > 0.0)
+    return np.where(crossing, t, np.inf).min(axis=1)
 
 
 def build_sections(slicer, levels, frame, bottom, top, spacing=10.0, samples=128,

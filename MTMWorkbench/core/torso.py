@@ -386,6 +386,8 @@ def find_levels(points, stature=None, given=None):
                 undecided([n for n in ("SP", "SNP") if n not in given], exc)
                 continue
             sp = snp = None
+        if sp is not None:
+            sp[1] = _arm_middle(slicer, side, armpit[side], arm_cut[side], default=sp[1])
         shoulder[side] = _given_or_found(_cut_top(given["SP"], armpit[side]) if "SP" in given else None, sp, side)
         side_neck[side] = _given_or_found(given.get("SNP"), snp, side)
     # The torso is made symmetric about the sagittal plane (its sections are), so are its
@@ -431,6 +433,28 @@ def find_levels(points, stature=None, given=None):
         notes=[f"{name} given in a landmark file" for name in given],
         arm_cut=arm_cut,
     )
+
+
+#: The upper arm's section this far below the armpit gives the shoulder point's place
+#: front to back, mm.
+ARM_AXIS_BELOW_ARMPIT_MM = 30.0
+
+
+def _arm_middle(slicer, side, armpit, arm_cut, default, below=ARM_AXIS_BELOW_ARMPIT_MM):
+    """Front-to-back middle of the upper arm just below the armpit, mm (``default`` where
+    the arm has no section there).
+
+    The acromion sits over the humeral head, from which the arm hangs, so the arm's middle
+    places the shoulder point front to back; the shoulder's own top does not: on a heavy
+    back it reaches far behind the joint.
+    """
+    height = armpit[2] - below
+    cut = float(np.interp(height, arm_cut[:, 0], arm_cut[:, 1])) if len(arm_cut) else abs(armpit[0])
+    slab = slicer.slab(height)
+    arm = slab[slab[:, 0] * SIDES[side] > cut]
+    if len(arm) < 5:
+        return default
+    return float(np.mean(np.percentile(arm[:, 1], [1.0, 99.0])))
 
 
 def _on_side(point, side):

@@ -1,0 +1,45 @@
+"""Landmark rules on exact shapes (pure numpy, no FreeCAD)."""
+
+import numpy as np
+import pytest
+
+from MTMWorkbench.core.landmarks import (
+    CERVICALE_MARGIN_MM,
+    CERVICALE_OFFSET_MM,
+    CERVICALE_PER_STATURE,
+    _inner_middle,
+    back_neck_level,
+)
+from MTMWorkbench.core.torso import BodyLevels
+
+
+def levels_with(stature, side_neck_z):
+    point = np.array([60.0, -20.0, side_neck_z])
+    return BodyLevels(stature=stature, crotch_z=800.0, armpit={"right": point, "left": point},
+                      shoulder={"right": point, "left": point},
+                      side_neck={"right": point, "left": point * np.array([-1.0, 1.0, 1.0])},
+                      neck_top_z=side_neck_z + 15.0)
+
+
+def test_back_neck_level_is_the_side_neck_level_on_a_slim_neck():
+    expected = CERVICALE_PER_STATURE * 1700.0 + CERVICALE_OFFSET_MM
+    assert back_neck_level(levels_with(1700.0, expected - 12.0)) == pytest.approx(expected - 12.0)
+
+
+def test_back_neck_level_stays_near_the_cervicale_below_a_high_neck_corner():
+    expected = CERVICALE_PER_STATURE * 1700.0 + CERVICALE_OFFSET_MM
+    assert back_neck_level(levels_with(1700.0, expected + 40.0)) == pytest.approx(expected + CERVICALE_MARGIN_MM)
+
+
+def test_inner_middle_of_an_ellipse_and_of_one_with_its_inner_side_unseen():
+    t = np.linspace(0.0, 2.0 * np.pi, 720, endpoint=False)
+    # An arm section: an ellipse 60 mm across (x) and 100 mm front to back (y), centred
+    # at y = -30; the inner quarter (x within 15 mm of the least x) spans y = -30 +- 33.1.
+    arm = np.column_stack([200.0 + 30.0 * np.cos(t), -30.0 + 50.0 * np.sin(t)])
+    assert _inner_middle(arm, 0.25) == pytest.approx(-30.0, abs=1e-6)
+    # A tilted ellipse: the inner quarter's middle moves with the side that faces x's least.
+    tilted = np.column_stack([200.0 + 30.0 * np.cos(t) + 10.0 * np.sin(t), -30.0 + 50.0 * np.sin(t)])
+    assert _inner_middle(tilted, 0.25) < -30.0
+    # The scanner leaves the side facing the torso unseen: the hull bridges it.
+    seen = arm[np.cos(t) > -0.3]
+    assert _inner_middle(seen, 0.25) == pytest.approx(-30.0, abs=1e-6)

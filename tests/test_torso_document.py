@@ -8,7 +8,7 @@ import textwrap
 import numpy as np
 import pytest
 
-from conftest import ROOT, SAMPLE, freecad_available
+from conftest import ROOT, SAMPLE, freecad_available, prepared_body
 
 pytestmark = [pytest.mark.freecad, pytest.mark.skipif(not freecad_available(), reason="FreeCAD not importable")]
 
@@ -25,6 +25,23 @@ def model_doc():
     surface, landmarks, lines = add_torso_model(doc, sections)
     yield doc, sections, surface, landmarks, lines
     FreeCAD.closeDocument(doc.Name)
+
+
+def test_the_document_chain_and_the_script_chain_give_one_torso(model_doc):
+    """The document objects (GUI, ``run``) and build_torso_model (CLI, benchmarks) are one chain."""
+    from MTMWorkbench.cad.landmark_objects import landmark_points
+    from MTMWorkbench.cad.torso_model import build_torso_model
+    from MTMWorkbench.cad.torso_sections import stack_of
+
+    _, sections, surface, landmarks, lines = model_doc
+    model = build_torso_model(prepared_body(SAMPLE))
+    assert np.allclose(stack_of(sections).points, model.stack.points, atol=1e-3)  # JSON keeps 3 decimals
+    assert surface.HalfArea.Value == pytest.approx(model.half_face.Area, rel=1e-6)
+    placed = landmark_points(landmarks)
+    assert set(placed) == set(model.landmarks)
+    for name, point in model.landmarks.items():
+        assert np.linalg.norm(placed[name] - point) < 0.01, name
+    assert {line.LineName: line.Length.Value for line in lines} == pytest.approx(model.line_lengths(), rel=1e-6)
 
 
 def test_surface_object(model_doc, tmp_path):

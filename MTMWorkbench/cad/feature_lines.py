@@ -330,7 +330,11 @@ def _length_at(shape, point, spacing=0.5):
     return best[1]
 
 
-def place_landmarks(geometry, body, measurements, rules=None, given=None, partial=False):
+#: A given landmark farther than this from the torso surface is refused (outside the body), mm.
+GIVEN_OFF_SURFACE_MM = 30.0
+
+
+def place_landmarks(geometry, body, measurements, rules=None, given=None, partial=False, source="landmarks"):
     """All landmarks, exactly on the torso surface (body-frame mm).
 
     Parameters
@@ -342,9 +346,12 @@ def place_landmarks(geometry, body, measurements, rules=None, given=None, partia
     given : dict name -> ndarray (3,), optional
         Landmarks set by the user (body frame); they override detection and are only
         projected onto the surface (``CROTCH`` sets a level only and is not placed).
+        One farther than :data:`GIVEN_OFF_SURFACE_MM` from the surface is an error.
     partial : bool
         Carry on past a landmark whose rule fails or whose inputs are missing, leaving it
         out: then ``(points, missing)`` is returned, ``missing`` name -> one-line reason.
+    source : str
+        Where the given landmarks came from (a file name), for the errors.
 
     Returns
     -------
@@ -354,7 +361,8 @@ def place_landmarks(geometry, body, measurements, rules=None, given=None, partia
     Raises
     ------
     GeometryError
-        (Without ``partial``) a rule that fails, naming the landmark and how to give it.
+        A given landmark off the surface; (without ``partial``) a rule that fails, naming
+        the landmark and how to give it.
     """
     rules = rules or load_line_rules()
     given = dict(given or {})
@@ -362,6 +370,11 @@ def place_landmarks(geometry, body, measurements, rules=None, given=None, partia
     if unknown:
         raise GeometryError("landmarks", f"unknown landmark(s) {', '.join(sorted(unknown))}")
     given = {name: p for name, p in given.items() if name not in LEVEL_ONLY}
+    for name, point in given.items():
+        distance = float(np.linalg.norm(geometry.project(point)[0] - point))
+        if distance > GIVEN_OFF_SURFACE_MM:
+            raise GeometryError(source, f"landmark {name} lies {distance:.0f} mm off the torso surface "
+                                        f"(outside the body?)")
     missing = {}
 
     def attempt(names, make):

@@ -13,6 +13,7 @@ from MTMWorkbench.cad.proxies import StatelessProxy, property_adder
 from MTMWorkbench.cad.view_providers import attach_icon
 from MTMWorkbench.core.landmarks import LANDMARKS
 from MTMWorkbench.core.measurements import measure
+from MTMWorkbench.errors import MTMError
 
 _GEOMETRY_CACHE = {}
 
@@ -62,11 +63,11 @@ class Landmarks(StatelessProxy):
         from MTMWorkbench.cad.scan_points import body_of
 
         if obj.Surface is None:
-            raise ValueError("Landmarks: no Torso surface linked")
+            raise MTMError(obj.Label, "no Torso surface linked")
         body = body_of(obj.Surface.Sections.Scan)
         given = {name: parse_point(text, name) for name, text in dict(obj.Given).items()}
         points = place_landmarks(geometry_of(obj.Surface), body, measure(body),
-                                 rules=load_line_rules(obj.RulesFile or LINES_FILE), given=given)
+                                 rules=load_line_rules(obj.RulesFile or LINES_FILE), given=given, source=obj.Label)
         names = [n for n in LANDMARKS if n in points]
         obj.Names = names
         obj.Points = [FreeCAD.Vector(*points[n]) for n in names]
@@ -110,11 +111,11 @@ class FeatureLine(StatelessProxy):
     def execute(self, obj):
         landmarks = obj.Landmarks
         if landmarks is None:
-            raise ValueError(f"Feature line {obj.LineName}: no Landmarks linked")
+            raise MTMError(obj.Label, "no Landmarks linked")
         rules = load_line_rules(landmarks.RulesFile or LINES_FILE)
         rule = next((r for r in rules["lines"] if r["name"] == obj.LineName), None)
         if rule is None:
-            raise ValueError(f"Feature line: no rule named {obj.LineName!r}")
+            raise MTMError(obj.Label, f"no feature-line rule named {obj.LineName!r}")
         shape = feature_line(geometry_of(landmarks.Surface), rule, landmark_points(landmarks))
         obj.Shape = shape
         obj.Length = shape.Length

@@ -1,8 +1,13 @@
 """The torso model: sections, surface, landmarks and feature lines of one body, by script.
 
-This is the function chain every front end calls (CLI, FreeCADCmd scripts, the GUI's
-document objects): prepared body -> section stack -> torso surface -> landmarks ->
-feature lines.
+The torso chain is four stage functions: prepared body -> section stack
+(:func:`MTMWorkbench.core.sections.torso_sections`) -> torso surface
+(:func:`MTMWorkbench.cad.torso_surface.skin_sections`) -> landmarks
+(:func:`MTMWorkbench.cad.feature_lines.place_landmarks`) -> feature lines
+(:func:`MTMWorkbench.cad.feature_lines.feature_line`, one per rule). :func:`build_torso_model`
+calls them in a row (the CLI, the benchmarks, FreeCADCmd scripts); the document objects
+(Torso sections, Torso surface, Landmarks, Feature line: the GUI and ``run``) each call one,
+so both give the same torso (``tests/test_torso_document.py`` holds them to it).
 """
 
 from dataclasses import dataclass, field
@@ -17,10 +22,9 @@ ensure_freecad()  # Part must be importable before the geometry modules use it
 from MTMWorkbench.cad.feature_lines import (  # noqa: E402
     TorsoGeometry, all_feature_lines, load_line_rules, place_landmarks)
 from MTMWorkbench.cad.torso_surface import half_torso_face, skin_sections
-from MTMWorkbench.core.landmarks import LANDMARKS, LEVEL_ONLY, read_landmarks
+from MTMWorkbench.core.landmarks import LANDMARKS, read_landmarks
 from MTMWorkbench.core.measurements import measure
 from MTMWorkbench.core.sections import torso_sections
-from MTMWorkbench.errors import GeometryError
 
 
 @dataclass
@@ -102,22 +106,16 @@ def build_torso_model(body, spacing=10.0, samples=128, landmarks=None, landmarks
     stack = torso_sections(body, spacing=spacing, samples=samples)
     surface = skin_sections(stack.points, stack.heights)
     geometry = TorsoGeometry(surface)
-    for name, point in given.items():
-        if name in LEVEL_ONLY:
-            continue  # a level (the crotch), not a point of the torso surface
-        on_surface, _ = geometry.project(point)
-        if np.linalg.norm(on_surface - point) > 30.0:
-            where = landmarks_file or "landmarks"
-            raise GeometryError(where, f"landmark {name} lies {np.linalg.norm(on_surface - point):.0f} mm "
-                                       f"off the torso surface (outside the body?)")
     rules = rules or load_line_rules()
+    where = landmarks_file or "landmarks"
     missing = {}
     if partial:
-        points, missing = place_landmarks(geometry, body, measured, rules=rules, given=given, partial=True)
+        points, missing = place_landmarks(geometry, body, measured, rules=rules, given=given, partial=True,
+                                          source=where)
         lines, missing_lines = all_feature_lines(geometry, points, rules=rules, partial=True)
         missing.update(missing_lines)
     else:
-        points = place_landmarks(geometry, body, measured, rules=rules, given=given)
+        points = place_landmarks(geometry, body, measured, rules=rules, given=given, source=where)
         lines = all_feature_lines(geometry, points, rules=rules)
     return TorsoModel(body=body, measurements=measured, stack=stack, surface=surface,
                       half_face=half_torso_face(surface), geometry=geometry, landmarks=points,

@@ -1,8 +1,9 @@
 """The parametric "Torso sections" document object.
 
 Properties a user edits (spacing, samples per section, the symmetrise and convex-hull
-switches, the lowest and highest level) drive :func:`MTMWorkbench.core.sections.build_sections`;
-recompute redraws the sections as closed B-spline wires and refreshes the measurements.
+switches, the lowest and highest level) drive :func:`MTMWorkbench.core.sections.torso_sections`,
+the torso chain's first stage (see :mod:`MTMWorkbench.cad.torso_model`); recompute redraws
+the sections as closed B-spline wires and refreshes the measurements.
 """
 
 import json
@@ -13,7 +14,8 @@ from MTMWorkbench.cad.proxies import StatelessProxy, property_adder
 from MTMWorkbench.cad.scan_points import body_of
 from MTMWorkbench.cad.view_providers import attach_icon
 from MTMWorkbench.core.measurements import measure
-from MTMWorkbench.core.sections import SectionStack, build_sections
+from MTMWorkbench.core.sections import SectionStack, torso_sections
+from MTMWorkbench.errors import MTMError
 
 MEASUREMENT_PROPERTIES = (
     ("BustGirth", "bust_girth"),
@@ -65,15 +67,12 @@ class TorsoSections(StatelessProxy):
 
     def execute(self, obj):
         if obj.Scan is None:
-            raise ValueError("Torso sections: no Scan points object linked")
+            raise MTMError(obj.Label, "no Scan points object linked")
         body = body_of(obj.Scan)
         measured = measure(body)
-        bottom = float(obj.Bottom) or measured.hip_height
-        top = float(obj.Top) or body.levels.neck_top_z
-        stack = build_sections(body.slicer, body.levels, body.frame, bottom, top, spacing=float(obj.Spacing),
-                               samples=int(obj.Samples), symmetrise=bool(obj.Symmetrise),
-                               convex_hull=bool(obj.ConvexHull), source=body.source,
-                               keys=(measured.waist_height, measured.bust_height))
+        stack = torso_sections(body, spacing=float(obj.Spacing), samples=int(obj.Samples),
+                               symmetrise=bool(obj.Symmetrise), convex_hull=bool(obj.ConvexHull),
+                               bottom=float(obj.Bottom) or None, top=float(obj.Top) or None)
         obj.Shape = section_wires(stack)
         obj.SectionCount = stack.n_sections
         obj.StackJson = json.dumps(stack.to_dict())

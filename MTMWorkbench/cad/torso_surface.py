@@ -18,6 +18,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from MTMWorkbench.cad.proxies import StatelessProxy, property_adder
+from MTMWorkbench.errors import MTMError
 
 
 def skin_sections(points, heights):
@@ -163,7 +164,7 @@ class TorsoSurface(StatelessProxy):
         from MTMWorkbench.cad.torso_sections import stack_of
 
         if obj.Sections is None:
-            raise ValueError("Torso surface: no Torso sections object linked")
+            raise MTMError(obj.Label, "no Torso sections object linked")
         stack = stack_of(obj.Sections)
         surface = skin_sections(stack.points, stack.heights)
         face = half_torso_face(surface, obj.Side)

@@ -13,11 +13,9 @@ class MTMWorkbenchGui(Gui.Workbench):
         self.__class__.Icon = os.path.join(os.path.dirname(os.path.dirname(MTMWorkbench.__file__)), "icons", "MTMWorkbench.svg")
 
     def Initialize(self):
-        import commands  # noqa: F401  registers the commands
-        from commands.run_pipeline import RunPipelineCommand
+        import commands
 
-        Gui.addCommand("MTM_RunPipeline", RunPipelineCommand())
-        names = commands.COMMAND_NAMES + ["Separator", "MTM_RunPipeline"]
+        names = commands.register()
         self.appendToolbar("MTM", names)
         self.appendMenu("&MTM", names)
 

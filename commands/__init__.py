@@ -1,20 +1,29 @@
-"""GUI commands of MTM Workbench. Each one calls the same function a script would."""
+"""GUI commands of MTM Workbench. Each one calls the same function a script would.
 
-import FreeCADGui as Gui
+Importing the package needs no GUI (``commands.common``, the commands' shared error path,
+is tested without one); :func:`register` adds the commands to FreeCAD's GUI.
+"""
 
-from commands.apply_scheme import ApplySchemeCommand
-from commands.flatten import FlattenPiecesCommand
-from commands.import_scan import ImportScanCommand
-from commands.landmarks_panel import EditLandmarksCommand
-from commands.torso_model import TorsoModelCommand
-from commands.triangulate import TriangulatePiecesCommand
-
+#: The workbench's commands in toolbar and menu order (None: a separator).
 COMMAND_NAMES = ["MTM_ImportScan", "MTM_TorsoModel", "MTM_EditLandmarks", "MTM_ApplyScheme",
-                 "MTM_TriangulatePieces", "MTM_FlattenPieces"]
+                 "MTM_TriangulatePieces", "MTM_FlattenPieces", None, "MTM_RunPipeline"]
 
-Gui.addCommand("MTM_ImportScan", ImportScanCommand())
-Gui.addCommand("MTM_TorsoModel", TorsoModelCommand())
-Gui.addCommand("MTM_EditLandmarks", EditLandmarksCommand())
-Gui.addCommand("MTM_ApplyScheme", ApplySchemeCommand())
-Gui.addCommand("MTM_TriangulatePieces", TriangulatePiecesCommand())
-Gui.addCommand("MTM_FlattenPieces", FlattenPiecesCommand())
+
+def register():
+    """Add every command to FreeCAD's GUI; returns the toolbar's names ("Separator" between)."""
+    import FreeCADGui as Gui
+
+    from commands.apply_scheme import ApplySchemeCommand
+    from commands.flatten import FlattenPiecesCommand
+    from commands.import_scan import ImportScanCommand
+    from commands.landmarks_panel import EditLandmarksCommand
+    from commands.run_pipeline import RunPipelineCommand
+    from commands.torso_model import TorsoModelCommand
+    from commands.triangulate import TriangulatePiecesCommand
+
+    for name, command in (("MTM_ImportScan", ImportScanCommand()), ("MTM_TorsoModel", TorsoModelCommand()),
+                          ("MTM_EditLandmarks", EditLandmarksCommand()), ("MTM_ApplyScheme", ApplySchemeCommand()),
+                          ("MTM_TriangulatePieces", TriangulatePiecesCommand()),
+                          ("MTM_FlattenPieces", FlattenPiecesCommand()), ("MTM_RunPipeline", RunPipelineCommand())):
+        Gui.addCommand(name, command)
+    return [name or "Separator" for name in COMMAND_NAMES]

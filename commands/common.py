@@ -10,26 +10,55 @@ from MTMWorkbench.errors import MTMError
 last_error = None
 
 
+def report_failure(title, exc):
+    """Show why command ``title`` failed in FreeCAD's report view and in :data:`last_error`.
+
+    A failure a user can fix (:class:`MTMError`) is one line; anything else is a bug and
+    shows its traceback too. Call it from an ``except`` block.
+    """
+    global last_error
+    if isinstance(exc, MTMError):
+        last_error = f"{title}: {exc}"
+        FreeCAD.Console.PrintError(last_error + "\n")
+    else:
+        last_error = f"{title} failed: {exc}\n{traceback.format_exc()}"
+        FreeCAD.Console.PrintError(last_error)
+
+
+def report_problem(title, problem):
+    """Show in the report view (and :data:`last_error`) why command ``title`` cannot run
+    (nothing selected, no document)."""
+    global last_error
+    last_error = f"{title}: {problem}"
+    FreeCAD.Console.PrintError(last_error + "\n")
+
+
+def recompute(doc):
+    """Recompute ``doc``; objects it leaves invalid (that were not before) are an
+    MTMError naming them.
+
+    FreeCAD's own recompute only marks a failing object and prints its error, so without
+    this a command would report success over a broken result.
+    """
+    before = {obj.Name for obj in doc.Objects if "Invalid" in obj.State}
+    doc.recompute()
+    broken = [obj.Label for obj in doc.Objects if "Invalid" in obj.State and obj.Name not in before]
+    if broken:
+        raise MTMError(doc.Label, f"could not recompute {', '.join(broken)} (the report view says why)")
+
+
 def run_in_transaction(doc, title, work):
     """Run ``work()`` as one undoable step of ``doc``; on failure undo it and report.
 
-    Returns the result of ``work`` or None if it failed. Failures a user can fix
-    (:class:`MTMError`) print one line in FreeCAD's report view; anything else prints its
-    traceback there too, since it is a bug.
+    Returns the result of ``work`` or None if it failed (see :func:`report_failure`).
     """
     global last_error
     doc.openTransaction(title)
     try:
         result = work()
-    except MTMError as exc:
+    except Exception as exc:
         doc.abortTransaction()
-        last_error = f"{title}: {exc}"
-        FreeCAD.Console.PrintError(last_error + "\n")
-        return None
-    except Exception as exc:  # a bug: undo, and show everything
-        doc.abortTransaction()
-        last_error = f"{title} failed: {exc}\n{traceback.format_exc()}"
-        FreeCAD.Console.PrintError(last_error)
+        report_failure(title, exc)
         return None
     doc.commitTransaction()
     last_error = None

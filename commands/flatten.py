@@ -22,8 +22,7 @@ def flatten_pieces(mesh_objects, **params):
     from MTMWorkbench.cad.flat_piece import make_flat_pieces
 
     if not mesh_objects:
-        common.last_error = f"{TITLE}: select one or more mesh objects (piece meshes) first"
-        FreeCAD.Console.PrintError(common.last_error + "\n")
+        common.report_problem(TITLE, "select one or more mesh objects (piece meshes) first")
         return None
     doc = mesh_objects[0].Document
     with Progress(f"Flattening {len(mesh_objects)} pieces", len(mesh_objects)) as progress:

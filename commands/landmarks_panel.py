@@ -9,6 +9,8 @@ import FreeCAD
 import FreeCADGui as Gui
 from PySide import QtCore, QtGui
 
+import commands.common as common
+from commands.common import recompute, report_failure, run_in_transaction
 from MTMWorkbench.cad.view_providers import icon
 from MTMWorkbench.errors import MTMError
 
@@ -108,31 +110,37 @@ class LandmarkPanel:
     def move(self, name, point):
         from MTMWorkbench.cad.landmark_objects import set_landmark
 
-        self.doc.openTransaction(f"Move landmark {name}")
-        try:
+        def work():
             set_landmark(self.landmarks, name, point)
-            self.doc.recompute()
-        except Exception as exc:
-            self.doc.abortTransaction()
-            FreeCAD.Console.PrintError(f"Move landmark {name}: {exc}\n")
-            self.status.setText(str(exc))
-            return
-        self.doc.commitTransaction()
-        self.refresh()
-        self.select(name)
-        self.status.setText(f"{name} moved; lines recomputed.")
+            recompute(self.doc)
+            return True
+
+        self._change(f"Move landmark {name}", work, name, f"{name} moved; lines recomputed.")
 
     def reset_selected(self):
         name = self.selected_name()
         given = dict(self.landmarks.Given)
-        if name in given:
-            self.doc.openTransaction(f"Reset landmark {name}")
-            del given[name]
+        if name not in given:
+            return
+        del given[name]
+
+        def work():
             self.landmarks.Given = given
-            self.doc.recompute()
-            self.doc.commitTransaction()
-            self.refresh()
-            self.select(name)
+            recompute(self.doc)
+            return True
+
+        self._change(f"Reset landmark {name}", work, name, f"{name} found again; lines recomputed.")
+
+    def _change(self, title, work, name, done):
+        """One undoable landmark change: the table and the status line say how it went."""
+        ok = run_in_transaction(self.doc, title, work)
+        if ok is None:
+            self.doc.recompute()  # the undone change leaves the objects as they were
+            self.status.setText(f"{title} failed: {common.last_error.splitlines()[0]}")
+        else:
+            self.status.setText(done)
+        self.refresh()
+        self.select(name)
 
     # --- task dialog ------------------------------------------------------------------
     def getStandardButtons(self):
@@ -159,7 +167,7 @@ class EditLandmarksCommand:
         try:
             landmarks = landmarks_object(FreeCAD.ActiveDocument)
         except MTMError as exc:
-            FreeCAD.Console.PrintError(f"Edit landmarks: {exc}\n")
+            report_failure("Edit landmarks", exc)
             return
         active_panel = LandmarkPanel(landmarks)
         Gui.Control.showDialog(active_panel)

@@ -14,7 +14,6 @@ Scripts and tests call :func:`run_pipeline_command` directly; the dialog is open
 
 import os
 import time
-import traceback
 
 import FreeCAD
 import FreeCADGui as Gui
@@ -23,7 +22,6 @@ import commands.common as common
 from commands.common import Progress
 from commands.import_scan import SCAN_FILTER
 from MTMWorkbench.cad.view_providers import icon
-from MTMWorkbench.errors import MTMError
 
 TITLE = "Run the whole pipeline"
 #: Stages ``run_pipeline`` reports per scheme (pieces, mesh+flatten, pattern, files, model);
@@ -124,13 +122,8 @@ def run_pipeline_command(scan, out, schemes="all", seam_allowance=10.0):
     try:
         with Progress(f"{TITLE}: {os.path.basename(scan)}", total) as bar:
             result = run_pipeline(scan, out, schemes=schemes, seam_allowance=seam_allowance, progress=progress)
-    except MTMError as exc:
-        common.last_error = f"{TITLE}: {exc}"
-        FreeCAD.Console.PrintError(common.last_error + "\n")
-        return None
-    except Exception as exc:  # a bug: show everything
-        common.last_error = f"{TITLE} failed: {exc}\n{traceback.format_exc()}"
-        FreeCAD.Console.PrintError(common.last_error)
+    except Exception as exc:
+        common.report_failure(TITLE, exc)
         return None
     finally:
         # the run's own document was the active one while it lasted

@@ -3,7 +3,7 @@
 import FreeCAD
 import FreeCADGui as Gui
 
-from commands.common import Progress, run_in_transaction
+from commands.common import Progress, report_problem, run_in_transaction
 from MTMWorkbench.cad.view_providers import icon
 from MTMWorkbench.errors import MTMError
 
@@ -22,7 +22,7 @@ def build_torso_model_in_active_document():
 
     doc = FreeCAD.ActiveDocument
     if doc is None:
-        FreeCAD.Console.PrintError("Torso surface and landmarks: no document open\n")
+        report_problem("Torso surface and landmarks", "no document open")
         return None
     with Progress("Torso surface, landmarks and feature lines", 3):
         result = run_in_transaction(doc, "Torso surface and landmarks",

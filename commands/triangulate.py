@@ -3,7 +3,7 @@
 import FreeCAD
 import FreeCADGui as Gui
 
-from commands.common import Progress, run_in_transaction
+from commands.common import Progress, recompute, run_in_transaction
 from MTMWorkbench.cad.view_providers import icon
 from MTMWorkbench.errors import GeometryError
 
@@ -35,7 +35,7 @@ def triangulate(doc, part_objects, h=10.0):
                     raise GeometryError(part.Label, "could not be triangulated (see the report view)")
                 pieces.append(piece)
                 progress.step()
-        doc.recompute()
+        recompute(doc)
         return pieces
 
     pieces = run_in_transaction(doc, "Triangulate pieces", work)

@@ -4,7 +4,8 @@ The adapter has three parts (see the notes in :mod:`MTMWorkbench.core.meshing.su
 
 - :class:`OccSurface`: the core's surface protocol ``evaluate(uv) -> (xyz, du, dv)`` on a
   face's ``Surface``. B-spline surfaces (the torso and every piece cut from it) are
-  evaluated vectorised from their poles and knots with scipy's B-spline design matrices;
+  evaluated vectorised from their poles and knots
+  (:class:`~MTMWorkbench.core.meshing.bspline.BSplineSurface`);
   planes, cylinders, cones, spheres and tori by closed forms in their own frame; anything
   else point by point (``value`` and ``getDN``, ~3 us a point). Every evaluator is checked
   against OCC at a few points when it is built and falls back to the point-by-point one
@@ -27,11 +28,10 @@ Units are millimetres.
 import math
 
 import numpy as np
-from scipy.interpolate import BSpline
-from scipy.sparse import csr_matrix
 from scipy.spatial import cKDTree
 
 from MTMWorkbench.core.meshing import EdgeBook, TrimEdge, mesh_piece
+from MTMWorkbench.core.meshing.bspline import BSplineSurface, full_knots
 from MTMWorkbench.core.meshing.quality import surface_area
 from MTMWorkbench.core.meshing.sizing import chordal_deficit_density, curvatures
 from MTMWorkbench.core.meshing.surfaces import as_uv
@@ -78,104 +78,25 @@ class _PointwiseEvaluator:
         return xyz, du, dv
 
 
-def _full_knots(knots, multiplicities):
-    return np.repeat(np.asarray(knots, dtype=np.float64), multiplicities)
-
-
-def _derivative_poles(poles, knots, degree, axis):
-    """Poles of the derivative B-spline along ``axis`` (one fewer along it), degree - 1."""
-    p = np.moveaxis(poles, axis, 0)
-    span = knots[degree + 1:degree + len(p)] - knots[1:len(p)]
-    with np.errstate(divide="ignore", invalid="ignore"):
-        factor = np.where(span > 0, degree / span, 0.0)  # a C-1 knot adds nothing
-    derivative = (p[1:] - p[:-1]) * factor.reshape((-1,) + (1,) * (p.ndim - 1))
-    return np.moveaxis(derivative, 0, axis)
-
-
-def _basis(x, knots, degree):
-    """Indices and values of the degree + 1 non-zero B-spline basis functions at each x.
-
-    Returns
-    -------
-    index, value : ndarray, shape (k, degree + 1)
-    """
-    matrix = BSpline.design_matrix(x, knots, degree, extrapolate=True)
-    n = len(x)
-    return matrix.indices.reshape(n, degree + 1), matrix.data.reshape(n, degree + 1)
-
-
-class _BSplineEvaluator:
-    """An OCC B-spline surface evaluated from its poles, weights and knots.
+def _bspline_evaluator(surface):
+    """An OCC B-spline surface as a :class:`~MTMWorkbench.core.meshing.bspline.BSplineSurface`.
 
     A periodic direction is unrolled (``setUNotPeriodic`` on a copy: the same surface on
-    the same parameter range, clamped knots) and parameters are wrapped into its period;
-    a non-periodic direction extrapolates its end spans like OCC does.
+    the same parameter range, clamped knots) and its parameters are wrapped into its
+    period; a non-periodic direction extrapolates its end spans like OCC does.
     """
-
-    def __init__(self, surface):
-        u0, u1, v0, v1 = surface.bounds()
-        self.periods = (u1 - u0 if surface.isUPeriodic() else None,
-                        v1 - v0 if surface.isVPeriodic() else None)
-        self.starts = (u0, v0)
-        flat = surface.copy()
-        if flat.isUPeriodic():
-            flat.setUNotPeriodic()
-        if flat.isVPeriodic():
-            flat.setVNotPeriodic()
-        self.degrees = (flat.UDegree, flat.VDegree)
-        self.knots = (_full_knots(flat.getUKnots(), flat.getUMultiplicities()),
-                      _full_knots(flat.getVKnots(), flat.getVMultiplicities()))
-        poles = np.array([[[p.x, p.y, p.z] for p in row] for row in flat.getPoles()])
-        self.rational = bool(flat.isURational() or flat.isVRational())
-        if self.rational:  # homogeneous coordinates (w x, w y, w z, w)
-            weights = np.asarray(flat.getWeights(), dtype=np.float64)[..., None]
-            poles = np.concatenate([poles * weights, weights], axis=-1)
-        self.poles = poles
-        self.poles_du = _derivative_poles(poles, self.knots[0], self.degrees[0], 0)
-        self.poles_dv = _derivative_poles(poles, self.knots[1], self.degrees[1], 1)
-
-    def _wrapped(self, x, axis):
-        period = self.periods[axis]
-        if period is None:
-            return x
-        return self.starts[axis] + np.mod(x - self.starts[axis], period)
-
-    def evaluate(self, uv):
-        uv = as_uv(uv)
-        u, v = self._wrapped(uv[:, 0], 0), self._wrapped(uv[:, 1], 1)
-        (pu, pv), (tu, tv) = self.degrees, self.knots
-        iu, bu = _basis(u, tu, pu)
-        iv, bv = _basis(v, tv, pv)
-        point = _tensor_sum(iu, bu, iv, bv, self.poles)
-        # derivative B-splines: degree - 1 on the knots without their end ones
-        if pu > 0:
-            d_u = _tensor_sum(*_basis(u, tu[1:-1], pu - 1), iv, bv, self.poles_du)
-        else:
-            d_u = np.zeros_like(point)
-        if pv > 0:
-            d_v = _tensor_sum(iu, bu, *_basis(v, tv[1:-1], pv - 1), self.poles_dv)
-        else:
-            d_v = np.zeros_like(point)
-        if not self.rational:
-            return point, d_u, d_v
-        w = point[:, 3:]
-        xyz = point[:, :3] / w
-        return xyz, (d_u[:, :3] - xyz * d_u[:, 3:]) / w, (d_v[:, :3] - xyz * d_v[:, 3:]) / w
-
-
-def _tensor_sum(iu, bu, iv, bv, poles):
-    """sum_ab bu[k, a] bv[k, b] poles[iu[k, a], iv[k, b]] for every k, shape (k, d).
-
-    One sparse (k, nu * nv) matrix product: much faster than gathering (k, a, b, d) blocks.
-    """
-    k = len(iu)
-    n_u, n_v, d = poles.shape
-    columns = (iu[:, :, None] * n_v + iv[:, None, :]).reshape(k, -1)
-    weights = (bu[:, :, None] * bv[:, None, :]).reshape(k, -1)
-    per_row = columns.shape[1]
-    matrix = csr_matrix((weights.ravel(), columns.ravel(), np.arange(0, k * per_row + 1, per_row)),
-                        shape=(k, n_u * n_v))
-    return matrix @ poles.reshape(n_u * n_v, d)
+    u0, u1, v0, v1 = surface.bounds()
+    periods = (u1 - u0 if surface.isUPeriodic() else None, v1 - v0 if surface.isVPeriodic() else None)
+    flat = surface.copy()
+    if flat.isUPeriodic():
+        flat.setUNotPeriodic()
+    if flat.isVPeriodic():
+        flat.setVNotPeriodic()
+    poles = np.array([[[p.x, p.y, p.z] for p in row] for row in flat.getPoles()])
+    weights = np.asarray(flat.getWeights(), dtype=np.float64) if flat.isURational() or flat.isVRational() else None
+    knots = (full_knots(flat.getUKnots(), flat.getUMultiplicities()),
+             full_knots(flat.getVKnots(), flat.getVMultiplicities()))
+    return BSplineSurface(poles, knots, (flat.UDegree, flat.VDegree), weights=weights, periods=periods, starts=(u0, v0))
 
 
 class _FrameEvaluator:
@@ -271,9 +192,9 @@ class OccSurface:
         evaluator, method = None, "pointwise"
         try:
             if kind == "BSplineSurface":
-                evaluator, method = _BSplineEvaluator(base), "bspline"
+                evaluator, method = _bspline_evaluator(base), "bspline"
             elif kind == "BezierSurface":
-                evaluator, method = _BSplineEvaluator(base.toBSpline()), "bspline"
+                evaluator, method = _bspline_evaluator(base.toBSpline()), "bspline"
             elif kind in ("Plane", "Cylinder", "Sphere", "Toroid", "Cone"):
                 evaluator, method = _FrameEvaluator(base), "frame"
         except (TypeError, ValueError, ZeroDivisionError):

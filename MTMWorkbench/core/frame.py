@@ -198,13 +198,15 @@ def _facing_sign(points_mm, lateral_angle, stature):
     return (1.0 if forward >= backward else -1.0), float(abs(forward - backward))
 
 
-def _sagittal_refinement(points_mm, stature, iterations=12):
+def _sagittal_refinement(points_mm, stature, iterations=100):
     """Yaw angle and lateral offset of the best mirror plane of the upper body.
 
     Iterative closest point for a reflection: mirror a sample of the trunk and arms
     (30-80 % of the stature) about the current plane, pair each point with the scan point
     nearest its mirror image, and refit the plane to the pairs (its normal is the mean
-    direction p - q of the pairs, its offset the median of their midpoints).
+    direction p - q of the pairs, its offset the median of their midpoints), until the
+    plane stops moving. A plane started far off (a scanner mesh's yaw came 1.8 degrees and
+    22 mm off after 12 steps) takes a few tens of steps; each costs milliseconds.
 
     Returns
     -------

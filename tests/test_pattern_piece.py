@@ -163,7 +163,7 @@ def test_grain_follows_the_flat_copy_of_a_vertical_strip(angle_deg):
     np.testing.assert_allclose(grain_direction(piece), (-np.sin(a), np.cos(a)), atol=1e-12)
     # Through the centroid, 60 % of the 300 mm extent, inside the net.
     centre = np.array([50.0, 150.0]) @ np.array([[np.cos(a), np.sin(a)],
-                                                  [-np.sin(a), np.cos(a)]])
+                                                 [-np.sin(a), np.cos(a)]])
     np.testing.assert_allclose(piece.grain.mean(axis=0), centre, atol=1e-9)
     assert np.linalg.norm(piece.grain[1] - piece.grain[0]) == pytest.approx(180.0, rel=1e-12)
     assert Polygon(piece.net).buffer(1e-9).contains(Point(piece.grain[0]))
@@ -516,3 +516,13 @@ def test_flattened_cylinder_patch_to_a_laid_out_pattern_piece():
     pattern = layout([piece, other], gap=20.0)
     assert_laid_out([piece, other], pattern, 20.0)
     assert signed_area(pattern.pieces[0].net) == pytest.approx(flat_area, rel=1e-9)
+
+
+@pytest.mark.parametrize("turn_deg, rows, waver", [(7.5, 21, 1e-7), (16.0, 51, 1e-9)])
+def test_a_fold_wavering_across_its_chord_by_nanometres_still_gives_one_cut_line(turn_deg, rows, waver):
+    # Flattened fold stretches are straight to within floating-point noise: the pockets
+    # between them and their chord have zero area and touch the piece at single points.
+    row = 50.0 / (rows - 1)
+    piece = folded_rectangle(lambda y: waver * (-1.0) ** np.round(y / row), rows=rows, turn_deg=turn_deg)
+    assert_cut_on_the_fold(piece)
+    assert signed_area(piece.cut) == pytest.approx(110.0 * 70.0, rel=1e-9)

@@ -30,6 +30,10 @@ OFF_MESH_TOLERANCE = 5.0
 #: of the piece's extent (a check on the clipping, not a tolerance the user sees).
 FOLD_TOLERANCE = 1e-9
 
+#: A part of a cut line's polygon smaller than this is a floating-point sliver, mm^2 (a
+#: fold stretch that wavers across its chord by nanometres leaves zero-area pockets).
+SLIVER_AREA_MM2 = 1e-6
+
 
 def stretch_name(a, b):
     """Name of the boundary stretch between landmarks ``a`` and ``b``: ``"A-B"``, sorted."""
@@ -231,6 +235,9 @@ def _cut_line(where, net_polygon, seam_allowance, fold_points=None):
                                mitre_limit=MITRE_LIMIT)
     if fold_points is not None:
         grown = _clip_at_fold(where, net_polygon, grown, fold_points)
+    if grown.geom_type in ("MultiPolygon", "GeometryCollection"):
+        parts = [g for g in grown.geoms if g.geom_type == "Polygon" and g.area > SLIVER_AREA_MM2]
+        grown = parts[0] if len(parts) == 1 else grown
     if grown.geom_type != "Polygon" or grown.is_empty:
         raise GeometryError(where, f"the seam allowance gives a {grown.geom_type}, "
                             "not one polygon")
@@ -277,7 +284,8 @@ def _clip_at_fold(where, net_polygon, grown, fold_points):
     half_plane = Polygon([start - reach * along, start, end, end + reach * along,
                           end + reach * (along + inward), start + reach * (inward - along)])
     fold_line = LineString(fold_points)
-    pockets = polygonize(unary_union([fold_line, LineString([end, start])]))
+    pockets = [p for p in polygonize(unary_union([fold_line, LineString([end, start])]))
+               if p.area > SLIVER_AREA_MM2]
     return unary_union([grown.intersection(half_plane), net_polygon, *pockets])
 
 

@@ -10,7 +10,9 @@ class MTMWorkbenchGui(Gui.Workbench):
         import os
         import MTMWorkbench
 
-        self.__class__.Icon = os.path.join(os.path.dirname(os.path.dirname(MTMWorkbench.__file__)), "icons", "MTMWorkbench.svg")
+        self.__class__.Icon = os.path.join(
+            os.path.dirname(os.path.dirname(MTMWorkbench.__file__)), "icons", "MTMWorkbench.svg"
+        )
 
     def Initialize(self):
         import commands

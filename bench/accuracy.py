@@ -4,7 +4,8 @@ For each shared body and schemes A, B and C: pieces -> advancing-front meshes (h
 curvature size) -> energy-model flattening with stiff structure lines (every boundary
 stretch of every piece) -> the area error of each piece (3-D surface vs 2-D pattern) and
 the length error of every boundary stretch (3-D vs 2-D), next to the method's bounds.
-Run with ``/usr/bin/python3 bench/accuracy.py [STRUCTURE_STIFFNESS]`` (default: flat_scheme.DEFAULT_STRUCTURE_STIFFNESS).
+Run with ``/usr/bin/python3 bench/accuracy.py [STRUCTURE_STIFFNESS]`` \
+(default: flat_scheme.DEFAULT_STRUCTURE_STIFFNESS).
 """
 
 import pathlib
@@ -43,7 +44,8 @@ def main():
                 ok = abs(flat.area_error_pct) <= bounds["area"] and abs(errors[worst]) <= bounds["line"]
                 print(f"{path.name[:24]:<24} {scheme} {name:<13} {len(flat.triangles):6d} tris  "
                       f"mesh {100 * r['mesh'].stats['area_error']:+.3f} %  pattern area {flat.area_error_pct:+.3f} %  "
-                      f"W-rms {flat.rms_strain_pct:.2f} %  flips {flat.flips}  worst line {worst} {errors[worst]:+.2f} %"
+                      f"W-rms {flat.rms_strain_pct:.2f} %  flips {flat.flips}  "
+                      f"worst line {worst} {errors[worst]:+.2f} %"
                       f"  {'within' if ok else 'OUTSIDE'} the method's bounds")
             print(f"{'':<24} {scheme} mesh + flatten {seconds:.1f} s")
 

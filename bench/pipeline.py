@@ -32,7 +32,8 @@ def timed_run(scan, parallel):
 
 
 def main():
-    scan = pathlib.Path(sys.argv[1]) if len(sys.argv) > 1 else ROOT / "samples" / "f01_avg_young_female_scan_points.wrl.gz"
+    scan = (pathlib.Path(sys.argv[1]) if len(sys.argv) > 1
+            else ROOT / "samples" / "f01_avg_young_female_scan_points.wrl.gz")
     wall, seconds = timed_run(scan, parallel=None)
     print(f"{scan.name}: schemes A, B, C, every file (DXF, SVG, 2 PDF, 2 STEP, PNG, report, FCStd)")
     for stage, value in seconds.items():

@@ -54,7 +54,8 @@ def main():
         name = path.name.replace("_scan_points.wrl", "").replace(".gz", "")
         out, inn = report["outward"], report["inward"]
         print(f"{name:<28} {t_sections:8.2f} {t_skin + t_geometry:8.2f} {t_landmarks:8.2f} {t_lines:8.2f} "
-              f"{total:8.2f}   {out['median_mm']:5.2f}/{out['p95_mm']:5.2f}   {inn['median_mm']:5.2f}/{inn['p95_mm']:5.2f}"
+              f"{total:8.2f}   {out['median_mm']:5.2f}/{out['p95_mm']:5.2f}"
+              f"   {inn['median_mm']:5.2f}/{inn['p95_mm']:5.2f}"
               f"   [{t_report:.2f}]  ratio to target {total / TARGET_S:.2f}")
 
 

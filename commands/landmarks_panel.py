@@ -58,7 +58,8 @@ class LandmarkPanel:
         names = list(self.landmarks.Names)
         self.table.setRowCount(len(names))
         for row, (name, point) in enumerate(zip(names, self.landmarks.Points)):
-            cells = [name, f"{point.x:.1f}", f"{point.y:.1f}", f"{point.z:.1f}", "user" if name in given else "detected"]
+            cells = [name, f"{point.x:.1f}", f"{point.y:.1f}", f"{point.z:.1f}",
+                     "user" if name in given else "detected"]
             for column, text in enumerate(cells):
                 item = QtGui.QTableWidgetItem(text)
                 item.setFlags(item.flags() & ~QtCore.Qt.ItemIsEditable)

@@ -10,7 +10,8 @@ from MTMWorkbench.errors import MTMError
 
 def sections_object(doc):
     """The Torso sections object to build on: the selected one, else the document's only one."""
-    selected = [o for o in Gui.Selection.getSelection() if getattr(o, "Proxy", None).__class__.__name__ == "TorsoSections"]
+    selected = [o for o in Gui.Selection.getSelection()
+                if getattr(o, "Proxy", None).__class__.__name__ == "TorsoSections"]
     candidates = selected or [o for o in doc.Objects if getattr(o, "Proxy", None).__class__.__name__ == "TorsoSections"]
     if len(candidates) != 1:
         raise MTMError(doc.Label, "select one Torso sections object (import a body scan first)")

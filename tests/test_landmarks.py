@@ -101,7 +101,8 @@ def test_armholes_go_round_the_arm(body_id):
     p = model.landmarks
     for name, fold in (("SP-SXP-front", "FAP"), ("SP-SXP-back", "BAP")):
         shape = model.lines[name]
-        samples = [np.array(e.valueAt(t)) for e in shape.Edges for t in np.linspace(e.FirstParameter, e.LastParameter, 9)]
+        samples = [np.array(e.valueAt(t))
+                   for e in shape.Edges for t in np.linspace(e.FirstParameter, e.LastParameter, 9)]
         assert min(np.linalg.norm(q - p[fold]) for q in samples) < 0.5, name
     assert p["FAP"][1] > p["SXP"][1] > p["BAP"][1]
 

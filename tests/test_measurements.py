@@ -15,7 +15,6 @@ def body_id(request):
     return request.param
 
 
-
 @pytest.mark.parametrize("girth", ["bust", "waist", "hip"])
 def test_girths_within_iso_20685(body_id, girth):
     body = prepared_body(body_scan_path(body_id))

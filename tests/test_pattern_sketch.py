@@ -396,7 +396,7 @@ def test_report_sheet_tables_formulas_and_totals(doc):
     assert sheet.TypeId == "Spreadsheet::Sheet" and sheet.State == ["Up-to-date"]
     assert [sheet.get(c) for c in ("A1", "B1", "C1", "D1")] == ["scan", "t01", "scheme", "T"]
     assert [sheet.get(f"{c}4") for c in "ABDHI"] == ["name", "area_surface_mm2", "area_pattern_mm2",
-                                                    "mesh_error_pct", "pattern_error_pct"]
+                                                     "mesh_error_pct", "pattern_error_pct"]
     assert (sheet.get("A5"), sheet.get("B5"), sheet.get("E6"), sheet.get("G6")) == ("front", 100.0, 800, 2.5)
     assert sheet.getContents("I5") == "=(D5 - B5) / B5 * 100"
     assert sheet.get("I5") == pytest.approx(-0.5, abs=1e-12)

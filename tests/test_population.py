@@ -22,7 +22,6 @@ POPULATION = SHARED / "bodies-population"
 CASES = ps.population_cases(POPULATION, SHARED / "bodies") if POPULATION.is_dir() else []
 
 
-
 def population_test(test):
     """The marks of a test that runs the population (all but the last test here)."""
     for mark in (pytest.mark.freecad, pytest.mark.slow,

@@ -588,7 +588,7 @@ def test_ascii_ply_nonfinite_spellings(tmp_path, token):
 def test_obj_nonfinite_spellings(tmp_path, token):
     kept, rows = nonfinite_rows(token)
     text = "# made by hand\n" + "\n".join("v " + " ".join(row) + (" # c" if i == 3 else "")
-                                           for i, row in enumerate(rows)) + "\nf 1 3 5\nf 5 6 7\n"
+                                          for i, row in enumerate(rows)) + "\nf 1 3 5\nf 5 6 7\n"
     scan = check_scan(read_scan(write(tmp_path, "nan.obj", text)), "obj")
     np.testing.assert_array_equal(scan.points, kept)
     np.testing.assert_array_equal(scan.faces, [[0, 1, 2]])

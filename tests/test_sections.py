@@ -57,7 +57,8 @@ def test_symmetrised_section_mirrors_exactly():
 
 def test_convex_hull_bridges_a_hollow_like_a_tape_measure():
     # A section with two bumps in front (a bust) and a hollow between them.
-    bust = lambda t: 130.0 + 30.0 * np.exp(-((t - 1.2) ** 2) / 0.08) + 30.0 * np.exp(-((t - 1.94) ** 2) / 0.08)  # noqa: E731
+    bust = lambda t: (130.0 + 30.0 * np.exp(-((t - 1.2) ** 2) / 0.08)  # noqa: E731
+                      + 30.0 * np.exp(-((t - 1.94) ** 2) / 0.08))
     points = noisy_ring(bust, noise=0.3)
     hulled, centre, curve = process_section(points, m=180, symmetrise=False)
     raw, _, _ = process_section(points, m=180, symmetrise=False, convex_hull=False)

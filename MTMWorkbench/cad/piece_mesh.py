@@ -85,20 +85,25 @@ class PieceMesh(StatelessProxy):
     def setup_properties(obj):
         add = property_adder(obj)
         add("App::PropertyLinkSub", "Source", "Piece mesh", "Part object (or some of its faces) to triangulate")
-        add("App::PropertyLength", "TargetEdgeLength", "Piece mesh", "Target edge length h (with curvature sizing: the largest)", 10.0)
-        add("App::PropertyEnumeration", "Sizing", "Piece mesh", "curvature: finer where flat triangles would lose area; uniform: h everywhere")
+        add("App::PropertyLength", "TargetEdgeLength", "Piece mesh",
+            "Target edge length h (with curvature sizing: the largest)", 10.0)
+        add("App::PropertyEnumeration", "Sizing", "Piece mesh",
+            "curvature: finer where flat triangles would lose area; uniform: h everywhere")
         if not obj.Sizing:
             obj.Sizing = list(SIZING)
             obj.Sizing = SIZING[0]
         add("App::PropertyInteger", "Triangles", "Quality", "Triangles in the mesh", read_only=True)
         add("App::PropertyInteger", "Vertices", "Quality", "Vertices in the mesh", read_only=True)
         add("App::PropertyAngle", "MinAngle", "Quality", "Smallest angle of any triangle", read_only=True)
-        add("App::PropertyFloat", "PercentAbove30", "Quality", "Share of triangles whose smallest angle is 30 degrees or more, %", read_only=True)
-        add("App::PropertyFloat", "AreaError", "Quality", "Mesh area against the exact area of the faces, %", read_only=True)
+        add("App::PropertyFloat", "PercentAbove30", "Quality",
+            "Share of triangles whose smallest angle is 30 degrees or more, %", read_only=True)
+        add("App::PropertyFloat", "AreaError", "Quality",
+            "Mesh area against the exact area of the faces, %", read_only=True)
         add("App::PropertyArea", "FaceArea", "Quality", "Exact area of the faces (quadrature)", read_only=True)
         add("App::PropertyArea", "MeshArea", "Quality", "Area of the triangles", read_only=True)
         add("App::PropertyFloat", "Seconds", "Quality", "Time the last meshing took, s", read_only=True)
-        add("App::PropertyString", "BoundaryJson", "Quality", "Mesh vertex indices along each named edge (JSON)", read_only=True)
+        add("App::PropertyString", "BoundaryJson", "Quality",
+            "Mesh vertex indices along each named edge (JSON)", read_only=True)
         obj.setEditorMode("BoundaryJson", 2)  # hidden: for scripts
 
     def execute(self, obj):

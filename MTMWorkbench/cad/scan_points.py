@@ -31,7 +31,8 @@ def make_scan_points(doc, body, name="ScanPoints"):
     cloud.addPoints([tuple(p) for p in body.points.tolist()])
     obj.Points = cloud
     obj.addProperty("App::PropertyFile", "SourceFile", "Scan", "The scan file the points were read from")
-    obj.addProperty("App::PropertyString", "FrameJson", "Scan", "Body frame: unit, axes and the map to the file's coordinates")
+    obj.addProperty("App::PropertyString", "FrameJson", "Scan",
+                    "Body frame: unit, axes and the map to the file's coordinates")
     obj.addProperty("App::PropertyInteger", "RawPoints", "Scan", "Points in the file")
     obj.addProperty("App::PropertyInteger", "OutliersRemoved", "Scan", "Points removed as outliers")
     obj.addProperty("App::PropertyStringList", "Warnings", "Scan", "What the reader had to repair")

@@ -21,10 +21,10 @@ ensure_freecad()  # Part must be importable before the geometry modules use it
 
 from MTMWorkbench.cad.feature_lines import (  # noqa: E402
     TorsoGeometry, all_feature_lines, load_line_rules, place_landmarks)
-from MTMWorkbench.cad.torso_surface import half_torso_face, skin_sections
-from MTMWorkbench.core.landmarks import LANDMARKS, read_landmarks
-from MTMWorkbench.core.measurements import measure
-from MTMWorkbench.core.sections import torso_sections
+from MTMWorkbench.cad.torso_surface import half_torso_face, skin_sections  # noqa: E402
+from MTMWorkbench.core.landmarks import LANDMARKS, read_landmarks  # noqa: E402
+from MTMWorkbench.core.measurements import measure  # noqa: E402
+from MTMWorkbench.core.sections import torso_sections  # noqa: E402
 
 
 @dataclass

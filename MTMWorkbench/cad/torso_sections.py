@@ -56,11 +56,13 @@ class TorsoSections(StatelessProxy):
         add("App::PropertyLength", "Spacing", "Sections", "Distance between sections", 10.0)
         add("App::PropertyIntegerConstraint", "Samples", "Sections", "Samples per section (even)", (128, 8, 1024, 2))
         add("App::PropertyBool", "Symmetrise", "Sections", "Mirror-average each section about the sagittal plane", True)
-        add("App::PropertyBool", "ConvexHull", "Sections", "Replace each section by its convex hull (tape measure)", True)
+        add("App::PropertyBool", "ConvexHull", "Sections",
+            "Replace each section by its convex hull (tape measure)", True)
         add("App::PropertyLength", "Bottom", "Sections", "Lowest section level (0: the hip level)", 0.0)
         add("App::PropertyLength", "Top", "Sections", "Highest section level (0: the neck base)", 0.0)
         add("App::PropertyInteger", "SectionCount", "Result", "Sections in the stack", 0, read_only=True)
-        add("App::PropertyString", "StackJson", "Result", "The section stack (MTMWorkbench.SectionStack JSON)", read_only=True)
+        add("App::PropertyString", "StackJson", "Result",
+            "The section stack (MTMWorkbench.SectionStack JSON)", read_only=True)
         for name, _ in MEASUREMENT_PROPERTIES:
             add("App::PropertyLength", name, "Measurements", f"{name} of the scanned body", read_only=True)
         obj.setEditorMode("StackJson", 2)  # hidden: large, for scripts

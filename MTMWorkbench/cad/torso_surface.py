@@ -153,11 +153,14 @@ class TorsoSurface(StatelessProxy):
         add("App::PropertyArea", "HalfArea", "Result", "Area of the half torso face", read_only=True)
         add("App::PropertyArea", "FullArea", "Result", "Area of the whole torso surface", read_only=True)
         add("App::PropertyBool", "ReportDistances", "Surface", "Measure how far the scan lies from the surface", True)
-        add("App::PropertyLength", "MedianOutward", "Fit", "Median distance of scan points outside the surface", read_only=True)
+        add("App::PropertyLength", "MedianOutward", "Fit",
+            "Median distance of scan points outside the surface", read_only=True)
         add("App::PropertyLength", "P95Outward", "Fit", "95th percentile, outside", read_only=True)
-        add("App::PropertyLength", "MedianInward", "Fit", "Median distance of scan points inside (hollows bridged)", read_only=True)
+        add("App::PropertyLength", "MedianInward", "Fit",
+            "Median distance of scan points inside (hollows bridged)", read_only=True)
         add("App::PropertyLength", "P95Inward", "Fit", "95th percentile, inside", read_only=True)
-        add("App::PropertyLength", "MedianDistance", "Fit", "Median |distance| of all torso scan points", read_only=True)
+        add("App::PropertyLength", "MedianDistance", "Fit",
+            "Median |distance| of all torso scan points", read_only=True)
 
     def execute(self, obj):
         from MTMWorkbench.cad.scan_points import body_of

@@ -16,7 +16,8 @@ def add_arguments(parser):
     add_scan_arguments(parser)
     parser.add_argument("--out", "-o", required=True,
                         help="output folder: front.png, side.png, back.png and diagnosis.png (all three)")
-    parser.add_argument("--landmarks", metavar="FILE", help="JSON landmarks (mm, scan axes) overriding the detected ones")
+    parser.add_argument("--landmarks", metavar="FILE",
+                        help="JSON landmarks (mm, scan axes) overriding the detected ones")
 
 
 def run(args):

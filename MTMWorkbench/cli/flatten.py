@@ -16,7 +16,8 @@ def add_arguments(parser):
     parser.add_argument("mesh", help="piece to flatten: a triangle mesh (.obj; .ply, .stl read too)")
     parser.add_argument("output", help="flat piece written as .obj: the same vertices, same order, z = 0")
     parser.add_argument("--method", choices=METHODS, default="newton",
-                        help="newton: global quasi-Newton minimiser (default); relax: the method's node-wise relaxation")
+                        help="newton: global quasi-Newton minimiser (default); "
+                             "relax: the method's node-wise relaxation")
     parser.add_argument("--area-tolerance", type=float, default=DEFAULT_AREA_TOLERANCE, metavar="EPS",
                         help=f"largest relative area error |A2d - A3d| / A3d (default {DEFAULT_AREA_TOLERANCE})")
     parser.add_argument("--json", action="store_true", help="print one JSON object instead of text")

@@ -28,7 +28,8 @@ LABELS = (
 
 def add_arguments(parser):
     add_scan_arguments(parser)
-    parser.add_argument("--landmarks", metavar="FILE", help="JSON landmarks (mm, scan axes) overriding the detected ones")
+    parser.add_argument("--landmarks", metavar="FILE",
+                        help="JSON landmarks (mm, scan axes) overriding the detected ones")
     parser.add_argument("--no-landmarks", dest="with_landmarks", action="store_false",
                         help="measurements only: skip the torso surface, landmarks and feature lines")
 

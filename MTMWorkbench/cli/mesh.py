@@ -21,7 +21,8 @@ SIZES = ("curvature", "uniform")
 
 def add_arguments(parser):
     add_scan_arguments(parser)
-    parser.add_argument("--out", "-o", required=True, help="folder to write the pieces' .obj files to (made if missing)")
+    parser.add_argument("--out", "-o", required=True,
+                        help="folder to write the pieces' .obj files to (made if missing)")
     parser.add_argument("--h", type=float, default=10.0, dest="h", metavar="MM",
                         help="target edge length, mm (default 10; with --size curvature the largest one)")
     parser.add_argument("--size", choices=SIZES, default="curvature",
@@ -30,7 +31,8 @@ def add_arguments(parser):
     parser.add_argument("--scheme", metavar="NAME",
                         help="cutting scheme (A, B, C or a scheme file): mesh its pieces, neighbours conforming "
                              "along their seams (default: the whole half torso as one piece)")
-    parser.add_argument("--landmarks", metavar="FILE", help="JSON landmarks (mm, scan axes) overriding the detected ones")
+    parser.add_argument("--landmarks", metavar="FILE",
+                        help="JSON landmarks (mm, scan axes) overriding the detected ones")
 
 
 def mesh_scan(scan, out, h=10.0, size="curvature", overrides=None, scheme=None, landmarks_file=None):

@@ -12,7 +12,8 @@ HELP = "cut the half-torso surface into a scheme's pattern pieces; write them as
 def add_arguments(parser):
     add_scan_arguments(parser)
     parser.add_argument("--scheme", default="A", help="built-in scheme name (A, B, C) or a scheme file (.json)")
-    parser.add_argument("--landmarks", metavar="FILE", help="JSON landmarks (mm, scan axes) overriding the detected ones")
+    parser.add_argument("--landmarks", metavar="FILE",
+                        help="JSON landmarks (mm, scan axes) overriding the detected ones")
     parser.add_argument("--out", "-o", required=True, help="folder for pieces.step")
 
 

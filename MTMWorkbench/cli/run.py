@@ -15,7 +15,8 @@ def add_arguments(parser):
     parser.add_argument("--scheme", default="all",
                         help="A, B, C, all (default), a comma list, or a scheme file (.json)")
     parser.add_argument("--out", "-o", required=True, help="output folder; DIR/<scheme>/ per scheme, DIR/report.md")
-    parser.add_argument("--landmarks", metavar="FILE", help="JSON landmarks (mm, scan axes) overriding the detected ones")
+    parser.add_argument("--landmarks", metavar="FILE",
+                        help="JSON landmarks (mm, scan axes) overriding the detected ones")
     parser.add_argument("--seam-allowance", type=float, default=10.0, metavar="MM",
                         help="seam allowance around the net line, mm (default 10; 0: the net prototype)")
     parser.add_argument("--h", type=float, default=10.0, metavar="MM", help="target mesh edge length, mm (default 10)")

@@ -322,7 +322,8 @@ def report_markdown(report):
              f"{bounds}.", "", f"**Verdict.** {verdict(report)}", "",
              "## Table 1. Areas of the 3D surface, 3D mesh and 2D pattern", "",
              "Errors are against the 3D surface, cm² (%)."
-             + ("" if d["area_bound"] is None else f" Within bound: |pattern error| to 0.01 % at most {d['area_bound']:.2f} %."),
+             + ("" if d["area_bound"] is None
+                else f" Within bound: |pattern error| to 0.01 % at most {d['area_bound']:.2f} %."),
              ""]
     header = ["Piece", "3D surface, cm²", "3D mesh, cm²", "2D pattern, cm²", "Mesh error, cm² (%)",
               "Pattern error, cm² (%)", "Within area bound"]
@@ -331,7 +332,8 @@ def report_markdown(report):
     lines += _table(header, rows)
     lines += ["", "## Table 2. Lengths of the structure curves on the 3D surface and the 2D pattern", "",
               "Error = (2D - 3D) / 3D."
-              + ("" if d["line_bound"] is None else f" Within bound: |error| to 0.01 % at most {d['line_bound']:.2f} %."), ""]
+              + ("" if d["line_bound"] is None
+                 else f" Within bound: |error| to 0.01 % at most {d['line_bound']:.2f} %."), ""]
     rows = [[c["name"], c["piece"], f"{c['length_3d_mm'] / 10:.2f}", f"{c['length_2d_mm'] / 10:.2f}",
              _signed(c["length_error_pct"]), _yes_no(c["within_line_bound"])] for c in d["curves"]]
     lines += (_table(["Curve", "Piece", "3D surface, cm", "2D pattern, cm", "Error, %", "Within line bound"], rows, 2)

@@ -2,7 +2,8 @@
 
 The half torso unrolled about the body's axis (horizontal: the angle from the centre front,
 times 150 mm; vertical: height), so the centre front is on the left, the side seam in the
-middle and the centre back on the right; each piece filled in its own colour and named. Run: ``/usr/bin/python3 docs/figures/schemes.py``.
+middle and the centre back on the right; each piece filled in its own colour and named. \
+Run: ``/usr/bin/python3 docs/figures/schemes.py``.
 """
 
 import pathlib

@@ -232,6 +232,7 @@ def discretise_boundary(surface, loops, h=10.0, book=None, piece="piece", corner
         if not loop:
             raise GeometryError(piece, f"trim loop {loop_number} has no edges")
         loop_ids = []
+        last_xyz = None  # set by each edge for the next one's corner check (the first edge has none)
         for edge_number, edge in enumerate(loop):
             if edge.name in edge_nodes:
                 raise GeometryError(piece, f"edge {edge.name} appears twice in the piece")

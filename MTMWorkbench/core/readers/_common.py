@@ -232,7 +232,8 @@ def parse_numbers(buf, dtype, source, what, n_tokens=None):
     if len(values) != n_tokens:
         bad = _first_bad_token(buf, integer)
         kind = "an integer" if integer else "a number"
-        detail = f"'{bad[:40]}' is not {kind}" if bad is not None else f"malformed {'integers' if integer else 'numbers'}"
+        detail = (f"'{bad[:40]}' is not {kind}" if bad is not None
+                  else f"malformed {'integers' if integer else 'numbers'}")
         raise ScanError(source, f"{what}: {detail}")
     return values
 

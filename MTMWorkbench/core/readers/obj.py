@@ -57,6 +57,7 @@ class _Lines:
         keyword = joined[:1]
         return b" " + joined[1:].replace(b"\n" + keyword, b"\n ")
 
+
 def _rows(buf, n_rows, dtype, source, what):
     """Numbers of ``n_rows`` newline-separated rows: (values (k,), counts (n_rows,))."""
     if b"#" in buf:

@@ -22,6 +22,7 @@ import commands.common as common
 from commands.common import Progress
 from commands.import_scan import SCAN_FILTER
 from MTMWorkbench.cad.view_providers import icon
+from MTMWorkbench.defaults import SCHEMES, SEAM_ALLOWANCE_MM
 
 TITLE = "Run the whole pipeline"
 #: Stages ``run_pipeline`` reports per scheme (pieces, mesh+flatten, pattern, files, model);
@@ -79,7 +80,7 @@ def open_model(path):
     return doc
 
 
-def run_pipeline_command(scan, out, schemes="all", seam_allowance=10.0):
+def run_pipeline_command(scan, out, schemes=SCHEMES, seam_allowance=SEAM_ALLOWANCE_MM):
     """What the command does once the four values are known.
 
     Runs :func:`MTMWorkbench.cad.pipeline.run_pipeline` with FreeCAD's progress bar (one

@@ -5,6 +5,7 @@ import FreeCADGui as Gui
 
 from commands.common import Progress, recompute, run_in_transaction
 from MTMWorkbench.cad.view_providers import icon
+from MTMWorkbench.defaults import MESH_SIZE_MM
 from MTMWorkbench.errors import GeometryError
 
 
@@ -18,7 +19,7 @@ def selected_part_objects():
     return objects
 
 
-def triangulate(doc, part_objects, h=10.0):
+def triangulate(doc, part_objects, h=MESH_SIZE_MM):
     """What the command does: one Piece mesh per object, in one undoable transaction.
 
     Returns the new Piece mesh objects, or None if meshing failed (nothing is left behind).

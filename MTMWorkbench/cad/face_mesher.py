@@ -35,13 +35,14 @@ from MTMWorkbench.core.meshing.bspline import BSplineSurface, full_knots
 from MTMWorkbench.core.meshing.quality import surface_area
 from MTMWorkbench.core.meshing.sizing import chordal_deficit_density, curvatures
 from MTMWorkbench.core.meshing.surfaces import as_uv
+from MTMWorkbench.defaults import MESH_MAX_AREA_ERROR, MESH_SIZE_MM
 from MTMWorkbench.errors import GeometryError
 
 #: The suffix naming the second side of a periodic surface's seam edge.
 OTHER_SIDE = ":other-side"
 
 #: Default bound on the interior chordal area deficit of the "curvature" size function.
-DEFAULT_MAX_AREA_ERROR = 2e-4
+DEFAULT_MAX_AREA_ERROR = MESH_MAX_AREA_ERROR
 
 # An evaluator agreeing with OCC to this (relative to the face's size) is kept.
 _CHECK_TOLERANCE = 1e-8
@@ -255,7 +256,7 @@ class OccEdgeBook(EdgeBook):
         Each name with the edge it was given to.
     """
 
-    def __init__(self, h=10.0, edge_names=None, seam_tolerance=1e-3):
+    def __init__(self, h=MESH_SIZE_MM, edge_names=None, seam_tolerance=1e-3):
         super().__init__(h, seam_tolerance)
         self.edge_names = dict(edge_names or {})
         self.named_edges = {}
@@ -388,7 +389,7 @@ def _share_seam_sides(loops, book, surface):
 
 # --- size functions -------------------------------------------------------------------------
 
-def curvature_size_function(faces_and_surfaces, h=10.0, max_area_error=DEFAULT_MAX_AREA_ERROR,
+def curvature_size_function(faces_and_surfaces, h=MESH_SIZE_MM, max_area_error=DEFAULT_MAX_AREA_ERROR,
                             samples=65, grading=0.3):
     """One size function for faces: finer where flat triangles or straight chords lose area.
 
@@ -548,7 +549,7 @@ def face_area(surface, mesh, loops, book, samples_per_segment=8):
 
 # --- meshing ---------------------------------------------------------------------------------
 
-def mesh_face(face, h=10.0, book=None, edge_names=None, size_function=None,
+def mesh_face(face, h=MESH_SIZE_MM, book=None, edge_names=None, size_function=None,
               max_area_error=DEFAULT_MAX_AREA_ERROR, name="piece", improve=True):
     """Mesh one OCC face with the advancing front.
 
@@ -612,7 +613,7 @@ def mesh_face(face, h=10.0, book=None, edge_names=None, size_function=None,
     return mesh
 
 
-def mesh_faces(faces, h=10.0, names=None, edge_names=None, size_function=None,
+def mesh_faces(faces, h=MESH_SIZE_MM, names=None, edge_names=None, size_function=None,
                max_area_error=DEFAULT_MAX_AREA_ERROR, book=None, improve=True):
     """Mesh faces with one shared book, so that meshes conform along shared edges.
 

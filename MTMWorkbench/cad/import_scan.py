@@ -3,10 +3,11 @@
 from MTMWorkbench.cad.scan_points import make_scan_points
 from MTMWorkbench.cad.torso_sections import make_torso_sections
 from MTMWorkbench.core.body import load_body
+from MTMWorkbench.defaults import SECTION_SAMPLES, SECTION_SPACING_MM
 from MTMWorkbench.errors import MTMError
 
 
-def import_scan(path, doc=None, unit=None, up=None, front=None, spacing=10.0, samples=128,
+def import_scan(path, doc=None, unit=None, up=None, front=None, spacing=SECTION_SPACING_MM, samples=SECTION_SAMPLES,
                 symmetrise=True, convex_hull=True, landmarks_file=None):
     """Read a scan, add its Scan points and a parametric Torso sections object to ``doc``.
 

@@ -13,6 +13,7 @@ import numpy as np
 
 from MTMWorkbench.cad.proxies import StatelessProxy, property_adder
 from MTMWorkbench.cad.view_providers import attach_icon
+from MTMWorkbench.defaults import MESH_SIZE_MM
 from MTMWorkbench.errors import GeometryError
 
 SIZING = ["curvature", "uniform"]
@@ -145,7 +146,7 @@ def _min_angles(mesh):
     return min_angles(mesh.vertices, mesh.triangles)
 
 
-def make_piece_mesh(doc, source, h=10.0, sizing="curvature", faces=(), name="PieceMesh"):
+def make_piece_mesh(doc, source, h=MESH_SIZE_MM, sizing="curvature", faces=(), name="PieceMesh"):
     """Add a Piece mesh of ``source`` (a Part object; ``faces`` e.g. ["Face2"], default all)."""
     obj = doc.addObject("Mesh::FeaturePython", name)
     PieceMesh(obj)
@@ -157,7 +158,7 @@ def make_piece_mesh(doc, source, h=10.0, sizing="curvature", faces=(), name="Pie
     return obj
 
 
-def make_piece_meshes(doc, part_objects, h=10.0, sizing="curvature"):
+def make_piece_meshes(doc, part_objects, h=MESH_SIZE_MM, sizing="curvature"):
     """One Piece mesh per Part object, then one recompute; the new objects in order.
 
     Raises

@@ -25,6 +25,7 @@ from MTMWorkbench.cad.torso_surface import half_torso_face, skin_sections  # noq
 from MTMWorkbench.core.landmarks import LANDMARKS, read_landmarks  # noqa: E402
 from MTMWorkbench.core.measurements import measure  # noqa: E402
 from MTMWorkbench.core.sections import torso_sections  # noqa: E402
+from MTMWorkbench.defaults import SECTION_SAMPLES, SECTION_SPACING_MM  # noqa: E402
 
 
 @dataclass
@@ -70,8 +71,8 @@ class TorsoModel:
                 if name in LANDMARKS}
 
 
-def build_torso_model(body, spacing=10.0, samples=128, landmarks=None, landmarks_file=None, rules=None,
-                      partial=False):
+def build_torso_model(body, spacing=SECTION_SPACING_MM, samples=SECTION_SAMPLES, landmarks=None, landmarks_file=None,
+                      rules=None, partial=False):
     """Sections, surface, landmarks and lines of a prepared body.
 
     Parameters

@@ -15,6 +15,7 @@ from MTMWorkbench.cad.scan_points import body_of
 from MTMWorkbench.cad.view_providers import attach_icon
 from MTMWorkbench.core.measurements import measure
 from MTMWorkbench.core.sections import SectionStack, torso_sections
+from MTMWorkbench.defaults import SECTION_SAMPLES, SECTION_SPACING_MM
 from MTMWorkbench.errors import MTMError
 
 MEASUREMENT_PROPERTIES = (
@@ -87,8 +88,8 @@ def stack_of(obj):
     return SectionStack.from_dict(json.loads(obj.StackJson), source=obj.Label)
 
 
-def make_torso_sections(doc, scan_obj, spacing=10.0, samples=128, symmetrise=True, convex_hull=True,
-                        name="TorsoSections"):
+def make_torso_sections(doc, scan_obj, spacing=SECTION_SPACING_MM, samples=SECTION_SAMPLES, symmetrise=True,
+                        convex_hull=True, name="TorsoSections"):
     """Add a parametric Torso sections object cut from a Scan points object, and compute it."""
     obj = doc.addObject("Part::FeaturePython", name)
     TorsoSections(obj)

@@ -12,6 +12,7 @@ import json
 import os
 
 from MTMWorkbench.cli._options import add_scan_arguments, scan_overrides
+from MTMWorkbench.defaults import MESH_SIZE_MM
 from MTMWorkbench.errors import MTMError
 
 HELP = "triangulate the pieces of the torso surface (advancing front); one OBJ file per piece"
@@ -23,8 +24,9 @@ def add_arguments(parser):
     add_scan_arguments(parser)
     parser.add_argument("--out", "-o", required=True,
                         help="folder to write the pieces' .obj files to (made if missing)")
-    parser.add_argument("--h", type=float, default=10.0, dest="h", metavar="MM",
-                        help="target edge length, mm (default 10; with --size curvature the largest one)")
+    parser.add_argument("--h", type=float, default=MESH_SIZE_MM, dest="h", metavar="MM",
+                        help=f"target edge length, mm (default {MESH_SIZE_MM:g}; with --size curvature the "
+                             "largest one)")
     parser.add_argument("--size", choices=SIZES, default="curvature",
                         help="curvature (default): finer where flat triangles or straight chords would lose "
                              "more than about 0.05 %% of the area; uniform: h everywhere")
@@ -35,7 +37,7 @@ def add_arguments(parser):
                         help="JSON landmarks (mm, scan axes) overriding the detected ones")
 
 
-def mesh_scan(scan, out, h=10.0, size="curvature", overrides=None, scheme=None, landmarks_file=None):
+def mesh_scan(scan, out, h=MESH_SIZE_MM, size="curvature", overrides=None, scheme=None, landmarks_file=None):
     """Mesh the pieces of a scan's torso and write ``<out>/<piece>.obj``; a report as a dict.
 
     Raises

@@ -5,19 +5,20 @@ import os
 
 from MTMWorkbench.cli._options import add_scan_arguments, scan_overrides
 from MTMWorkbench.core.body import load_body
+from MTMWorkbench.defaults import SCHEME
 
 HELP = "cut the half-torso surface into a scheme's pattern pieces; write them as STEP"
 
 
 def add_arguments(parser):
     add_scan_arguments(parser)
-    parser.add_argument("--scheme", default="A", help="built-in scheme name (A, B, C) or a scheme file (.json)")
+    parser.add_argument("--scheme", default=SCHEME, help="built-in scheme name (A, B, C) or a scheme file (.json)")
     parser.add_argument("--landmarks", metavar="FILE",
                         help="JSON landmarks (mm, scan axes) overriding the detected ones")
     parser.add_argument("--out", "-o", required=True, help="folder for pieces.step")
 
 
-def scheme_pieces(path, scheme="A", landmarks_file=None, unit=None, up=None, front=None):
+def scheme_pieces(path, scheme=SCHEME, landmarks_file=None, unit=None, up=None, front=None):
     """Torso model, scheme and pieces of a scan: what ``pieces`` (and later stages) start from."""
     from MTMWorkbench.cad.pieces import build_pieces, load_scheme
     from MTMWorkbench.cad.torso_model import build_torso_model

@@ -5,6 +5,7 @@ import sys
 import time
 
 from MTMWorkbench.cli._options import add_scan_arguments, scan_overrides
+from MTMWorkbench.defaults import MESH_SIZE_MM, SCHEMES, SEAM_ALLOWANCE_MM
 from MTMWorkbench.errors import MTMError
 
 HELP = "the whole run: pattern files (DXF, SVG, tiled PDF, STEP, FCStd) and the error report per scheme"
@@ -12,14 +13,16 @@ HELP = "the whole run: pattern files (DXF, SVG, tiled PDF, STEP, FCStd) and the 
 
 def add_arguments(parser):
     add_scan_arguments(parser)
-    parser.add_argument("--scheme", default="all",
+    parser.add_argument("--scheme", default=SCHEMES,
                         help="A, B, C, all (default), a comma list, or a scheme file (.json)")
     parser.add_argument("--out", "-o", required=True, help="output folder; DIR/<scheme>/ per scheme, DIR/report.md")
     parser.add_argument("--landmarks", metavar="FILE",
                         help="JSON landmarks (mm, scan axes) overriding the detected ones")
-    parser.add_argument("--seam-allowance", type=float, default=10.0, metavar="MM",
-                        help="seam allowance around the net line, mm (default 10; 0: the net prototype)")
-    parser.add_argument("--h", type=float, default=10.0, metavar="MM", help="target mesh edge length, mm (default 10)")
+    parser.add_argument("--seam-allowance", type=float, default=SEAM_ALLOWANCE_MM, metavar="MM",
+                        help=f"seam allowance around the net line, mm (default {SEAM_ALLOWANCE_MM:g}; 0: the net "
+                             "prototype)")
+    parser.add_argument("--h", type=float, default=MESH_SIZE_MM, metavar="MM",
+                        help=f"target mesh edge length, mm (default {MESH_SIZE_MM:g})")
 
 
 def run(args):

@@ -3,6 +3,7 @@
 from MTMWorkbench.cli._options import add_scan_arguments, scan_overrides
 from MTMWorkbench.core.body import load_body
 from MTMWorkbench.core.sections import torso_sections
+from MTMWorkbench.defaults import SECTION_SAMPLES, SECTION_SPACING_MM
 
 HELP = "cut, fit, resample, symmetrise and hull the torso sections; write them as JSON"
 
@@ -10,8 +11,10 @@ HELP = "cut, fit, resample, symmetrise and hull the torso sections; write them a
 def add_arguments(parser):
     add_scan_arguments(parser)
     parser.add_argument("--out", "-o", required=True, help="section stack file to write (.json)")
-    parser.add_argument("--spacing", type=float, default=10.0, help="distance between sections, mm (default 10)")
-    parser.add_argument("--samples", type=int, default=128, help="samples per section, even (default 128)")
+    parser.add_argument("--spacing", type=float, default=SECTION_SPACING_MM,
+                        help=f"distance between sections, mm (default {SECTION_SPACING_MM:g})")
+    parser.add_argument("--samples", type=int, default=SECTION_SAMPLES,
+                        help=f"samples per section, even (default {SECTION_SAMPLES})")
     parser.add_argument("--no-symmetrise", dest="symmetrise", action="store_false", help="skip step 4")
     parser.add_argument("--no-hull", dest="convex_hull", action="store_false", help="skip step 6")
 

@@ -25,6 +25,7 @@ from scipy.spatial import ConvexHull
 from MTMWorkbench.core.atomic import atomic_write
 from MTMWorkbench.core.frame import BodyFrame
 from MTMWorkbench.core.torso import SIDES, BodyLevels
+from MTMWorkbench.defaults import SECTION_SAMPLES, SECTION_SPACING_MM
 from MTMWorkbench.errors import GeometryError, MTMError
 
 #: Angular bins used to sort and de-noise a slab (2 degrees each).
@@ -506,7 +507,7 @@ def _ray_exits(origin, directions, polygon):
     return np.where(crossing, t, np.inf).min(axis=1)
 
 
-def build_sections(slicer, levels, frame, bottom, top, spacing=10.0, samples=128,
+def build_sections(slicer, levels, frame, bottom, top, spacing=SECTION_SPACING_MM, samples=SECTION_SAMPLES,
                    symmetrise=True, convex_hull=True, source="", keys=()):
     """Section stack of the torso between two levels.
 
@@ -558,7 +559,8 @@ def build_sections(slicer, levels, frame, bottom, top, spacing=10.0, samples=128
     )
 
 
-def torso_sections(body, spacing=10.0, samples=128, symmetrise=True, convex_hull=True, bottom=None, top=None):
+def torso_sections(body, spacing=SECTION_SPACING_MM, samples=SECTION_SAMPLES, symmetrise=True, convex_hull=True,
+                   bottom=None, top=None):
     """Section stack of a prepared body, from the hip level to the neck base.
 
     Parameters

@@ -22,6 +22,7 @@ import numpy as np
 
 from MTMWorkbench.errors import GeometryError
 from MTMWorkbench.core.meshing.surfaces import as_uv, points, polygon_area
+from MTMWorkbench.defaults import MESH_SIZE_MM
 
 #: A target edge length: a constant (mm) or a vectorised function xyz (k, 3) -> (k,) mm.
 Size = Union[float, Callable[[np.ndarray], np.ndarray]]
@@ -145,7 +146,7 @@ class EdgeBook:
         the node's stored 3D point (the two pieces' curves must be the same 3D curve).
     """
 
-    def __init__(self, h=10.0, seam_tolerance=1e-3):
+    def __init__(self, h=MESH_SIZE_MM, seam_tolerance=1e-3):
         self.h = h
         self.seam_tolerance = float(seam_tolerance)
         self.edges: Dict[str, EdgeNodes] = {}
@@ -202,7 +203,7 @@ class Boundary:
         return np.concatenate([np.column_stack([loop, np.roll(loop, -1)]) for loop in self.loops])
 
 
-def discretise_boundary(surface, loops, h=10.0, book=None, piece="piece", corner_tolerance=1e-3):
+def discretise_boundary(surface, loops, h=MESH_SIZE_MM, book=None, piece="piece", corner_tolerance=1e-3):
     """Discretise a piece's trim loops into a :class:`Boundary`.
 
     Parameters

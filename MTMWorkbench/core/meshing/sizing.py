@@ -17,6 +17,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from MTMWorkbench.core.meshing.surfaces import first_fundamental_form
+from MTMWorkbench.defaults import MESH_SIZE_MM
 
 
 def curvatures(surface, u, v):
@@ -64,7 +65,7 @@ def chordal_deficit_density(mean, gaussian):
     return mean ** 2 / 8.0 + gaussian / 12.0
 
 
-def curvature_size(surface, uv_min, uv_max, h=10.0, max_area_error=5e-4, samples=65):
+def curvature_size(surface, uv_min, uv_max, h=MESH_SIZE_MM, max_area_error=5e-4, samples=65):
     """A size function keeping flat triangles' relative area deficit under a bound.
 
     Parameters

@@ -1,0 +1,36 @@
+"""The product's defaults, in one place: every front end (CLI, ``run``, scripts, the GUI's
+properties and, later, its preferences page) reads them from here.
+
+Pure Python: no FreeCAD, no numpy. Lengths in mm.
+"""
+
+#: Distance between the torso's horizontal sections, mm. Every feature line moves < 1 %
+#: between 10 and 8 mm (docs/landmarks.md).
+SECTION_SPACING_MM = 10.0
+
+#: Samples per section (even): the uniform-angle resampling of the method's step 3.
+SECTION_SAMPLES = 128
+
+#: Target edge length of the pieces' triangle meshes, mm.
+MESH_SIZE_MM = 10.0
+
+#: Bound on the interior chordal area deficit of the curvature size function (relative):
+#: triangles shrink where the surface curves so flat triangles lose at most this of its
+#: area.
+MESH_MAX_AREA_ERROR = 2e-4
+
+#: Seam allowance round every pattern piece, mm (none along a fold).
+SEAM_ALLOWANCE_MM = 10.0
+
+#: Relative stiffness of the structure lines (the feature lines inside and along a piece)
+#: against the mesh's other edges when flattening a scheme: they keep their 3D lengths.
+STRUCTURE_STIFFNESS = 1e4
+
+#: The flattening's bound on the relative area error |A2d - A3d| / A3d.
+AREA_TOLERANCE = 1e-4
+
+#: Which cutting schemes ``run`` makes: a name (A, B, C), a scheme file or "all".
+SCHEMES = "all"
+
+#: The scheme ``pieces`` and the GUI start from.
+SCHEME = "A"

@@ -1,0 +1,143 @@
+"""How a pattern fits, measured as a pattern maker does: lengths along body levels, the
+angles where sewn lines meet, and how far seams run off the grain.
+
+- :func:`level_lengths`: a horizontal body level (the waist, the bust, ...) through one
+  piece, its length on the 3D mesh and on the flat pattern (the same triangles, mapped).
+- :func:`outline_angle`: a pattern outline's inside angle at a corner.
+- :func:`junction_angle`: the angle two pieces' outlines make where a seam ends, as sewn
+  (the sum of their inside angles there; a fold's mirror twin counts twice): a neckline,
+  armhole, waist or hem runs on smoothly through the seam at 180 degrees.
+- :func:`grain_angle`: how far a seam's chord turns from the grain line (0-90 degrees).
+
+Pure numpy. Lengths in mm, angles in degrees.
+"""
+
+import numpy as np
+
+#: Outline directions at a corner are read this far along the outline from it, mm: past
+#: the mesh's last few edges, short of the stretch's own curving.
+CORNER_REACH_MM = 8.0
+
+
+def level_lengths(vertices, triangles, uv, height):
+    """Length of the level ``z = height`` across a flattened piece, in 3D and on the pattern.
+
+    Each triangle the plane crosses holds one straight segment of the level; the segment's
+    ends are mapped to the pattern by the same edge parameters (the flattening is linear on
+    each triangle).
+
+    Parameters
+    ----------
+    vertices : ndarray, shape (n, 3)
+        The piece's 3D mesh, mm (body frame, z up).
+    triangles : ndarray, shape (m, 3)
+    uv : ndarray, shape (n, 2)
+        The flattened vertices, mm.
+    height : float
+        The level, mm.
+
+    Returns
+    -------
+    length_3d, length_2d : float
+        mm; both 0 where the level misses the piece. A vertex on the level counts as above
+        it, so a level along the piece's top edge is counted (by the triangles below it)
+        and one along its bottom edge is not: take such a level a little inside.
+    """
+    vertices = np.asarray(vertices, dtype=np.float64)
+    uv = np.asarray(uv, dtype=np.float64)
+    triangles = np.asarray(triangles, dtype=np.int64)
+    # A vertex exactly on the level counts as above it, so no segment is counted twice.
+    above = vertices[:, 2] >= height
+    corners = above[triangles]
+    crossed = corners.any(axis=1) & ~corners.all(axis=1)
+    if not crossed.any():
+        return 0.0, 0.0
+    ends_3d, ends_2d = [], []
+    for a, b in ((0, 1), (1, 2), (2, 0)):
+        i, j = triangles[crossed, a], triangles[crossed, b]
+        cut = above[i] != above[j]
+        zi, zj = vertices[i, 2], vertices[j, 2]
+        with np.errstate(invalid="ignore", divide="ignore"):
+            t = np.where(cut, (height - zi) / (zj - zi), np.nan)
+        ends_3d.append(vertices[i] + t[:, None] * (vertices[j] - vertices[i]))
+        ends_2d.append(uv[i] + t[:, None] * (uv[j] - uv[i]))
+    # Exactly two of a crossed triangle's three edges are cut.
+    points_3d = np.stack(ends_3d, axis=1)
+    points_2d = np.stack(ends_2d, axis=1)
+    cut = np.isfinite(points_3d[:, :, 0])
+    first = np.argmax(cut, axis=1)
+    second = 2 - np.argmax(cut[:, ::-1], axis=1)
+    rows = np.arange(len(first))
+    length_3d = np.linalg.norm(points_3d[rows, second] - points_3d[rows, first], axis=1).sum()
+    length_2d = np.linalg.norm(points_2d[rows, second] - points_2d[rows, first], axis=1).sum()
+    return float(length_3d), float(length_2d)
+
+
+def _along(polygon, start, distance, step):
+    """The point ``distance`` mm along the closed ``polygon`` from vertex ``start``, walking
+    forward (``step`` = 1) or backward (-1)."""
+    n = len(polygon)
+    walked, index = 0.0, start
+    for _ in range(n):
+        following = (index + step) % n
+        edge = float(np.linalg.norm(polygon[following] - polygon[index]))
+        if walked + edge >= distance and edge > 0.0:
+            return polygon[index] + (distance - walked) / edge * (polygon[following] - polygon[index])
+        walked += edge
+        index = following
+    return polygon[index]
+
+
+def outline_angle(polygon, corner, reach=CORNER_REACH_MM):
+    """Inside angle of a counter-clockwise outline at the vertex nearest ``corner``, degrees.
+
+    Parameters
+    ----------
+    polygon : ndarray, shape (n, 2)
+        Closed outline (first point not repeated), counter-clockwise, mm.
+    corner : array_like, shape (2,)
+    reach : float
+        The two directions are the chords to the outline's points this far along it each
+        way, mm (a mesh's last short edges at a corner are noise).
+
+    Returns
+    -------
+    float
+        In [0, 360): 90 at a square corner, 180 where the outline runs straight on.
+    """
+    polygon = np.asarray(polygon, dtype=np.float64)
+    index = int(np.argmin(np.linalg.norm(polygon - np.asarray(corner, dtype=np.float64), axis=1)))
+    here = polygon[index]
+    ahead = _along(polygon, index, reach, +1) - here
+    behind = _along(polygon, index, reach, -1) - here
+    # Counter-clockwise, the inside lies to the left: from the way ahead round to the way back.
+    angle = np.degrees(np.arctan2(ahead[0] * behind[1] - ahead[1] * behind[0], ahead @ behind))
+    return float(angle % 360.0)
+
+
+def junction_angle(angle_a, angle_b=None):
+    """The angle two outlines make where a seam ends, as sewn, degrees.
+
+    ``angle_a`` and ``angle_b`` are the two pieces' inside angles at the seam's end
+    (:func:`outline_angle`); for a fold (the piece meets its own mirror image) give only
+    ``angle_a``, which counts twice.
+    """
+    return float(2.0 * angle_a if angle_b is None else angle_a + angle_b)
+
+
+def grain_angle(grain, chord):
+    """How far a seam's chord turns from the grain line, degrees in [0, 90].
+
+    Parameters
+    ----------
+    grain : array_like, shape (2, 2) or (2,)
+        The grain line (from its first to its second point) or its direction.
+    chord : array_like, shape (k, 2)
+        The seam's polyline on the pattern; its first and last points give its direction.
+    """
+    grain = np.asarray(grain, dtype=np.float64)
+    direction = grain[1] - grain[0] if grain.ndim == 2 else grain
+    chord = np.asarray(chord, dtype=np.float64)
+    along = chord[-1] - chord[0]
+    cosine = abs(direction @ along) / (np.linalg.norm(direction) * np.linalg.norm(along))
+    return float(np.degrees(np.arccos(np.clip(cosine, 0.0, 1.0))))

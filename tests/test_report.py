@@ -329,3 +329,42 @@ def test_a_failed_write_leaves_the_old_file_and_no_temporary(tmp_path):
     one_line_error(excinfo, str(path), "JSON")
     assert path.read_text(encoding="utf-8") == before
     assert os.listdir(tmp_path) == ["report.json"]
+
+
+def fit_report():
+    levels = [{"name": "bust", "z_mm": 1200.0, "length_3d_mm": 430.0, "length_2d_mm": 405.3, "ease_mm": -49.4},
+              {"name": "waist", "z_mm": 1060.0, "length_3d_mm": 340.0, "length_2d_mm": 341.0, "ease_mm": 2.0}]
+    junctions = [{"at": "SNP", "pieces": ["front", "back"], "angle_deg": 236.0},
+                 {"at": "SWP", "pieces": ["front", "back"], "angle_deg": 181.2},
+                 {"at": "FNP", "pieces": ["front"], "angle_deg": 178.0}]
+    grain = [{"piece": "front", "seam": "side", "class": "side", "angle_deg": 29.7},
+             {"piece": "back", "seam": "side", "class": "side", "angle_deg": 3.5},
+             {"piece": "front", "seam": "shoulder", "class": "shoulder", "angle_deg": 70.0}]
+    return make_report("f01", "A", paper_pieces("A"), paper_curves("A"), [], bounds=BOUNDS["A"],
+                       levels=levels, junctions=junctions, grain=grain)
+
+
+def test_levels_junctions_and_grain_flag_what_a_pattern_maker_would_check(tmp_path):
+    report = fit_report()
+    text = report_markdown(report)
+    fit = section(text, "Fit: body levels, seam junctions, grain")
+    assert "| bust | 1200 | 430.0 | 405.3 | -5.74 | -49.4 | **check** |" in fit  # past 1 %
+    assert "| waist | 1060 | 340.0 | 341.0 | +0.29 | +2.0 | ok |" in fit
+    assert "| SNP | front + back | 236.0 | **check** |" in fit and "| SWP | front + back | 181.2 | ok |" in fit
+    assert "| FNP | front | 178.0 | ok |" in fit
+    assert "| front | side | side | 29.7 | **check** |" in fit  # a side seam 30 deg off the grain
+    assert "| front | shoulder | shoulder | 70.0 | ok |" in fit  # only side seams are held to the grain
+    path = tmp_path / "report.json"
+    write_report_json(report, str(path))
+    assert read_report_json(str(path))["junctions"] == report["junctions"]
+
+
+def test_a_report_without_fit_tables_has_no_fit_section_and_bad_fit_rows_are_refused():
+    plain = make_report("f01", "A", paper_pieces("A"), paper_curves("A"), [], bounds=BOUNDS["A"])
+    assert plain["levels"] == [] and "## Fit" not in report_markdown(plain)
+    stray = {"at": "SNP", "pieces": ["front", "yoke"], "angle_deg": 180.0}
+    with pytest.raises(MTMError, match="junction at 'SNP' joins"):
+        make_report("f01", "A", paper_pieces("A"), [], [], junctions=[stray])
+    level = {"name": "bust", "z_mm": 1.0, "length_3d_mm": 1.0, "length_2d_mm": 1.0, "ease_mm": float("nan")}
+    with pytest.raises(MTMError, match="ease_mm"):
+        make_report("f01", "A", paper_pieces("A"), [], [], levels=[level])

@@ -9,7 +9,16 @@ A report is a plain dict (JSON-ready) that other tools read; its shape is fixed:
      "curves": [{"name": "FNP-FWP", "piece": "front", "length_3d_mm": ..., "length_2d_mm": ...}],
      "seams":  [{"name": "side", "a": "front", "b": "back", "length_a_mm": ..., "length_b_mm": ...}],
      "bounds": {"area": 0.27, "line": 1.51} or None,
+     "levels":    [{"name": "bust", "z_mm": ..., "length_3d_mm": ..., "length_2d_mm": ..., "ease_mm": ...}],
+     "junctions": [{"at": "SNP", "pieces": ["front", "back"], "angle_deg": ...}],
+     "grain":     [{"piece": "front", "seam": "side", "class": "side", "angle_deg": ...}],
      "units": "mm", "created_by": "MTM Workbench 0.1.0"}
+
+``levels``, ``junctions`` and ``grain`` (how the pattern fits, see
+:mod:`MTMWorkbench.pattern.fit`) may be empty: a level's lengths are the half body's, summed
+over the pieces of the half, and ``ease_mm`` is what the pattern adds to the whole girth
+there, ``2 (length_2d - length_3d)``; a junction's angle is the one its two outlines make as
+sewn; a grain row is a seam's angle off the piece's grain line.
 
 Everything is stored in mm and mm^2; the Markdown tables show cm and cm^2 as the paper does
 (Yang & Zhang, Tables 1 and 2). Errors are always the 2-D pattern (or the 3-D mesh) against
@@ -33,6 +42,14 @@ from MTMWorkbench.errors import MTMError
 
 #: A seam whose two flat sides differ by more than this (mm) cannot be sewn flat without easing.
 SEAM_EASE_LIMIT_MM = 1.0
+
+#: A body level whose pattern length differs from the body's by more than this, %, is flagged.
+LEVEL_LIMIT_PCT = 1.0
+#: Sewn lines should run on straight through a seam's end: a junction off 180 degrees by
+#: more than this is flagged.
+JUNCTION_LIMIT_DEG = 5.0
+#: A side seam more than this off the grain sews like a bias edge: flagged, degrees.
+SIDE_GRAIN_LIMIT_DEG = 10.0
 
 PIECE_NUMBERS = ("area_surface_mm2", "area_mesh_mm2", "area_pattern_mm2", "strain_rms_pct", "strain_max_pct")
 CURVE_NUMBERS = ("length_3d_mm", "length_2d_mm")
@@ -87,7 +104,7 @@ def _entry(entry, where, table, index, names, numbers_, counts=()):
     row = dict(entry)
     for key in names:
         row[key] = _name(entry[key], where, f"{label}.{key}")
-    label = f"{table}[{index}] {row['name']!r}"
+    label = f"{table}[{index}] {row[names[0]]!r}"
     for key in numbers_:
         row[key] = _number(entry[key], where, f"{label}.{key}", positive=key in REFERENCE_KEYS)
     for key in counts:
@@ -150,10 +167,35 @@ def _validated(report, where):
                 if row[key] not in piece_names:
                     raise MTMError(where, f"{table} {row['name']!r}.{key} is {row[key]!r}, not a piece of the report")
     out["pieces"], out["curves"], out["seams"] = pieces, curves, seams
+    out["levels"] = [_entry(entry, where, "levels", i, ("name",), ("z_mm", "length_3d_mm", "length_2d_mm"))
+                     for i, entry in enumerate(_list(report.get("levels", []), where, "levels"))]
+    for row, entry in zip(out["levels"], report.get("levels", [])):
+        row["ease_mm"] = _signed_number(entry.get("ease_mm"), where, f"levels {row['name']!r}.ease_mm")
+    _unique([row["name"] for row in out["levels"]], where, "level")
+    out["junctions"] = []
+    for i, entry in enumerate(_list(report.get("junctions", []), where, "junctions")):
+        row = _entry(entry, where, "junctions", i, ("at",), ("angle_deg",))
+        names = _list(entry.get("pieces"), where, f"junctions[{i}].pieces")
+        if not 1 <= len(names) <= 2 or any(name not in piece_names for name in names):
+            raise MTMError(where, f"junction at {row['at']!r} joins {names!r}, not one or two pieces of the report")
+        row["pieces"] = list(names)
+        out["junctions"].append(row)
+    out["grain"] = [_entry(entry, where, "grain", i, ("piece", "seam"), ("angle_deg",))
+                    for i, entry in enumerate(_list(report.get("grain", []), where, "grain"))]
+    for row in out["grain"]:
+        if row["piece"] not in piece_names:
+            raise MTMError(where, f"grain row {row['seam']!r}.piece is {row['piece']!r}, not a piece of the report")
     return out
 
 
-def make_report(scan, scheme, pieces, curves, seams, bounds=None):
+def _signed_number(value, where, label):
+    """``value`` as a finite float of either sign, or MTMError naming ``label``."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Real) or not math.isfinite(float(value)):
+        raise MTMError(where, f"{label} is {value!r}, expected a finite number")
+    return float(value)
+
+
+def make_report(scan, scheme, pieces, curves, seams, bounds=None, levels=(), junctions=(), grain=()):
     """Build and validate the report of one scheme.
 
     Parameters
@@ -175,6 +217,11 @@ def make_report(scan, scheme, pieces, curves, seams, bounds=None):
     bounds : dict or None
         The method's bounds for this scheme, ``{"area": %, "line": %}`` (worst area error
         and worst line error the method reached, e.g. ``METHOD_BOUNDS_PCT["B"]``).
+    levels, junctions, grain : sequence of dict, optional
+        How the pattern fits (see the module docstring): per body level ``name``,
+        ``z_mm``, ``length_3d_mm``, ``length_2d_mm``, ``ease_mm``; per seam end ``at`` (a
+        landmark), ``pieces`` (one name for a fold, else two), ``angle_deg``; per piece
+        and seam ``piece``, ``seam``, ``angle_deg`` (and optionally its ``class``).
 
     Returns
     -------
@@ -189,7 +236,8 @@ def make_report(scan, scheme, pieces, curves, seams, bounds=None):
         seam naming a piece the report lacks.
     """
     report = {"scan": scan, "scheme": scheme, "pieces": list(pieces), "curves": list(curves),
-              "seams": list(seams), "bounds": bounds, "units": "mm",
+              "seams": list(seams), "bounds": bounds, "levels": list(levels), "junctions": list(junctions),
+              "grain": list(grain), "units": "mm",
               "created_by": f"MTM Workbench {__version__}"}
     return _validated(report, "report")
 
@@ -345,12 +393,61 @@ def report_markdown(report):
              _signed(s["difference_mm"]), "**needs easing**" if s["needs_easing"] else "ok"] for s in d["seams"]]
     lines += (_table(["Seam", "Side a", "Side b", "Length a, mm", "Length b, mm", "a - b, mm", "Sewn flat"], rows, 3)
               if rows else ["No seams."])
+    lines += _fit_markdown(report)
     lines += ["", "## Strain of the flattening", "",
               "Edge strain (2D - 3D) / 3D of the mesh edges: length-weighted RMS and largest absolute value.", ""]
     rows = [[p["name"], str(p["triangles"]), f"{p['strain_rms_pct']:.2f}", f"{p['strain_max_pct']:.2f}"]
             for p in report["pieces"]]
     lines += _table(["Piece", "Triangles", "RMS strain, %", "Max strain, %"], rows)
     return "\n".join(lines) + "\n"
+
+
+def fit_flags(report):
+    """The fit rows a pattern maker would look at again: (table, what, one-line reason)."""
+    flags = []
+    for row in report.get("levels", []):
+        error = 100.0 * (row["length_2d_mm"] - row["length_3d_mm"]) / row["length_3d_mm"]
+        if abs(error) > LEVEL_LIMIT_PCT:
+            flags.append(("levels", row["name"], f"pattern {_signed(error)} % against the body"))
+    for row in report.get("junctions", []):
+        if abs(row["angle_deg"] - 180.0) > JUNCTION_LIMIT_DEG:
+            flags.append(("junctions", f"{row['at']} {'+'.join(row['pieces'])}",
+                          f"{' + '.join(row['pieces'])} meet at {row['angle_deg']:.0f} deg"))
+    for row in report.get("grain", []):
+        if row.get("class") == "side" and row["angle_deg"] > SIDE_GRAIN_LIMIT_DEG:
+            flags.append(("grain", f"{row['piece']} {row['seam']}", f"{row['angle_deg']:.1f} deg off the grain"))
+    return flags
+
+
+def _fit_markdown(report):
+    """The levels, junctions and grain tables (empty when the report has none of them)."""
+    if not (report.get("levels") or report.get("junctions") or report.get("grain")):
+        return []
+    flagged = {(table, what) for table, what, _ in fit_flags(report)}
+    lines = ["", "## Fit: body levels, seam junctions, grain", "",
+             f"Flagged: a level whose pattern length is off the body's by more than {LEVEL_LIMIT_PCT:g} %, a "
+             f"junction off 180 deg by more than {JUNCTION_LIMIT_DEG:g} deg, a side seam more than "
+             f"{SIDE_GRAIN_LIMIT_DEG:g} deg off the grain. Levels are the half body's; ease is what the "
+             "pattern adds to the whole girth.", ""]
+    rows = []
+    for row in report.get("levels", []):
+        error = 100.0 * (row["length_2d_mm"] - row["length_3d_mm"]) / row["length_3d_mm"]
+        rows.append([row["name"], f"{row['z_mm']:.0f}", f"{row['length_3d_mm']:.1f}", f"{row['length_2d_mm']:.1f}",
+                     _signed(error), _signed(row["ease_mm"], 1),
+                     "**check**" if ("levels", row["name"]) in flagged else "ok"])
+    if rows:
+        lines += _table(["Level", "z, mm", "Body, mm", "Pattern, mm", "Error, %", "Ease, mm", ""], rows) + [""]
+    rows = [[row["at"], " + ".join(row["pieces"]), f"{row['angle_deg']:.1f}",
+             "**check**" if ("junctions", f"{row['at']} {'+'.join(row['pieces'])}") in flagged else "ok"]
+            for row in report.get("junctions", [])]
+    if rows:
+        lines += _table(["Seam end", "Pieces", "Angle as sewn, deg", ""], rows, 2) + [""]
+    rows = [[row["piece"], row["seam"], row.get("class", ""), f"{row['angle_deg']:.1f}",
+             "**check**" if ("grain", f"{row['piece']} {row['seam']}") in flagged else "ok"]
+            for row in report.get("grain", [])]
+    if rows:
+        lines += _table(["Piece", "Seam", "Class", "Off grain, deg", ""], rows, 3)
+    return lines
 
 
 def _column_labels(reports):

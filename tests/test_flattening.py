@@ -7,9 +7,11 @@ import numpy as np
 import pytest
 
 from MTMWorkbench.cli import main
-from MTMWorkbench.core.flattening import (_AreaBand, _default_seed, _LaplacianSolver,
-                                          _Objective, _relax_nodes, _Springs, _topology,
-                                          _untangle, _validate, flatten, mesh_edges)
+from MTMWorkbench.core.flattening import flatten, mesh_edges
+from MTMWorkbench.core.flattening.energy import LaplacianSolver, Springs
+from MTMWorkbench.core.flattening.relaxation import relax_nodes
+from MTMWorkbench.core.flattening.solver import AreaBand, Objective, untangle
+from MTMWorkbench.core.flattening.topology import default_seed, topology, validate
 from MTMWorkbench.core.readers import read_scan, write_obj
 from MTMWorkbench.errors import GeometryError
 
@@ -103,12 +105,12 @@ def test_relaxation_lowers_the_energy_of_the_initial_flattening():
 def test_relax_keeps_nodes_within_the_move_bound_per_sweep():
     vertices, triangles = sphere_cap(n_rings=10)
     start = flatten(vertices, triangles, max_iterations=0)
-    springs = _Springs(start.edges, start.rest_lengths, start.stiffness, len(vertices))
-    boundary = _topology(vertices, start.triangles, triangle_areas(vertices, triangles),
-                         None)[0].boundary_halfedges
-    band = _AreaBand(start.area_3d, 1e-3)
-    uv, sweeps, _ = _relax_nodes(start.uv.copy(), springs, start.triangles, boundary, band,
-                                 max_sweeps=1, tol=0.0, move_bound=0.01)
+    springs = Springs(start.edges, start.rest_lengths, start.stiffness, len(vertices))
+    boundary = topology(vertices, start.triangles, triangle_areas(vertices, triangles),
+                        None)[0].boundary_halfedges
+    band = AreaBand(start.area_3d, 1e-3)
+    uv, sweeps, _ = relax_nodes(start.uv.copy(), springs, start.triangles, boundary, band,
+                                max_sweeps=1, tol=0.0, move_bound=0.01)
     moved = np.linalg.norm(uv - start.uv, axis=1)
     assert sweeps == 1
     assert moved.max() <= 0.01 * (1 + 1e-9) and np.count_nonzero(moved) > len(moved) // 2
@@ -304,16 +306,16 @@ def test_cli_bad_mesh_exits_2_with_one_line(tmp_path, capsys, content):
 def test_objective_gradient_matches_finite_differences_with_the_barrier_acting():
     vertices, triangles = sphere_cap(n_rings=4)
     start = flatten(vertices, triangles, max_iterations=0)
-    springs = _Springs(start.edges, start.rest_lengths, start.stiffness, len(vertices))
+    springs = Springs(start.edges, start.rest_lengths, start.stiffness, len(vertices))
     _, triangle_edges = mesh_edges(start.triangles)
     # Squeeze the map a little so that the barrier (or the untangling penalty) holds part
     # of the triangles.
     x = start.uv * np.array([1.0, 0.97])
     rng = np.random.default_rng(1)
-    for untangle in (0.0, 10.0):
-        objective = _Objective(springs, start.triangles, triangle_edges,
-                               triangle_areas(vertices, start.triangles), threshold=0.999,
-                               untangle=untangle)
+    for strength in (0.0, 10.0):
+        objective = Objective(springs, start.triangles, triangle_edges,
+                              triangle_areas(vertices, start.triangles), threshold=0.999,
+                              untangle=strength)
         energy, cache = objective.value(x)
         assert 0 < len(cache[6]) < len(triangles)
         grad = objective.gradient(cache)
@@ -341,17 +343,17 @@ def test_seed_triangle_and_move_bound_options():
 def test_untangling_opens_triangles_folded_in_a_start():
     vertices, triangles = sphere_cap(n_rings=8)
     start = flatten(vertices, triangles, max_iterations=0)
-    topo = _topology(vertices, start.triangles, triangle_areas(vertices, start.triangles),
-                     None)[0]
-    springs = _Springs(start.edges, start.rest_lengths, start.stiffness, len(vertices))
+    topo = topology(vertices, start.triangles, triangle_areas(vertices, start.triangles),
+                    None)[0]
+    springs = Springs(start.edges, start.rest_lengths, start.stiffness, len(vertices))
     uv = start.uv.copy()
     # Throw vertex 1 (first ring) across the apex: its fan folds over.
     uv[1] = 2 * uv[0] - uv[1]
     assert np.sum(flat_areas_of(uv, start.triangles) <= 0) >= 2
-    solver = _LaplacianSolver(springs.laplacian())
-    band = _AreaBand(start.area_3d, 1e-3)
-    opened, ok = _untangle(uv, springs, topo, triangle_areas(vertices, start.triangles),
-                           solver, band)
+    solver = LaplacianSolver(springs.laplacian())
+    band = AreaBand(start.area_3d, 1e-3)
+    opened, ok = untangle(uv, springs, topo, triangle_areas(vertices, start.triangles),
+                          solver, band)
     assert ok and np.all(flat_areas_of(opened, start.triangles) > 0)
 
 
@@ -565,8 +567,8 @@ def test_an_even_orientation_split_keeps_the_first_tied_seed(kind):
 def test_default_seed_takes_the_first_of_equally_near_triangles(kind):
     vertices, triangles = sphere_cap(n_rings=10)  # triangles 0-5: the fan round the apex
     v, t, _, triangle_of = perturbed(vertices, triangles, kind)
-    _, _, areas = _validate(v, t)
-    seed = _default_seed(v, t, areas)
+    _, _, areas = validate(v, t)
+    seed = default_seed(v, t, areas)
     assert triangle_of[seed] < 6
     assert seed == np.flatnonzero(triangle_of < 6)[0]
 

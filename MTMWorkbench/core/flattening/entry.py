@@ -1,0 +1,200 @@
+"""The entry point :func:`flatten`: its defaults, and the stages run in order."""
+
+import time
+
+import numpy as np
+
+from MTMWorkbench.errors import GeometryError
+from MTMWorkbench.core.flattening.common import STAGE
+from MTMWorkbench.core.flattening.energy import (LaplacianSolver, Springs, count_folded,
+                                                 enclosed_area, signed_double_areas,
+                                                 start_area)
+from MTMWorkbench.core.flattening.initial import bfs_flattening, rotation_field_flattening
+from MTMWorkbench.core.flattening.materials import (base_stiffness, orthotropic_factor,
+                                                    structure_mask, tangent_grain)
+from MTMWorkbench.core.flattening.output import FlatPiece, turn_upright
+from MTMWorkbench.core.flattening.relaxation import relax_nodes
+from MTMWorkbench.core.flattening.solver import AreaBand, Objective, solve_global, untangle
+from MTMWorkbench.core.flattening.straight import StraightLines, check_straight_paths
+from MTMWorkbench.core.flattening.topology import topology, validate
+
+METHODS = ("newton", "relax")
+
+DEFAULT_AREA_TOLERANCE = 1e-4
+DEFAULT_TOL = 3e-3
+DEFAULT_MAX_ITERATIONS = {"newton": 500, "relax": 300}
+
+
+def flatten(vertices, triangles, *, edge_stiffness=None, grain=None, warp_weft=(1.0, 1.0),
+            structure_edges=None, structure_stiffness=10.0, seed_triangle=None,
+            method="newton", move_bound=None, area_tolerance=DEFAULT_AREA_TOLERANCE,
+            max_iterations=None, tol=DEFAULT_TOL, initial="rotation", straight_paths=None):
+    """Flatten a triangle mesh piece into the plane by the energy model.
+
+    Every edge is a strut of stiffness EA with energy ``1/2 EA (l2d - l3d)^2 / l3d``
+    (eq. 1 of the method). The piece is laid flat triangle by triangle from a seed
+    triangle, then its total energy W is relaxed with the area error held within
+    ``area_tolerance`` and no triangle flipped (and every path of ``straight_paths`` on
+    one straight line).
+
+    Parameters
+    ----------
+    vertices : array_like, shape (n, 3)
+        Vertex positions (mm). Every vertex must belong to a triangle.
+    triangles : array_like, shape (m, 3), int
+        One connected, manifold, orientable piece with a boundary (a disc-like patch).
+        Inconsistent orientation is repaired: the result is counter-clockwise in uv for
+        the orientation most triangles have (an even split: that of ``seed_triangle``).
+    edge_stiffness : None, float, array_like (k,) or callable, optional
+        EA of every edge in the order of :func:`mesh_edges`; a callable gets
+        ``(edges (k, 2), vertices (n, 3))`` and returns (k,). Default 1.
+    grain : array_like, shape (3,) or (m, 3), optional
+        Straight-grain (warp) direction in 3D, one for the piece or one per triangle.
+        Used by ``warp_weft`` and to turn the result: the grain points along +v. Without
+        it the +z axis (the body's vertical) is put along +v where it lies in the piece.
+    warp_weft : (float, float)
+        Relative stiffness along and across the grain (orthotropic fabric after
+        McCartney, Hinds & Chong 2005); an edge at angle theta to the grain gets
+        ``warp cos^2 + weft sin^2``. (1, 1) is isotropic.
+    structure_edges : list of paths, optional
+        Key structure lines (each a sequence of vertex indices joined by mesh edges; an
+        edge list is a list of two-vertex paths). Their edges get ``structure_stiffness``
+        times their EA so that their lengths are kept (the method's first principle).
+    structure_stiffness : float
+        Stiffness multiplier of the structure-line edges.
+    seed_triangle : int, optional
+        Triangle the flattening grows from (default: the one nearest the piece's
+        area-weighted centroid; among equally near ones the first).
+    method : {"newton", "relax"}
+        ``"newton"``: a global quasi-Newton minimiser of the total energy (L-BFGS
+        preconditioned by the factorised spring Laplacian, exact flip bound on every
+        step, area bound as an active set). ``"relax"``: the method's node-by-node
+        relaxation (eq. 3 and 4).
+    move_bound : float, optional
+        The method's r (mm): the largest move of a node in one step. Default: unbounded
+        for "newton", a quarter of the median edge length for "relax".
+    area_tolerance : float
+        The method's eps_S: ``|A2d - A3d| / A3d`` is kept at or below it.
+    max_iterations : int, optional
+        Solver steps ("newton") or sweeps over all nodes ("relax").
+    tol : float
+        Stop when the last 10 steps (or sweeps) lowered the energy by less than ``tol``
+        times its value.
+    initial : {"rotation", "bfs"}
+        ``"bfs"``: the method's literal initial flattening (:func:`bfs_flattening`);
+        where it folds triangles the default ``"rotation"`` is used instead, with a
+        warning. ``"rotation"``: triangles flattened one by one and assembled by least
+        squares with a smoothed rotation field (:func:`rotation_field_flattening`).
+    straight_paths : list of paths, optional
+        Paths that must come out straight, such as the edge of a piece cut on the fold:
+        each a sequence of vertex indices (p,) joined by mesh edges, usually along the
+        boundary. An exact constraint, not a penalty: the nodes of each path are put on
+        a line in the direction of its chord in the initial flattening (the rest of the
+        piece follows by the smoothest correction) and then move only along it, so the
+        path can still stretch or shrink. With ``method="newton"`` the line may also shift sideways
+        (several paths: their directions relative to each other stay those of the
+        initial flattening; two paths may share a vertex, which stays where their lines
+        cross); with ``"relax"`` the lines stay put. In the result every path's nodes lie
+        on the line through its two ends to rounding.
+
+    Returns
+    -------
+    FlatPiece
+
+    Raises
+    ------
+    GeometryError
+        Empty, non-finite, degenerate, non-manifold, disconnected, closed or
+        non-orientable meshes, meshes with handles, closed bands (tubes; see
+        :func:`check_flat_topology`), bad structure lines or straight paths (not along mesh
+        edges, a repeated vertex, a vertex on three paths, two paths sharing two
+        vertices), or a start that cannot be unfolded.
+    """
+    started = time.perf_counter()
+    if method not in METHODS:
+        raise ValueError(f"method must be one of {METHODS}, got {method!r}")
+    if initial not in ("rotation", "bfs"):
+        raise ValueError(f"initial must be 'rotation' or 'bfs', got {initial!r}")
+    if not area_tolerance > 0:
+        raise ValueError("area_tolerance must be positive")
+    vertices, triangles, triangle_areas = validate(vertices, triangles)
+    topo, level_order, level_start = topology(vertices, triangles, triangle_areas,
+                                              seed_triangle)
+    n = len(vertices)
+    edges = topo.edges
+    rest = np.linalg.norm(vertices[edges[:, 1]] - vertices[edges[:, 0]], axis=1)
+    stiffness = base_stiffness(edge_stiffness, edges, vertices)
+    if tuple(float(v) for v in warp_weft) != (1.0, 1.0):
+        tangent = tangent_grain((0.0, 0.0, 1.0) if grain is None else grain, vertices,
+                                topo.triangles)
+        stiffness = stiffness * orthotropic_factor(tangent, vertices, topo.triangles,
+                                                   topo.triangle_edges, edges, warp_weft)
+    if structure_edges is not None and len(structure_edges):
+        if not structure_stiffness > 0:
+            raise ValueError("structure_stiffness must be positive")
+        mask = structure_mask(structure_edges, edges, n)
+        stiffness = np.where(mask, stiffness * float(structure_stiffness), stiffness)
+    area_3d = float(triangle_areas.sum())
+    band = AreaBand(area_3d, area_tolerance)
+    springs = Springs(edges, rest, stiffness, n)
+    laplacian = springs.laplacian()
+    solve_laplacian = LaplacianSolver(laplacian)
+    warnings = []
+    uv = None
+    if initial == "bfs":
+        uv = bfs_flattening(vertices, topo, level_order, level_start)
+        folded = count_folded(uv, topo.triangles, triangle_areas)
+        if folded:
+            warnings.append(f"the triangle-by-triangle flattening folded {folded} triangles; "
+                            "started from the rotation-field flattening instead")
+            uv = None
+    if uv is None:
+        uv = rotation_field_flattening(vertices, topo, level_order, level_start,
+                                       solve_laplacian, springs.k_over_rest)
+    if max_iterations is None:
+        max_iterations = DEFAULT_MAX_ITERATIONS[method]
+    lines = None
+    precondition = solve_laplacian
+    paths = check_straight_paths(straight_paths, edges, n) if straight_paths is not None else []
+    if paths:
+        # L-BFGS stays in the subspace of straight paths (every step is an image of the
+        # preconditioner, a combination of earlier steps, or a scaling); the node
+        # relaxation moves path nodes along their lines.
+        lines = StraightLines(paths, uv, laplacian)
+        uv = lines.project(uv)
+        precondition = lines
+    folded = count_folded(uv, topo.triangles, triangle_areas)
+    if folded:
+        uv, untangled = untangle(uv, springs, topo, triangle_areas, precondition, band)
+        if not untangled:
+            raise GeometryError(STAGE, f"could not unfold {folded} triangles of the initial "
+                                "flattening (a fold or pleat in the piece?)")
+        warnings.append(f"unfolded {folded} triangles of the initial flattening")
+    if method == "newton":
+        objective = Objective(springs, topo.triangles, topo.triangle_edges, triangle_areas)
+        uv, iterations, converged = solve_global(uv, objective, precondition,
+                                                 topo.boundary_halfedges, band,
+                                                 max_iterations, tol, move_bound)
+    else:
+        uv = uv * band.scale(start_area(uv, topo.boundary_halfedges, band))
+        if move_bound is None:
+            move_bound = 0.25 * float(np.median(rest))
+        uv, iterations, converged = relax_nodes(uv, springs, topo.triangles,
+                                                topo.boundary_halfedges, band,
+                                                max_iterations, tol, move_bound, lines)
+    uv = turn_upright(uv, vertices, topo.triangles, triangle_areas,
+                      (0.0, 0.0, 1.0) if grain is None else grain)
+    length = springs.lengths(uv)[1]
+    strain = (length - rest) / rest
+    area_2d = enclosed_area(uv, topo.boundary_halfedges)
+    flips = int(np.sum(signed_double_areas(uv, topo.triangles) <= 0))
+    if not converged:
+        warnings.append(f"stopped after {iterations} iterations before reaching tol={tol}")
+    return FlatPiece(
+        uv=uv, energy=springs.energy(uv),
+        energy_unit=0.5 * float(np.dot(rest, strain * strain)),
+        edge_strain=strain, edges=edges, area_3d=area_3d, area_2d=area_2d,
+        area_error_pct=100.0 * (area_2d - area_3d) / area_3d, flips=flips,
+        iterations=iterations, seconds=time.perf_counter() - started, method=method,
+        triangles=topo.triangles, rest_lengths=rest, stiffness=stiffness,
+        converged=converged, warnings=warnings)

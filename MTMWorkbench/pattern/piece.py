@@ -297,7 +297,7 @@ def pattern_piece(name, uv, triangles, boundary_paths, corners, vertices_3d=None
     name : str
         Piece name (``"front"``).
     uv : array_like, shape (n, 2)
-        Flat vertex positions (mm), e.g. ``FlatPiece.uv``.
+        Flat vertex positions (mm), e.g. ``FlatPieceResult.uv``.
     triangles : array_like, shape (m, 3), int
         The mesh triangles, counter-clockwise in ``uv``.
     boundary_paths : dict str -> array_like of int

@@ -80,7 +80,7 @@ def strain_figure(uv, triangles, edges, edge_strain, title=""):
     triangles : array_like, shape (m, 3), int
     edges : array_like, shape (k, 2), int
     edge_strain : array_like, shape (k,)
-        Signed edge strains (fractions), e.g. ``FlatPiece.edge_strain``.
+        Signed edge strains (fractions), e.g. ``FlatPieceResult.edge_strain``.
     title : str
 
     Returns

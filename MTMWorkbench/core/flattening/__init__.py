@@ -37,17 +37,17 @@ Modules, in the order a flattening runs through them:
 - :mod:`.straight`: straight paths and their subspace, :class:`~.straight.StraightLines`.
 - :mod:`.solver`: area band, objective, the global L-BFGS solver, untangling.
 - :mod:`.relaxation`: the method's node-by-node relaxation.
-- :mod:`.output`: the result, :class:`~.output.FlatPiece`, and the upright turn.
+- :mod:`.output`: the result, :class:`~.output.FlatPieceResult`, and the upright turn.
 - :mod:`.entry`: :func:`~.entry.flatten` and its defaults.
 """
 
 from MTMWorkbench.core.flattening.common import STAGE, STALL_WINDOW, TIE_TOLERANCE
 from MTMWorkbench.core.flattening.entry import (DEFAULT_AREA_TOLERANCE, DEFAULT_MAX_ITERATIONS,
                                                 DEFAULT_TOL, METHODS, flatten)
-from MTMWorkbench.core.flattening.output import FlatPiece
+from MTMWorkbench.core.flattening.output import FlatPieceResult
 from MTMWorkbench.core.flattening.solver import LBFGS_MEMORY
 from MTMWorkbench.core.flattening.topology import BAND_TURNING, DEGENERATE_ASPECT, mesh_edges
 
-__all__ = ["flatten", "mesh_edges", "FlatPiece", "METHODS", "DEFAULT_AREA_TOLERANCE",
+__all__ = ["flatten", "mesh_edges", "FlatPieceResult", "METHODS", "DEFAULT_AREA_TOLERANCE",
            "DEFAULT_TOL", "DEFAULT_MAX_ITERATIONS", "STAGE", "STALL_WINDOW", "TIE_TOLERANCE",
            "LBFGS_MEMORY", "DEGENERATE_ASPECT", "BAND_TURNING"]

@@ -12,7 +12,7 @@ from MTMWorkbench.core.flattening.energy import (LaplacianSolver, Springs, count
 from MTMWorkbench.core.flattening.initial import bfs_flattening, rotation_field_flattening
 from MTMWorkbench.core.flattening.materials import (base_stiffness, orthotropic_factor,
                                                     structure_mask, tangent_grain)
-from MTMWorkbench.core.flattening.output import FlatPiece, turn_upright
+from MTMWorkbench.core.flattening.output import FlatPieceResult, turn_upright
 from MTMWorkbench.core.flattening.relaxation import relax_nodes
 from MTMWorkbench.core.flattening.solver import AreaBand, Objective, solve_global, untangle
 from MTMWorkbench.core.flattening.straight import StraightLines, check_straight_paths
@@ -99,7 +99,7 @@ def flatten(vertices, triangles, *, edge_stiffness=None, grain=None, warp_weft=(
 
     Returns
     -------
-    FlatPiece
+    FlatPieceResult
 
     Raises
     ------
@@ -190,7 +190,7 @@ def flatten(vertices, triangles, *, edge_stiffness=None, grain=None, warp_weft=(
     flips = int(np.sum(signed_double_areas(uv, topo.triangles) <= 0))
     if not converged:
         warnings.append(f"stopped after {iterations} iterations before reaching tol={tol}")
-    return FlatPiece(
+    return FlatPieceResult(
         uv=uv, energy=springs.energy(uv),
         energy_unit=0.5 * float(np.dot(rest, strain * strain)),
         edge_strain=strain, edges=edges, area_3d=area_3d, area_2d=area_2d,

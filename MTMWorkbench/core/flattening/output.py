@@ -1,4 +1,4 @@
-"""The result of a flattening, :class:`FlatPiece`, and the turn that puts the
+"""The result of a flattening, :class:`FlatPieceResult`, and the turn that puts the
 grain upright."""
 
 from dataclasses import dataclass, field
@@ -10,7 +10,7 @@ from MTMWorkbench.core.flattening.materials import tangent_grain
 
 
 @dataclass
-class FlatPiece:
+class FlatPieceResult:
     """A mesh piece laid flat.
 
     Attributes

@@ -30,7 +30,7 @@ def mesh_edges(triangles):
     -------
     edges : ndarray, shape (k, 2), int64
         ``i < j``, sorted lexicographically (the order of ``edge_stiffness`` and of
-        ``FlatPiece.edge_strain``).
+        ``FlatPieceResult.edge_strain``).
     triangle_edges : ndarray, shape (m, 3), int64
         Edge of each triangle side: side ``s`` joins corners ``s`` and ``s + 1 (mod 3)``.
     """

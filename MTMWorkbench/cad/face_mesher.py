@@ -599,7 +599,7 @@ def face_area(surface, mesh, loops, book, samples_per_segment=8):
     Parameters
     ----------
     surface : Surface
-    mesh : PieceMesh
+    mesh : PieceMeshResult
         Triangles counterclockwise in (u, v).
     loops : list of list of TrimEdge
         The loops the mesh was made from.
@@ -654,7 +654,7 @@ def mesh_face(face, h=10.0, book=None, edge_names=None, size_function=None,
 
     Returns
     -------
-    PieceMesh
+    PieceMeshResult
         As :func:`MTMWorkbench.core.meshing.mesh_piece`, with ``uv`` in the face's surface
         parameters and ``boundary_nodes`` by edge name. Triangles face the way the face
         does (``face.normalAt``): for a Reversed face they are clockwise in (u, v), and
@@ -709,7 +709,7 @@ def mesh_faces(faces, h=10.0, names=None, edge_names=None, size_function=None,
 
     Returns
     -------
-    dict of str to PieceMesh
+    dict of str to PieceMeshResult
         In the order of ``faces``.
     """
     faces = list(faces)
@@ -734,7 +734,7 @@ def boundary_offsets(mesh, book):
 
     Parameters
     ----------
-    mesh : PieceMesh
+    mesh : PieceMeshResult
         From :func:`mesh_face` with ``book``.
     book : OccEdgeBook
 
@@ -770,7 +770,7 @@ def join_meshes(meshes):
 
     Parameters
     ----------
-    meshes : sequence of PieceMesh
+    meshes : sequence of PieceMeshResult
 
     Returns
     -------

@@ -51,7 +51,7 @@ def flatten_scheme(model, scheme, h=10.0, structure_stiffness=DEFAULT_STRUCTURE_
 
     Returns
     -------
-    dict name -> {"mesh": PieceMesh, "flat": FlatPieceResult, "lines": {stretch: (length_3d, length_2d)}, "piece": piece}
+    dict name -> {"mesh": PieceMeshResult, "flat": FlatPieceResult, "lines": {stretch: (length_3d, length_2d)}, "piece": piece}
         A piece with a ``fold`` in its spec has its fold stretch exactly straight in ``flat.uv``.
     """
     scheme = load_scheme(scheme) if isinstance(scheme, str) else scheme

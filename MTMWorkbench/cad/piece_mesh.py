@@ -115,7 +115,7 @@ class PieceMesh(StatelessProxy):
 
     @staticmethod
     def store(obj, meshes):
-        """Set the results from PieceMesh results already made (:func:`mesh_faces`)."""
+        """Set the results from the PieceMeshResult objects already made (:func:`mesh_faces`)."""
         from MTMWorkbench.cad.face_mesher import join_meshes
 
         vertices, triangles, boundary = join_meshes(meshes)

@@ -9,10 +9,10 @@
 - :mod:`.sizing`: curvature and a size function bounding flat triangles' area deficit.
 """
 
-from MTMWorkbench.core.meshing.advancing_front import PieceMesh, mesh_boundary, mesh_piece
+from MTMWorkbench.core.meshing.advancing_front import PieceMeshResult, mesh_boundary, mesh_piece
 from MTMWorkbench.core.meshing.boundary import (Boundary, EdgeBook, TrimEdge,
                                                 discretise_boundary)
 from MTMWorkbench.core.meshing.sizing import curvature_size
 
-__all__ = ["PieceMesh", "mesh_piece", "mesh_boundary", "TrimEdge", "EdgeBook", "Boundary",
+__all__ = ["PieceMeshResult", "mesh_piece", "mesh_boundary", "TrimEdge", "EdgeBook", "Boundary",
            "discretise_boundary", "curvature_size"]

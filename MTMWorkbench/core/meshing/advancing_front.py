@@ -44,7 +44,7 @@ _WIDE_SEARCH = 2.5   # radius of the last-resort search among existing nodes
 
 
 @dataclass
-class PieceMesh:
+class PieceMeshResult:
     """A triangulated piece.
 
     Attributes
@@ -515,7 +515,7 @@ def mesh_boundary(surface, boundary, h=10.0, improve=True):
 
     Returns
     -------
-    PieceMesh
+    PieceMeshResult
     """
     started = time.perf_counter()
     uv_min, uv_max = boundary.uv.min(axis=0), boundary.uv.max(axis=0)
@@ -541,9 +541,10 @@ def mesh_boundary(surface, boundary, h=10.0, improve=True):
     stats.update(counters)
     stats.update(n_boundary=n_boundary, seconds_front=front_done - started,
                  seconds_improve=finished - front_done, seconds=finished - started)
-    return PieceMesh(vertices=vertices, uv=uv, triangles=triangles,
-                     boundary_nodes=dict(boundary.edge_nodes),
-                     boundary_loops=list(boundary.loops), n_boundary=n_boundary, stats=stats)
+    return PieceMeshResult(vertices=vertices, uv=uv, triangles=triangles,
+                           boundary_nodes=dict(boundary.edge_nodes),
+                           boundary_loops=list(boundary.loops), n_boundary=n_boundary,
+                           stats=stats)
 
 
 def mesh_piece(surface, loops, h=10.0, book=None, improve=True, piece="piece"):
@@ -567,7 +568,7 @@ def mesh_piece(surface, loops, h=10.0, book=None, improve=True, piece="piece"):
 
     Returns
     -------
-    PieceMesh
+    PieceMeshResult
         ``stats`` holds ``n_vertices``, ``n_triangles``, ``min_angle`` (deg),
         ``fraction_min_angle_30``, ``angle_histogram``, ``area`` (flat triangles, mm^2),
         ``n_inverted``, the front's counters and timings in seconds.

@@ -521,7 +521,7 @@ def face_area(surface, mesh, loops, book, samples_per_segment=8):
     Parameters
     ----------
     surface : Surface
-    mesh : PieceMesh
+    mesh : PieceMeshResult
         Triangles counterclockwise in (u, v).
     loops : list of list of TrimEdge
         The loops the mesh was made from.
@@ -576,7 +576,7 @@ def mesh_face(face, h=MESH_SIZE_MM, book=None, edge_names=None, size_function=No
 
     Returns
     -------
-    PieceMesh
+    PieceMeshResult
         As :func:`MTMWorkbench.core.meshing.mesh_piece`, with ``uv`` in the face's surface
         parameters and ``boundary_nodes`` by edge name. Triangles face the way the face
         does (``face.normalAt``): for a Reversed face they are clockwise in (u, v), and
@@ -631,7 +631,7 @@ def mesh_faces(faces, h=MESH_SIZE_MM, names=None, edge_names=None, size_function
 
     Returns
     -------
-    dict of str to PieceMesh
+    dict of str to PieceMeshResult
         In the order of ``faces``.
     """
     faces = list(faces)
@@ -656,7 +656,7 @@ def boundary_offsets(mesh, book):
 
     Parameters
     ----------
-    mesh : PieceMesh
+    mesh : PieceMeshResult
         From :func:`mesh_face` with ``book``.
     book : OccEdgeBook
 
@@ -692,7 +692,7 @@ def join_meshes(meshes):
 
     Parameters
     ----------
-    meshes : sequence of PieceMesh
+    meshes : sequence of PieceMeshResult
 
     Returns
     -------

@@ -17,16 +17,17 @@ from MTMWorkbench.core.flattening.relaxation import relax_nodes
 from MTMWorkbench.core.flattening.solver import AreaBand, Objective, solve_global, untangle
 from MTMWorkbench.core.flattening.straight import StraightLines, check_straight_paths
 from MTMWorkbench.core.flattening.topology import topology, validate
+from MTMWorkbench.defaults import AREA_TOLERANCE, STRUCTURE_STIFFNESS
 
 METHODS = ("newton", "relax")
 
-DEFAULT_AREA_TOLERANCE = 1e-4
+DEFAULT_AREA_TOLERANCE = AREA_TOLERANCE
 DEFAULT_TOL = 3e-3
 DEFAULT_MAX_ITERATIONS = {"newton": 500, "relax": 300}
 
 
 def flatten(vertices, triangles, *, edge_stiffness=None, grain=None, warp_weft=(1.0, 1.0),
-            structure_edges=None, structure_stiffness=10.0, seed_triangle=None,
+            structure_edges=None, structure_stiffness=STRUCTURE_STIFFNESS, seed_triangle=None,
             method="newton", move_bound=None, area_tolerance=DEFAULT_AREA_TOLERANCE,
             max_iterations=None, tol=DEFAULT_TOL, initial="rotation", straight_paths=None):
     """Flatten a triangle mesh piece into the plane by the energy model.
@@ -61,7 +62,8 @@ def flatten(vertices, triangles, *, edge_stiffness=None, grain=None, warp_weft=(
         edge list is a list of two-vertex paths). Their edges get ``structure_stiffness``
         times their EA so that their lengths are kept (the method's first principle).
     structure_stiffness : float
-        Stiffness multiplier of the structure-line edges.
+        Stiffness multiplier of the structure-line edges (default
+        :data:`MTMWorkbench.defaults.STRUCTURE_STIFFNESS`, what a scheme's flattening uses).
     seed_triangle : int, optional
         Triangle the flattening grows from (default: the one nearest the piece's
         area-weighted centroid; among equally near ones the first).

@@ -98,3 +98,24 @@ def torso_document(name, scan=SAMPLE):
         yield doc, landmarks
     finally:
         FreeCAD.closeDocument(doc.Name)
+
+
+def reopen_in_freecadcmd(doc, tmp_path, script, name="model.FCStd"):
+    """Save ``doc`` and run ``script`` on it in a fresh FreeCADCmd; the JSON it wrote.
+
+    ``script`` is a Python template with ``{path}`` (the saved document) and ``{out}`` (the
+    JSON file the script writes). The process gets its own HOME, so no user Mod folder is
+    read: the workbench comes from ``-M`` (this repository).
+    """
+    import json
+    import subprocess
+
+    path = str(tmp_path / name)
+    doc.saveAs(path)
+    source = tmp_path / "reopen.py"
+    out = tmp_path / "reopen.json"
+    source.write_text(script.format(path=path, out=str(out)))
+    run = subprocess.run(["freecadcmd", str(source), "-M", str(ROOT)], capture_output=True, text=True,
+                         timeout=300, env=dict(os.environ, HOME=str(tmp_path)))
+    assert out.exists(), run.stdout[-3000:] + run.stderr[-3000:]
+    return json.loads(out.read_text())

@@ -2,14 +2,12 @@
 parameters that re-flatten, error state, layout, strain colours, save and reopen."""
 
 import json
-import os
-import subprocess
 import textwrap
 
 import numpy as np
 import pytest
 
-from conftest import ROOT, freecad_available
+from conftest import freecad_available, reopen_in_freecadcmd
 from meshes import cylinder_patch, sphere_cap
 
 pytestmark = [pytest.mark.freecad, pytest.mark.skipif(not freecad_available(), reason="FreeCAD not importable")]
@@ -88,7 +86,8 @@ def test_sphere_cap_has_no_flips_and_area_error_within_the_bound(doc):
     flat = flat_points(piece)
     facets = np.array(piece.Mesh.Topology[1])
     p = flat[facets]
-    cross = (p[:, 1, 0] - p[:, 0, 0]) * (p[:, 2, 1] - p[:, 0, 1]) - (p[:, 1, 1] - p[:, 0, 1]) * (p[:, 2, 0] - p[:, 0, 0])
+    cross = ((p[:, 1, 0] - p[:, 0, 0]) * (p[:, 2, 1] - p[:, 0, 1])
+             - (p[:, 1, 1] - p[:, 0, 1]) * (p[:, 2, 0] - p[:, 0, 0]))
     assert np.all(cross > 0)
 
 
@@ -297,16 +296,7 @@ def test_saved_document_reopens_and_recomputes_in_a_fresh_freecadcmd(doc, tmp_pa
 
     source = mesh_feature(doc, "Cap", *sphere_cap(100.0, 60.0, 12))
     (piece,) = make_flat_pieces(doc, [source])
-    path = str(tmp_path / "flat.FCStd")
-    doc.saveAs(path)
-    script = tmp_path / "reopen.py"
-    out = tmp_path / "reopen.json"
-    script.write_text(REOPEN_SCRIPT.format(path=path, out=str(out)))
-    env = dict(os.environ, HOME=str(tmp_path))  # no user Mod folder: the workbench comes from -M
-    run = subprocess.run(["freecadcmd", str(script), "-M", str(ROOT)], capture_output=True, text=True,
-                         timeout=300, env=env)
-    assert out.exists(), run.stdout + run.stderr
-    result = json.loads(out.read_text())
+    result = reopen_in_freecadcmd(doc, tmp_path, REOPEN_SCRIPT, "flat.FCStd")
     assert result["proxy"], result
     assert result["saved_area_error"] == pytest.approx(piece.AreaErrorPercent, rel=1e-12)
     assert result["saved_points"] == result["saved_colors"] == len(piece.FlatPoints)

@@ -8,7 +8,7 @@ import textwrap
 import numpy as np
 import pytest
 
-from conftest import ROOT, SAMPLE, SAMPLE_META, freecad_available, prepared_body
+from conftest import ROOT, SAMPLE, SAMPLE_META, freecad_available, prepared_body, reopen_in_freecadcmd
 
 pytestmark = [pytest.mark.freecad, pytest.mark.skipif(not freecad_available(), reason="FreeCAD not importable")]
 
@@ -99,16 +99,7 @@ REOPEN_SCRIPT = textwrap.dedent(
 
 def test_saved_document_reopens_and_recomputes_in_a_fresh_freecadcmd(imported, tmp_path):
     doc, _, sections = imported
-    path = str(tmp_path / "scan.FCStd")
-    doc.saveAs(path)
-    script = tmp_path / "reopen.py"
-    out = tmp_path / "reopen.json"
-    script.write_text(REOPEN_SCRIPT.format(path=path, out=str(out)))
-    env = dict(os.environ, HOME=str(tmp_path))  # no user Mod folder: the workbench comes from -M
-    run = subprocess.run(["freecadcmd", str(script), "-M", str(ROOT)], capture_output=True, text=True,
-                         timeout=300, env=env)
-    assert out.exists(), run.stdout + run.stderr
-    result = json.loads(out.read_text())
+    result = reopen_in_freecadcmd(doc, tmp_path, REOPEN_SCRIPT, "scan.FCStd")
     assert result["proxy"], result
     assert result["count_saved"] == sections.SectionCount
     assert "Invalid" not in result["state"] and "Touched" not in result["state"]

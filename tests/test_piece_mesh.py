@@ -2,14 +2,12 @@
 
 import json
 import math
-import os
-import subprocess
 import textwrap
 
 import numpy as np
 import pytest
 
-from conftest import ROOT, SAMPLE, freecad_available
+from conftest import SAMPLE, freecad_available, reopen_in_freecadcmd
 
 pytestmark = [pytest.mark.freecad, pytest.mark.skipif(not freecad_available(), reason="FreeCAD not importable")]
 
@@ -158,16 +156,7 @@ REOPEN_SCRIPT = textwrap.dedent(
 def test_saved_piece_mesh_reopens_and_remeshes_in_a_fresh_freecadcmd(doc, tmp_path):
     patch = add_part(doc, "Patch", cylinder_patch())
     (piece,) = make_piece_meshes(doc, [patch], h=10.0, sizing="uniform")
-    path = str(tmp_path / "piece.FCStd")
-    doc.saveAs(path)
-    script = tmp_path / "reopen.py"
-    out = tmp_path / "reopen.json"
-    script.write_text(REOPEN_SCRIPT.format(path=path, out=str(out)))
-    env = dict(os.environ, HOME=str(tmp_path))  # no user Mod folder: the workbench comes from -M
-    run = subprocess.run(["freecadcmd", str(script), "-M", str(ROOT)], capture_output=True, text=True,
-                         timeout=300, env=env)
-    assert out.exists(), run.stdout + run.stderr
-    result = json.loads(out.read_text())
+    result = reopen_in_freecadcmd(doc, tmp_path, REOPEN_SCRIPT, "piece.FCStd")
     assert result["proxy"] and result["source"] == "Patch"
     assert result["saved"] == result["facets"] == piece.Triangles  # the mesh itself was saved
     assert "Invalid" not in result["state_after"] and "Touched" not in result["state_after"]

@@ -1,14 +1,11 @@
 """Torso surface, Landmarks and Feature line objects in a FreeCAD document."""
 
-import json
-import os
-import subprocess
 import textwrap
 
 import numpy as np
 import pytest
 
-from conftest import ROOT, SAMPLE, freecad_available, prepared_body
+from conftest import SAMPLE, freecad_available, prepared_body, reopen_in_freecadcmd
 
 pytestmark = [pytest.mark.freecad, pytest.mark.skipif(not freecad_available(), reason="FreeCAD not importable")]
 
@@ -109,15 +106,7 @@ REOPEN = textwrap.dedent(
 
 def test_document_reopens_and_recomputes_in_a_fresh_process(model_doc, tmp_path):
     doc = model_doc[0]
-    path = str(tmp_path / "torso.FCStd")
-    doc.saveAs(path)
-    script = tmp_path / "reopen.py"
-    out = tmp_path / "reopen.json"
-    script.write_text(REOPEN.format(path=path, out=str(out)))
-    run = subprocess.run(["freecadcmd", str(script), "-M", str(ROOT)], capture_output=True, text=True,
-                         timeout=300, env=dict(os.environ, HOME=str(tmp_path)))
-    assert out.exists(), run.stdout[-3000:] + run.stderr[-3000:]
-    result = json.loads(out.read_text())
+    result = reopen_in_freecadcmd(doc, tmp_path, REOPEN, "torso.FCStd")
     assert result["proxies"]
     assert "Invalid" not in result["states"] and "Touched" not in result["states"]
     from MTMWorkbench.cad.feature_lines import load_line_rules

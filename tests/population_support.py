@@ -60,18 +60,20 @@ LANDMARK_TOLERANCE_MM = {
             "meta: mid-angle corner of the neck/shoulder outline, +-10 mm; ours is a corner of the "
             "silhouette, whose neck side the trapezius fills out"),
     "SP": ("shoulder_point_right", 20.0,
-           "meta: approximate acromion (shoulder/arm corner), +-20 mm"),
+           "meta: approximate acromion (shoulder/arm corner), +-20 mm; ours front to back over the "
+           "upper arm's middle"),
     "FNP": ("front_neck_point", 20.0,
             "meta: suprasternal notch from the clavicle joints, +-15 mm; ours 20 mm below SP (the hull "
             "bridges the notch)"),
     "BNP": ("back_neck_point", 20.0,
-            "meta: cervicale from the neck joint height, +-15 mm; the back neck has no sharp feature"),
+            "meta: cervicale from the neck joint height, +-15 mm; ours the side neck level, capped by the "
+            "stature's expected cervicale (soft tissue hides the vertebra)"),
     "SXP": ("armpit_right", 20.0,
-            "meta: midpoint of the arm-torso gap where the arm joins; ours is the middle of the torso's "
-            "side on the armpit's section"),
+            "meta: midpoint of the arm-torso gap where the arm joins; ours on the torso's side under the "
+            "middle of the arm's inner quarter"),
     "BP": ("bust_point_right", 20.0,
-           "meta: most anterior point of the bust section; the same rule at our bust level, whose girth "
-           "is flat over centimetres"),
+           "meta: most anterior point of the bust section at the girth's maximum; ours at the bust's most "
+           "prominent level near it (the girth is flat over centimetres), the middle of a flat front"),
     "FWP": ("waist_front", 15.0, "meta: waist section at x = 0, front; the same rule at our waist level "
             "(a flat minimum: +-10 mm of level)"),
     "BWP": ("waist_back", 15.0, "meta: waist section at x = 0, back; the same rule at our waist level "

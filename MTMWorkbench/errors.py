@@ -22,6 +22,11 @@ class GeometryError(MTMError):
     """A stage met geometry it cannot handle (no torso, degenerate sections, ...)."""
 
 
+class SchemeError(MTMError):
+    """A cutting scheme (a scheme file or its data) is not one: see
+    :func:`MTMWorkbench.core.schemes.load_scheme`."""
+
+
 #: How a user gives a landmark or a level by hand: the ``landmarks`` command writes what it
 #: found and lists what it could not; the edited file goes back with ``--landmarks``.
 LANDMARK_FILE_HOW = "landmarks SCAN --out L.json, edit, --landmarks L.json"

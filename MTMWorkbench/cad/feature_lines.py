@@ -11,27 +11,17 @@ return nothing or 10,000-pole polylines); an empty or non-matching result is an 
 naming the line and its landmarks.
 """
 
-import json
-import os
-
 import numpy as np
 from scipy.spatial import cKDTree
 
 from MTMWorkbench.core.landmarks import LANDMARKS, LEVEL_ONLY, detect_landmarks, mirror
+from MTMWorkbench.core.schemes import load_line_rules
 from MTMWorkbench.errors import GeometryError, give_hint
-
-LINES_FILE = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "schemes",
-                          "feature_lines.json")
 
 #: A landmark counts as on an intersection curve when it is this close to its samples, mm
 #: (the curve is sampled every millimetre and OCC's intersection is approximate); the
 #: line then starts and ends exactly at the landmark.
 ON_CURVE_MM = 1.5
-
-
-def load_line_rules(path=LINES_FILE):
-    with open(path) as handle:
-        return json.load(handle)
 
 
 def _vector(p):

@@ -8,11 +8,12 @@ and every line that uses it follows.
 
 import numpy as np
 
-from MTMWorkbench.cad.feature_lines import LINES_FILE, TorsoGeometry, feature_line, load_line_rules, place_landmarks
+from MTMWorkbench.cad.feature_lines import TorsoGeometry, feature_line, load_line_rules, place_landmarks
 from MTMWorkbench.cad.proxies import StatelessProxy, property_adder
 from MTMWorkbench.cad.view_providers import attach_icon
 from MTMWorkbench.core.landmarks import LANDMARKS
 from MTMWorkbench.core.measurements import measure
+from MTMWorkbench.core.schemes import LINES_FILE
 from MTMWorkbench.errors import MTMError
 
 _GEOMETRY_CACHE = {}

@@ -8,11 +8,12 @@ sections or choosing another scheme recomputes the pieces.
 import json
 from types import SimpleNamespace
 
-from MTMWorkbench.cad.feature_lines import LINES_FILE, all_feature_lines, load_line_rules
+from MTMWorkbench.cad.feature_lines import all_feature_lines, load_line_rules
 from MTMWorkbench.cad.landmark_objects import geometry_of, landmark_points
 from MTMWorkbench.cad.pieces import build_pieces, load_scheme, seam_lengths, surface_area
 from MTMWorkbench.cad.proxies import StatelessProxy, property_adder
 from MTMWorkbench.cad.view_providers import attach_icon
+from MTMWorkbench.core.schemes import LINES_FILE
 
 #: Piece colours, cycled (pattern makers' pastel card).
 PALETTE = [(0.95, 0.62, 0.55), (0.55, 0.75, 0.95), (0.6, 0.88, 0.6), (0.98, 0.85, 0.45),

@@ -58,8 +58,9 @@ def half_torso(body):
 def scheme_pieces(body, schemes):
     """(scheme, {piece name: face}) for each cutting scheme that can be built, if any can."""
     try:
-        from MTMWorkbench.cad.pieces import build_pieces, load_scheme
+        from MTMWorkbench.cad.pieces import build_pieces
         from MTMWorkbench.cad.torso_model import build_torso_model
+        from MTMWorkbench.core.schemes import load_scheme
     except ImportError:
         return
     from MTMWorkbench.errors import MTMError

@@ -13,7 +13,7 @@ def choose_scheme():
     """Ask for a built-in scheme or a user scheme file; None if cancelled."""
     from PySide import QtGui
 
-    from MTMWorkbench.cad.pieces import list_schemes
+    from MTMWorkbench.core.schemes import list_schemes
 
     items = list_schemes() + [OTHER]
     choice, ok = QtGui.QInputDialog.getItem(Gui.getMainWindow(), "Apply cutting scheme", "Scheme:", items, 0, False)

@@ -19,7 +19,7 @@ def model(request):
 def test_pattern_areas_and_lines_within_the_methods_bounds(model, scheme):
     from MTMWorkbench.cad.flat_scheme import METHOD_BOUNDS_PCT, flatten_scheme
 
-    from MTMWorkbench.cad.pieces import load_scheme
+    from MTMWorkbench.core.schemes import load_scheme
     from MTMWorkbench.cad.pipeline import scheme_report
 
     bounds = METHOD_BOUNDS_PCT[scheme]

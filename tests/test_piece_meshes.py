@@ -19,7 +19,8 @@ def model(request):
 @pytest.mark.parametrize("scheme", ["A", "B", "C"])
 def test_scheme_pieces_mesh_within_the_quality_bounds(model, scheme):
     from MTMWorkbench.cad.face_mesher import mesh_faces
-    from MTMWorkbench.cad.pieces import build_pieces, load_scheme
+    from MTMWorkbench.cad.pieces import build_pieces
+    from MTMWorkbench.core.schemes import scheme_data as load_scheme  # the checked scheme as JSON data (a dict)
     from MTMWorkbench.core.meshing.quality import min_angles
 
     pieces = build_pieces(model, load_scheme(scheme))

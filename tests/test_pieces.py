@@ -28,7 +28,8 @@ def body_id(request):
 
 @pytest.mark.parametrize("scheme_name", ["A", "B", "C"])
 def test_pieces_tile_the_pattern_region(body_id, scheme_name):
-    from MTMWorkbench.cad.pieces import build_pieces, load_scheme, region_area, seam_lengths, surface_area
+    from MTMWorkbench.cad.pieces import build_pieces, region_area, seam_lengths, surface_area
+    from MTMWorkbench.core.schemes import scheme_data as load_scheme  # the checked scheme as JSON data (a dict)
 
     model = model_of(body_scan_path(body_id))
     scheme = load_scheme(scheme_name)
@@ -52,7 +53,7 @@ def test_pieces_tile_the_pattern_region(body_id, scheme_name):
 
 
 def test_scheme_c_is_eleven_parts_with_the_front_on_the_fold():
-    from MTMWorkbench.cad.pieces import load_scheme
+    from MTMWorkbench.core.schemes import scheme_data as load_scheme  # the checked scheme as JSON data (a dict)
 
     pieces = load_scheme("C")["pieces"]
     assert len(pieces) == 6
@@ -62,7 +63,8 @@ def test_scheme_c_is_eleven_parts_with_the_front_on_the_fold():
 
 
 def test_a_user_scheme_changes_the_pieces(tmp_path):
-    from MTMWorkbench.cad.pieces import build_pieces, load_scheme, region_area, surface_area
+    from MTMWorkbench.cad.pieces import build_pieces, region_area, surface_area
+    from MTMWorkbench.core.schemes import scheme_data as load_scheme  # the checked scheme as JSON data (a dict)
 
     scheme = copy.deepcopy(load_scheme("B"))
     # Only the front gets a princess seam: three pieces, no code change.
@@ -82,7 +84,8 @@ def test_a_user_scheme_changes_the_pieces(tmp_path):
 
 
 def test_scheme_errors_name_the_scheme_and_the_element(tmp_path):
-    from MTMWorkbench.cad.pieces import build_pieces, load_scheme
+    from MTMWorkbench.cad.pieces import build_pieces
+    from MTMWorkbench.core.schemes import scheme_data as load_scheme  # the checked scheme as JSON data (a dict)
     from MTMWorkbench.errors import MTMError
 
     model = model_of(SAMPLE)
@@ -110,7 +113,8 @@ def test_pieces_cli_writes_step_that_reads_back(tmp_path):
     assert len(shape.Faces) == 4
     # STEP keeps the geometry: same total area (OCC's own measure on both sides).
     model = model_of(SAMPLE)
-    from MTMWorkbench.cad.pieces import build_pieces, load_scheme
+    from MTMWorkbench.cad.pieces import build_pieces
+    from MTMWorkbench.core.schemes import scheme_data as load_scheme  # the checked scheme as JSON data (a dict)
 
     faces = [p["face"] for p in build_pieces(model, load_scheme("B")).values()]
     assert shape.Area == pytest.approx(sum(f.Area for f in faces), rel=1e-6)

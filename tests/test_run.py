@@ -176,7 +176,7 @@ def test_bad_input_stops_with_one_line_and_no_scheme_folder(tmp_path, args, mess
 
 
 def test_a_scheme_whose_lines_do_not_meet_stops_naming_it(tmp_path):
-    from MTMWorkbench.cad.pieces import load_scheme
+    from MTMWorkbench.core.schemes import scheme_data as load_scheme  # the checked scheme as JSON data (a dict)
 
     scheme = load_scheme("A")
     scheme["name"] = "broken"

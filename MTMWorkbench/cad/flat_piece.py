@@ -301,11 +301,10 @@ def pattern_piece_defaults(mesh_obj):
     piece, _ = pattern_piece_spec(link[0]) if isinstance(link, tuple) and link else (None, None)
     if piece is None:
         return {}
-    defaults = {"StructureStiffness": DEFAULT_STRUCTURE_STIFFNESS,
-                "GrainDirection": tuple(float(c) for c in piece["spec"].get("grain", (0, 0, 1)))}
-    fold = piece["spec"].get("fold")
-    if fold:
-        defaults["StraightLines"] = ["-".join(sorted(fold))]
+    spec = piece["spec"]
+    defaults = {"StructureStiffness": DEFAULT_STRUCTURE_STIFFNESS, "GrainDirection": spec.grain}
+    if spec.fold:
+        defaults["StraightLines"] = [spec.fold_stretch]
     return defaults
 
 

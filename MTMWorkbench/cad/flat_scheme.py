@@ -10,8 +10,9 @@ has that stretch laid out exactly straight: the fabric is folded along a straigh
 import numpy as np
 
 from MTMWorkbench.cad.face_mesher import mesh_faces
-from MTMWorkbench.cad.pieces import build_pieces, load_scheme, stretch_edges
+from MTMWorkbench.cad.pieces import build_pieces, stretch_edges
 from MTMWorkbench.core.flattening import flatten
+from MTMWorkbench.core.schemes import cycle_stretches, stretch_name
 from MTMWorkbench.errors import GeometryError
 
 #: Bounds reached by Yang & Zhang (Tables 1 and 2): worst area error and worst
@@ -29,9 +30,8 @@ def stretch_names(pieces):
     """OCC edge hash -> 'A-B' landmark-pair name for every boundary stretch of the pieces."""
     names = {}
     for piece in pieces.values():
-        cycle = piece["boundary"]
-        for (a, b), edge in zip(zip(cycle, cycle[1:] + cycle[:1]), stretch_edges(piece)):
-            names[edge.hashCode()] = "-".join(sorted((a, b)))
+        for (a, b), edge in zip(cycle_stretches(piece["boundary"]), stretch_edges(piece)):
+            names[edge.hashCode()] = stretch_name(a, b)
     return names
 
 
@@ -39,7 +39,7 @@ def _fold_path(piece_name, fold, boundary_nodes):
     """The fold stretch's mesh nodes as the one straight path of a piece, or None."""
     if not fold:
         return None
-    stretch = "-".join(sorted(fold))
+    stretch = stretch_name(*fold)
     if stretch not in boundary_nodes:
         raise GeometryError(f"piece {piece_name}", f"the fold {fold[0]}-{fold[1]} is not a stretch of its "
                             f"boundary (stretches: {', '.join(sorted(boundary_nodes))})")
@@ -47,21 +47,21 @@ def _fold_path(piece_name, fold, boundary_nodes):
 
 
 def flatten_scheme(model, scheme, h=10.0, structure_stiffness=DEFAULT_STRUCTURE_STIFFNESS, pieces=None):
-    """Mesh and flatten a scheme's pieces on a torso model.
+    """Mesh and flatten a scheme's pieces on a torso model (``scheme``: anything
+    :func:`~MTMWorkbench.cad.pieces.build_pieces` takes).
 
     Returns
     -------
     dict name -> {"mesh": PieceMeshResult, "flat": FlatPieceResult, "lines": {stretch: (length_3d, length_2d)}, "piece": piece}
         A piece with a ``fold`` in its spec has its fold stretch exactly straight in ``flat.uv``.
     """
-    scheme = load_scheme(scheme) if isinstance(scheme, str) else scheme
     pieces = pieces or build_pieces(model, scheme)
     meshes = mesh_faces([p["face"] for p in pieces.values()], h=h, names=list(pieces),
                         size_function="curvature", edge_names=stretch_names(pieces))
     result = {}
     for name, mesh in meshes.items():
         paths = [np.asarray(nodes) for nodes in mesh.boundary_nodes.values()]
-        straight = _fold_path(name, pieces[name]["spec"].get("fold"), mesh.boundary_nodes)
+        straight = _fold_path(name, pieces[name]["spec"].fold, mesh.boundary_nodes)
         flat = flatten(mesh.vertices, mesh.triangles, structure_edges=paths, structure_stiffness=structure_stiffness,
                        straight_paths=straight)
         lines = {}

@@ -10,10 +10,10 @@ from types import SimpleNamespace
 
 from MTMWorkbench.cad.feature_lines import all_feature_lines, load_line_rules
 from MTMWorkbench.cad.landmark_objects import geometry_of, landmark_points
-from MTMWorkbench.cad.pieces import build_pieces, load_scheme, seam_lengths, surface_area
+from MTMWorkbench.cad.pieces import build_pieces, seam_lengths, surface_area
 from MTMWorkbench.cad.proxies import StatelessProxy, property_adder
 from MTMWorkbench.cad.view_providers import attach_icon
-from MTMWorkbench.core.schemes import LINES_FILE
+from MTMWorkbench.core.schemes import LINES_FILE, load_scheme
 
 #: Piece colours, cycled (pattern makers' pastel card).
 PALETTE = [(0.95, 0.62, 0.55), (0.55, 0.75, 0.95), (0.6, 0.88, 0.6), (0.98, 0.85, 0.45),
@@ -27,6 +27,13 @@ def model_of_landmarks(landmarks_obj):
     rules = load_line_rules(landmarks_obj.RulesFile or LINES_FILE)
     return SimpleNamespace(surface=geometry.surface, geometry=geometry, landmarks=points,
                            lines=all_feature_lines(geometry, points, rules))
+
+
+def scheme_of(parent):
+    """The Scheme a Pattern pieces object names, checked against its Landmarks' line rules."""
+    landmarks = getattr(parent, "Landmarks", None)
+    rules = load_line_rules(landmarks.RulesFile or LINES_FILE) if landmarks is not None else None
+    return load_scheme(parent.Scheme or "A", rules)
 
 
 class PatternPieces(StatelessProxy):
@@ -49,12 +56,12 @@ class PatternPieces(StatelessProxy):
         # Another scheme has other pieces: one child per piece of the new scheme (children
         # of pieces both schemes have are kept, so links to them survive).
         if prop == "Scheme" and "Restoring" not in obj.State and _group(obj) is not None:
-            _sync_children(obj, list(load_scheme(obj.Scheme or "A")["pieces"]))
+            _sync_children(obj, list(scheme_of(obj).piece_names))
 
     def execute(self, obj):
         if obj.Landmarks is None:
             raise ValueError("Pattern pieces: no Landmarks linked")
-        scheme = load_scheme(obj.Scheme or "A")
+        scheme = scheme_of(obj)
         self.store(obj, build_pieces(model_of_landmarks(obj.Landmarks), scheme), scheme)
 
     @staticmethod
@@ -121,8 +128,9 @@ def _sync_children(parent, names):
             attach_icon(child, "ApplyScheme.svg", ShapeColor=PALETTE[i % len(PALETTE)], LineWidth=2.0)
         children.append(child)
     group.Group = children
-    group.Label = f"Pieces {load_scheme(parent.Scheme or 'A')['name']}"
-    parent.Label = f"Pattern pieces {load_scheme(parent.Scheme or 'A')['name']}"
+    name = scheme_of(parent).name
+    group.Label = f"Pieces {name}"
+    parent.Label = f"Pattern pieces {name}"
     return children
 
 
@@ -136,17 +144,18 @@ def make_pattern_pieces(doc, landmarks_obj, scheme="A", pieces=None, areas=None)
     PatternPieces(parent)
     parent.Landmarks = landmarks_obj
     parent.Scheme = scheme
-    parent.Label = f"Pattern pieces {load_scheme(scheme)['name']}"
+    checked = scheme_of(parent)
+    parent.Label = f"Pattern pieces {checked.name}"
     attach_icon(parent, "ApplyScheme.svg", Visibility=False)
     if pieces is None:
         doc.recompute()
     else:
-        PatternPieces.store(parent, pieces, load_scheme(scheme), areas)
+        PatternPieces.store(parent, pieces, checked, areas)
         parent.purgeTouched()
     if "Invalid" in parent.State:
         return parent, []
     group = doc.addObject("App::DocumentObjectGroup", "Pieces")
-    group.Label = f"Pieces {load_scheme(scheme)['name']}"
+    group.Label = f"Pieces {checked.name}"
     parent.PiecesGroup = group.Name
     children = _sync_children(parent, list(parent.PieceNames))
     doc.recompute()

@@ -49,13 +49,13 @@ def pattern_piece_spec(obj):
     if parent is None or not getattr(obj, "PieceName", "") or getattr(parent, "Landmarks", None) is None:
         return None, None
     from MTMWorkbench.cad.landmark_objects import landmark_points
-    from MTMWorkbench.cad.pieces import load_scheme
+    from MTMWorkbench.cad.pattern_pieces import scheme_of
 
-    scheme = load_scheme(parent.Scheme or "A")
-    spec = scheme["pieces"].get(obj.PieceName)
-    if spec is None:
+    scheme = scheme_of(parent)
+    if obj.PieceName not in scheme.piece_names:
         return None, None
-    return {"name": obj.PieceName, "boundary": list(spec["boundary"]), "spec": spec,
+    spec = scheme.piece(obj.PieceName)
+    return {"name": obj.PieceName, "boundary": list(spec.boundary), "spec": spec,
             "points": landmark_points(parent.Landmarks)}, scheme
 
 

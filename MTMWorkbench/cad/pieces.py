@@ -1,6 +1,6 @@
 """Pattern pieces: the half-torso surface cut along feature lines, as schemes say.
 
-A scheme (``MTMWorkbench/schemes/scheme_<name>.json``) lists each piece as the cycle of
+A scheme (:class:`MTMWorkbench.core.schemes.Scheme`) lists each piece as the cycle of
 landmarks around its boundary; between two consecutive landmarks the boundary follows the
 feature line that passes through both (as end points or on the way), or the line the
 piece's ``lines`` map names for that pair (``{"SXP-SP": "SP-SXP-front"}``). Pieces are built in the
@@ -10,14 +10,10 @@ separates, so neighbouring pieces share their edges exactly and meshes conform a
 seams. This avoids boolean splitting of the face by nearly-coincident 3-D curves.
 """
 
-import json
-import os
-
 import numpy as np
 
+from MTMWorkbench.core.schemes import Stretch, as_scheme, cycle_stretches
 from MTMWorkbench.errors import GeometryError
-
-SCHEMES_DIR = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "schemes")
 
 #: A landmark is on a line when the line passes this close, mm (as for the feature lines;
 #: the stretch then starts and ends exactly at the landmark).
@@ -25,30 +21,6 @@ ON_LINE_MM = 1.5
 
 #: Spacing of the samples that carry a boundary stretch into the parameter plane, mm.
 SAMPLE_MM = 2.0
-
-
-def scheme_path(name):
-    """Path of a built-in scheme (``A``, ``B`` ...) or the given file."""
-    if os.path.isfile(name):
-        return name
-    path = os.path.join(SCHEMES_DIR, f"scheme_{name}.json")
-    if not os.path.isfile(path):
-        raise GeometryError("scheme", f"no scheme {name!r} (built in: {', '.join(list_schemes())}; or give a scheme file)")
-    return path
-
-
-def load_scheme(name):
-    path = scheme_path(name)
-    try:
-        with open(path) as handle:
-            scheme = json.load(handle)
-    except (OSError, ValueError) as exc:
-        raise GeometryError(path, f"cannot read scheme: {exc}") from None
-    for key in ("name", "pieces"):
-        if key not in scheme:
-            raise GeometryError(path, f"scheme has no {key!r}")
-    scheme["_path"] = path
-    return scheme
 
 
 def uv_of(surface, points, start_uv):
@@ -151,19 +123,16 @@ class PieceBuilder:
         edge, line = self.edges[key]
         return edge if (a_name, b_name) == key[:2] else edge.reversed(), line
 
-    def boundary(self, name, cycle, scheme_name, via=None):
-        """The edge keys (with direction) and line names round one piece."""
+    def boundary(self, name, stretches, scheme_name):
+        """The edge keys (with direction) and line names round one piece, from its
+        :class:`~MTMWorkbench.core.schemes.Stretch` es in order."""
         what = f"scheme {scheme_name}, piece {name}"
-        if len(cycle) < 2:
-            raise GeometryError(what, "a piece needs at least two landmarks round its boundary")
-        for landmark in cycle:
-            if landmark not in self.model.landmarks:
-                raise GeometryError(what, f"unknown landmark {landmark}")
-        via = via or {}
+        for stretch in stretches:
+            if stretch.start not in self.model.landmarks:
+                raise GeometryError(what, f"unknown landmark {stretch.start}")
         keys, lines = [], []
-        for a, b in zip(cycle, cycle[1:] + cycle[:1]):
-            named = via.get(f"{a}-{b}", via.get(f"{b}-{a}"))  # directional first: a two-landmark
-            _, line = self.edge(a, b, what, named)              # cycle takes two lines
+        for a, b, named in ((s.start, s.end, s.line) for s in stretches):
+            _, line = self.edge(a, b, what, named)
             key = tuple(sorted((a, b))) + (named,)
             keys.append((key, (a, b) != key[:2]))
             lines.append(line)
@@ -201,18 +170,22 @@ class PieceBuilder:
 def build_pieces(model, scheme):
     """Faces of a scheme's pieces on a torso model, neighbours sharing their edges.
 
+    ``scheme``: a :class:`~MTMWorkbench.core.schemes.Scheme`, a scheme's name or file, or
+    its data (see :func:`~MTMWorkbench.core.schemes.as_scheme`).
+
     Returns
     -------
-    dict name -> {"face": Part.Face, "boundary": [landmark, ...], "lines": [line per edge], "spec": {...}}
+    dict name -> {"face": Part.Face, "boundary": [landmark, ...], "lines": [line per edge], "spec": Piece}
     """
+    scheme = as_scheme(scheme)
     builder = PieceBuilder(model)
     boundaries = {}
-    for name, spec in scheme["pieces"].items():
-        boundaries[name] = builder.boundary(name, list(spec["boundary"]), scheme["name"], spec.get("lines"))
-    faces = builder.faces(boundaries, scheme["name"])
-    return {name: {"name": name, "face": faces[name], "boundary": list(spec["boundary"]),
-                   "lines": boundaries[name][1], "spec": spec, "points": model.landmarks}
-            for name, spec in scheme["pieces"].items()}
+    for piece in scheme.pieces:
+        boundaries[piece.name] = builder.boundary(piece.name, piece.stretches, scheme.name)
+    faces = builder.faces(boundaries, scheme.name)
+    return {piece.name: {"name": piece.name, "face": faces[piece.name], "boundary": list(piece.boundary),
+                         "lines": boundaries[piece.name][1], "spec": piece, "points": model.landmarks}
+            for piece in scheme.pieces}
 
 
 def region_area(model, deflection=0.2):
@@ -220,25 +193,23 @@ def region_area(model, deflection=0.2):
     outside the armhole, mm^2 (what a scheme's pieces must add up to; ``deflection`` as in
     :func:`surface_area`)."""
     builder = PieceBuilder(model)
-    outer, _ = builder.boundary("outline", ["FNP", "FWP", "SWP", "BWP", "BNP", "SNP"], "region")
-    hole, _ = builder.boundary("armhole", ["SP", "FAP", "SXP", "BAP"], "region")
+    outer, _ = builder.boundary("outline", _stretches(["FNP", "FWP", "SWP", "BWP", "BNP", "SNP"]), "region")
+    hole, _ = builder.boundary("armhole", _stretches(["SP", "FAP", "SXP", "BAP"]), "region")
     faces = builder.faces({"outline": (outer, None), "armhole": (hole, None)}, "region", sew=False)
     return surface_area(faces["outline"], deflection) - surface_area(faces["armhole"], deflection)
 
 
+def _stretches(cycle):
+    return [Stretch(a, b) for a, b in cycle_stretches(cycle)]
+
+
 def seam_lengths(pieces, scheme):
     """For each seam of a scheme: its length on either piece (the shared boundary), mm."""
+    scheme = as_scheme(scheme)
     result = []
-    for seam in scheme.get("seams", []):
-        lengths = []
-        for side in ("a", "b"):
-            piece = pieces[seam[side]]
-            boundary = piece["boundary"]
-            if seam["from"] not in boundary or seam["to"] not in boundary:
-                raise GeometryError(f"scheme {scheme['name']}, seam {seam['name']}",
-                                    f"piece {seam[side]} does not run from {seam['from']} to {seam['to']}")
-            lengths.append(_boundary_length(piece, seam["from"], seam["to"]))
-        result.append({"name": seam["name"], "a": seam["a"], "b": seam["b"],
+    for seam in scheme.seams:
+        lengths = [_side_length(pieces[side.piece], side) for side in seam.sides]
+        result.append({"name": seam.name, "a": seam.a, "b": seam.b,
                        "length_a_mm": lengths[0], "length_b_mm": lengths[1]})
     return result
 
@@ -247,10 +218,9 @@ def stretch_edges(piece):
     """The piece's boundary edges in the order of its landmark cycle (stretch k runs from
     landmark k to landmark k+1)."""
     points = piece["points"]
-    boundary = piece["boundary"]
     edges = list(piece["face"].OuterWire.Edges)
     ordered = []
-    for a, b in zip(boundary, boundary[1:] + boundary[:1]):
+    for a, b in cycle_stretches(piece["boundary"]):
         ends = {a: points[a], b: points[b]}
         match = None
         for edge in edges:
@@ -265,15 +235,15 @@ def stretch_edges(piece):
     return ordered
 
 
-def _boundary_length(piece, start, end):
-    """Length of a piece's boundary between two of its landmarks, the way with fewer stretches."""
+def _side_length(piece, side):
+    """Length of a piece's side of a seam (a :class:`~MTMWorkbench.core.schemes.SeamSide`), mm."""
     boundary = piece["boundary"]
-    edges = stretch_edges(piece)
     n = len(boundary)
-    i, j = boundary.index(start), boundary.index(end)
-    forward = [k % n for k in range(i, i + (j - i) % n)]
-    backward = [k % n for k in range(j, j + (i - j) % n)]
-    way = forward if len(forward) <= len(backward) else backward
+    way = [boundary.index(a) if boundary[(boundary.index(a) + 1) % n] == b else boundary.index(b)
+           for a, b in zip(side.path, side.path[1:])]
+    if len(way) > 1 and way[1] != (way[0] + 1) % n:
+        way.reverse()  # summed in the cycle's order, from the side's first stretch round
+    edges = stretch_edges(piece)
     return float(sum(edges[k].Length for k in way))
 
 
@@ -289,7 +259,3 @@ def surface_area(face, deflection=0.2):
     t = np.asarray(triangles)
     return float(0.5 * np.linalg.norm(np.cross(v[t[:, 1]] - v[t[:, 0]], v[t[:, 2]] - v[t[:, 0]]), axis=1).sum())
 
-
-def list_schemes():
-    """Names of the built-in schemes."""
-    return sorted(f[7:-5] for f in os.listdir(SCHEMES_DIR) if f.startswith("scheme_") and f.endswith(".json"))

@@ -20,10 +20,11 @@ from typing import Dict
 import numpy as np
 
 from MTMWorkbench.cad.flat_scheme import METHOD_BOUNDS_PCT, flatten_scheme
-from MTMWorkbench.cad.pieces import build_pieces, load_scheme
+from MTMWorkbench.cad.pieces import build_pieces
+from MTMWorkbench.core.schemes import as_scheme, load_scheme
 from MTMWorkbench.errors import GeometryError, MTMError
 from MTMWorkbench.pattern.layout import layout
-from MTMWorkbench.pattern.piece import pattern_piece, stretch_name
+from MTMWorkbench.pattern.piece import pattern_piece
 
 ALL_SCHEMES = ("A", "B", "C")
 DEFAULT_SEAM_ALLOWANCE_MM = 10.0
@@ -186,15 +187,15 @@ def _run_schemes(jobs, stages, parallel):
 
     import FreeCAD
 
-    order = [job[2]["name"] for job in jobs]
+    order = [job[2].name for job in jobs]
     workers = min(len(jobs), os.cpu_count() or 1)
     if parallel is None:
         parallel = workers > 1 and not FreeCAD.GuiUp and "fork" in multiprocessing.get_all_start_methods()
     if not parallel or workers < 2:
-        return {job[2]["name"]: _run_scheme(*job, stages) for job in jobs}
+        return {job[2].name: _run_scheme(*job, stages) for job in jobs}
     stages.stop()
     # the schemes with most pieces take longest: start them first
-    jobs = sorted(jobs, key=lambda job: -len(job[2]["pieces"]))
+    jobs = sorted(jobs, key=lambda job: -len(job[2].pieces))
     _FORKED_JOBS[:] = [(job, stages.progress) for job in jobs]
     try:
         with multiprocessing.get_context("fork").Pool(workers) as pool:
@@ -209,7 +210,7 @@ def _run_schemes(jobs, stages, parallel):
             error_type, where, problem = payload
             raise error_type(where, problem)
         runs[payload.scheme] = payload
-    return {job[2]["name"]: runs[job[2]["name"]] for job in sorted(jobs, key=lambda job: order.index(job[2]["name"]))}
+    return {job[2].name: runs[job[2].name] for job in sorted(jobs, key=lambda job: order.index(job[2].name))}
 
 
 def _forked_scheme(index):
@@ -259,7 +260,7 @@ def _diagnosis_png(points_obj, sections_obj, model):
 
 def _run_scheme(doc, model, scheme, surface_obj, landmarks_obj, out, body_name, scan, seam_allowance, h, diagnosis,
                 stages):
-    name = scheme["name"]
+    name = scheme.name
     stages.start(f"{name}: pieces", f"scheme {name}: cutting the surface into pieces")
     pieces = build_pieces(model, scheme)
     stages.start(f"{name}: mesh+flatten", f"scheme {name}: meshing and flattening {len(pieces)} pieces")
@@ -308,41 +309,6 @@ def _umask():
 
 # --- pattern pieces --------------------------------------------------------------------------
 
-def _seam_corners(piece_name, scheme):
-    """Corners of a piece that lie on one of its seams (they get notches)."""
-    spec = scheme["pieces"][piece_name]
-    cycle = list(spec["boundary"])
-    corners = set()
-    for seam in scheme.get("seams", []):
-        if piece_name in (seam["a"], seam["b"]):
-            corners.update(_seam_path(cycle, seam["from"], seam["to"], _shared_stretches(scheme, seam)))
-    return corners
-
-
-def _shared_stretches(scheme, seam):
-    def stretches(piece):
-        cycle = list(scheme["pieces"][piece]["boundary"])
-        return {stretch_name(a, b) for a, b in zip(cycle, cycle[1:] + cycle[:1])}
-
-    return stretches(seam["a"]) & stretches(seam["b"])
-
-
-def _seam_path(cycle, start, end, shared):
-    """Landmarks from ``start`` to ``end`` round a piece's cycle, the way along shared stretches."""
-    if start not in cycle or end not in cycle:
-        raise GeometryError("scheme", f"seam end {start if start not in cycle else end} is not a corner of its piece")
-    n = len(cycle)
-    for step in (1, -1):
-        path = [start]
-        i = cycle.index(start)
-        while cycle[i] != end:
-            i = (i + step) % n
-            path.append(cycle[i])
-        if all(stretch_name(a, b) in shared for a, b in zip(path, path[1:])):
-            return path
-    raise GeometryError("scheme", f"the seam {start}-{end} is not a shared edge of its two pieces")
-
-
 def _internal_lines(on_mesh, model, boundary_lines):
     """Feature lines (parts of them) running inside a piece: name -> (k, 3) polyline.
 
@@ -377,21 +343,19 @@ def _on_mesh(mesh, flat):
 
 def _pattern_piece(piece_name, result, scheme, model, body_name, seam_allowance):
     piece, mesh, flat = result["piece"], result["mesh"], result["flat"]
-    spec = scheme["pieces"][piece_name]
-    corners = list(spec["boundary"])
-    marks = {c: c for c in _seam_corners(piece_name, scheme)}
+    spec = scheme.piece(piece_name)
+    corners = list(spec.boundary)
+    marks = {c: c for c in scheme.seam_corners(piece_name)}
     on_mesh = _on_mesh(mesh, flat)
     inner = [n for n in model.landmarks if n not in corners and n in _landmark_names()]
     for name, inside in zip(inner, on_mesh([model.landmarks[n] for n in inner])):
         if inside:
             marks[name] = model.landmarks[name]
-    fold = spec.get("fold")
-    cut_count = int(spec.get("cut", 1 if fold else 2))
-    label = [piece_name, f"scheme {scheme['name']}", body_name]
+    label = [piece_name, f"scheme {scheme.name}", body_name]
     result = pattern_piece(piece_name, flat.uv, flat.triangles, mesh.boundary_nodes, corners,
-                           vertices_3d=mesh.vertices, grain_3d=spec.get("grain", (0, 0, 1)),
+                           vertices_3d=mesh.vertices, grain_3d=spec.grain,
                            internal_lines=_internal_lines(on_mesh, model, set(piece["lines"])), notch_points=marks,
-                           fold=tuple(fold) if fold else None, cut_count=cut_count,
+                           fold=spec.fold, cut_count=spec.cut,
                            seam_allowance=seam_allowance, label=label)
     if result.fold:
         _grain_along_fold(result)
@@ -420,9 +384,11 @@ def _landmark_names():
 # --- the report ------------------------------------------------------------------------------
 
 def scheme_report(scan, scheme, pieces, results):
-    """The ``report.json`` dict of one scheme from :func:`flatten_scheme`'s results."""
+    """The ``report.json`` dict of one scheme (anything :func:`as_scheme` takes) from
+    :func:`flatten_scheme`'s results."""
     from MTMWorkbench.pattern.report import make_report
 
+    scheme = as_scheme(scheme)
     piece_rows, curve_rows, seam_rows = [], [], []
     for name, r in results.items():
         mesh, flat = r["mesh"], r["flat"]
@@ -430,26 +396,21 @@ def scheme_report(scan, scheme, pieces, results):
                            "area_mesh_mm2": float(mesh.stats["area"]), "area_pattern_mm2": float(flat.area_2d),
                            "triangles": int(len(flat.triangles)), "strain_rms_pct": float(flat.rms_strain_pct),
                            "strain_max_pct": float(flat.max_strain_pct)})
-        cycle = pieces[name]["boundary"]
         totals = {}
-        for (a, b), line in zip(zip(cycle, cycle[1:] + cycle[:1]), pieces[name]["lines"]):
-            length_3d, length_2d = r["lines"][stretch_name(a, b)]
+        for stretch, line in zip(scheme.piece(name).stretch_names, pieces[name]["lines"]):
+            length_3d, length_2d = r["lines"][stretch]
             t = totals.setdefault(line, [0.0, 0.0])
             t[0] += length_3d
             t[1] += length_2d
         for line, (length_3d, length_2d) in totals.items():
             curve_rows.append({"name": line, "piece": name, "length_3d_mm": length_3d, "length_2d_mm": length_2d})
-    for seam in scheme.get("seams", []):
-        shared = _shared_stretches(scheme, seam)
-        row = {"name": seam["name"], "a": seam["a"], "b": seam["b"]}
-        for side in ("a", "b"):
-            piece = seam[side]
-            path = _seam_path(list(scheme["pieces"][piece]["boundary"]), seam["from"], seam["to"], shared)
-            row[f"length_{side}_mm"] = sum(results[piece]["lines"][stretch_name(p, q)][1]
-                                           for p, q in zip(path, path[1:]))
+    for seam in scheme.seams:
+        row = {"name": seam.name, "a": seam.a, "b": seam.b}
+        for key, side in zip(("length_a_mm", "length_b_mm"), seam.sides):
+            row[key] = sum(results[side.piece]["lines"][stretch][1] for stretch in side.stretches)
         seam_rows.append(row)
-    return make_report(os.path.basename(scan), scheme["name"], piece_rows, curve_rows, seam_rows,
-                       bounds=METHOD_BOUNDS_PCT.get(scheme["name"]))
+    return make_report(os.path.basename(scan), scheme.name, piece_rows, curve_rows, seam_rows,
+                       bounds=METHOD_BOUNDS_PCT.get(scheme.name))
 
 
 # --- files -----------------------------------------------------------------------------------
@@ -496,7 +457,7 @@ def _save_model(doc, folder, landmarks_obj, scheme, pieces, results, pattern, re
     before = {o.Name for o in doc.Objects}
     try:
         areas = [results[name]["mesh"].stats["face_area"] for name in pieces]
-        _parent, children = make_pattern_pieces(doc, landmarks_obj, scheme["name"], pieces=pieces, areas=areas)
+        _parent, children = make_pattern_pieces(doc, landmarks_obj, scheme.name, pieces=pieces, areas=areas)
         flats = {}
         for child in children:
             r = results[child.PieceName]
@@ -507,8 +468,8 @@ def _save_model(doc, folder, landmarks_obj, scheme, pieces, results, pattern, re
             FlatPiece._store(flat_obj, r["flat"], len(r["mesh"].vertices))
             flat_obj.purgeTouched()
             flats[child.PieceName] = flat_obj
-        make_pattern_sketches(doc, pattern, group_name=f"Pattern_{_folder_name(scheme['name'])}", sources=flats)
-        make_report_sheet(doc, report, name=f"Report_{_folder_name(scheme['name'])}")
+        make_pattern_sketches(doc, pattern, group_name=f"Pattern_{_folder_name(scheme.name)}", sources=flats)
+        make_report_sheet(doc, report, name=f"Report_{_folder_name(scheme.name)}")
         doc.recompute()
         path = os.path.join(folder, "model.FCStd")
         doc.saveCopy(path)

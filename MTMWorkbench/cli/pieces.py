@@ -20,8 +20,9 @@ def add_arguments(parser):
 
 def scheme_pieces(path, scheme=SCHEME, landmarks_file=None, unit=None, up=None, front=None):
     """Torso model, scheme and pieces of a scan: what ``pieces`` (and later stages) start from."""
-    from MTMWorkbench.cad.pieces import build_pieces, load_scheme
+    from MTMWorkbench.cad.pieces import build_pieces
     from MTMWorkbench.cad.torso_model import build_torso_model
+    from MTMWorkbench.core.schemes import load_scheme
 
     scheme_data = load_scheme(scheme)
     body = load_body(path, unit=unit, up=up, front=front, landmarks_file=landmarks_file)
@@ -38,7 +39,7 @@ def run(args):
     step = os.path.join(args.out, "pieces.step")
     export_step([p["face"] for p in pieces.values()], step)
     report = {
-        "scheme": scheme["name"],
+        "scheme": scheme.name,
         "step": step,
         "pieces": [{"name": n, "area_mm2": round(surface_area(p["face"]), 1)} for n, p in pieces.items()],
         "seams": [{k: (round(v, 3) if isinstance(v, float) else v) for k, v in s.items()}
@@ -47,7 +48,7 @@ def run(args):
     if args.json:
         print(json.dumps(report, indent=1))
     else:
-        print(f"scheme {scheme['name']}: {len(pieces)} pieces -> {step}")
+        print(f"scheme {scheme.name}: {len(pieces)} pieces -> {step}")
         for piece in report["pieces"]:
             print(f"  {piece['name']:<14} {piece['area_mm2'] / 100.0:9.1f} cm2")
     return 0

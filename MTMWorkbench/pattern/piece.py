@@ -13,6 +13,7 @@ from shapely.geometry import LineString, Point, Polygon, JOIN_STYLE
 from shapely.geometry.polygon import orient
 from shapely.ops import polygonize, unary_union
 
+from MTMWorkbench.core.schemes import cycle_stretches, stretch_name
 from MTMWorkbench.errors import GeometryError
 from MTMWorkbench.pattern.types import Notch, PatternPiece
 
@@ -35,14 +36,9 @@ FOLD_TOLERANCE = 1e-9
 SLIVER_AREA_MM2 = 1e-6
 
 
-def stretch_name(a, b):
-    """Name of the boundary stretch between landmarks ``a`` and ``b``: ``"A-B"``, sorted."""
-    return "-".join(sorted((a, b)))
-
-
 def _oriented_stretches(where, boundary_paths, corners):
     """The stretches as vertex-index paths, each running from ``corners[i]`` to ``corners[i+1]``."""
-    names = [stretch_name(a, b) for a, b in zip(corners, corners[1:] + corners[:1])]
+    names = [stretch_name(a, b) for a, b in cycle_stretches(corners)]
     if len(set(names)) != len(names):
         raise GeometryError(where, f"the corner cycle {'-'.join(corners)} names a stretch twice")
     paths = []

@@ -20,9 +20,10 @@ import numpy as np  # noqa: E402
 from matplotlib.backends.backend_agg import FigureCanvasAgg  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
-from MTMWorkbench.cad.pieces import build_pieces, list_schemes, load_scheme  # noqa: E402
+from MTMWorkbench.cad.pieces import build_pieces  # noqa: E402
 from MTMWorkbench.cad.torso_model import build_torso_model  # noqa: E402
 from MTMWorkbench.core.body import load_body  # noqa: E402
+from MTMWorkbench.core.schemes import list_schemes, load_scheme  # noqa: E402
 
 SAMPLE = ROOT / "samples" / "f01_avg_young_female_scan_points.wrl.gz"
 UNROLL_RADIUS_MM = 150.0

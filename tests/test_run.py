@@ -190,6 +190,19 @@ def test_a_scheme_whose_lines_do_not_meet_stops_naming_it(tmp_path):
     assert not (tmp_path / "out" / "broken").exists()
 
 
+def test_a_user_scheme_file_runs_to_its_model(tmp_path):
+    from MTMWorkbench.core.schemes import scheme_data
+
+    scheme = scheme_data("A")
+    scheme.pop("_path")
+    scheme["name"] = "mine"
+    path = tmp_path / "mine.json"
+    path.write_text(json.dumps(scheme))
+    run = run_cli("run", SAMPLE, "--scheme", path, "--out", tmp_path / "out")
+    assert run.returncode == 0, run.stderr
+    assert {"model.FCStd", "report.json"} <= set(os.listdir(tmp_path / "out" / "mine"))
+
+
 def test_an_output_folder_that_cannot_be_made_is_one_line(tmp_path):
     blocker = tmp_path / "a-file"
     blocker.write_text("not a folder")

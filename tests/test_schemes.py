@@ -92,6 +92,17 @@ def test_the_data_form_round_trips(name, tmp_path):
     assert as_scheme(scheme) is scheme and as_scheme(name) == scheme
 
 
+def test_the_source_finds_the_scheme_again(tmp_path):
+    assert load_scheme("C").source == "C"
+    data = scheme_data("C")
+    del data["_path"]
+    path = tmp_path / "scheme_C.json"  # a copy, not the built-in
+    path.write_text(json.dumps(data))
+    assert load_scheme(str(path)).source == str(path.resolve())
+    assert load_scheme(load_scheme(str(path)).source).source == str(path.resolve())
+    assert as_scheme(data).source is None
+
+
 def test_a_file_without_a_version_is_read_as_version_1(tmp_path):
     data = scheme_data("B")
     del data["version"], data["_path"]

@@ -457,7 +457,7 @@ def _save_model(doc, folder, landmarks_obj, scheme, pieces, results, pattern, re
     before = {o.Name for o in doc.Objects}
     try:
         areas = [results[name]["mesh"].stats["face_area"] for name in pieces]
-        _parent, children = make_pattern_pieces(doc, landmarks_obj, scheme.name, pieces=pieces, areas=areas)
+        _parent, children = make_pattern_pieces(doc, landmarks_obj, scheme.source, pieces=pieces, areas=areas)
         flats = {}
         for child in children:
             r = results[child.PieceName]

@@ -195,6 +195,17 @@ class Scheme:
     path: Optional[str] = None
 
     @property
+    def source(self):
+        """What finds this scheme again with :func:`load_scheme`: a built-in scheme's name,
+        else the file it was read from (None for data not read from a file)."""
+        if self.path is None:
+            return None
+        builtin = os.path.join(SCHEMES_DIR, f"scheme_{self.name}.json")
+        if os.path.isfile(builtin) and os.path.samefile(self.path, builtin):
+            return self.name
+        return os.path.abspath(self.path)
+
+    @property
     def piece_names(self):
         return tuple(p.name for p in self.pieces)
 

@@ -153,12 +153,7 @@ class Fold:
     """A stretch of a piece laid on the fold of the fabric (the piece is cut once, whole)."""
 
     piece: str
-    start: str
-    end: str
-
-    @property
-    def stretch(self):
-        return stretch_name(self.start, self.end)
+    stretch: Stretch
 
 
 @dataclass(frozen=True)
@@ -219,7 +214,7 @@ class Scheme:
     @property
     def folds(self):
         """The pieces' stretches on the fold, in the pieces' order."""
-        return tuple(Fold(p.name, *p.fold) for p in self.pieces if p.fold)
+        return tuple(Fold(p.name, Stretch(*p.fold)) for p in self.pieces if p.fold)
 
     def seams_of(self, piece_name):
         """The seams with a side on this piece, in the scheme's order."""

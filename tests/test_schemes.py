@@ -71,11 +71,13 @@ def test_every_seam_joins_two_pieces_along_stretches_both_have(name):
 
 
 def test_folds_centre_front_and_centre_back():
-    assert [(f.piece, f.stretch.name) for f in load_scheme("A").folds] == [("front", "FNP-FWP"), ("back", "BNP-BWP")]
-    assert [(f.piece, f.stretch.name) for f in load_scheme("B").folds] == [("front-centre", "FNP-FWP"),
-                                                                        ("back-centre", "BNP-BWP")]
+    def folds(name):
+        return [(f.piece, f.stretch.name) for f in load_scheme(name).folds]
+
+    assert folds("A") == [("front", "FNP-FWP"), ("back", "BNP-BWP")]
+    assert folds("B") == [("front-centre", "FNP-FWP"), ("back-centre", "BNP-BWP")]
     c = load_scheme("C")  # a centre-back seam: the back is cut in pairs
-    assert [(f.piece, f.stretch.name) for f in c.folds] == [("front-centre", "FNP-FWP")]
+    assert folds("C") == [("front-centre", "FNP-FWP")]
     assert c.stretch_class("BNP-BWP") == "centre" and c.piece("back-centre").fold_stretch is None
     assert c.seam_corners("front-side") == {"C2", "D2", "SXP", "SWP"}
 

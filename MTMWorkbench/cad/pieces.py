@@ -125,7 +125,7 @@ class PieceBuilder:
 
     def boundary(self, name, stretches, scheme_name):
         """The edge keys (with direction) and line names round one piece, from its
-        :class:`~MTMWorkbench.core.schemes.Stretch` es in order."""
+        stretches in order (:class:`~MTMWorkbench.core.schemes.Stretch`)."""
         what = f"scheme {scheme_name}, piece {name}"
         for stretch in stretches:
             if stretch.start not in self.model.landmarks:

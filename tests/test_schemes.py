@@ -155,7 +155,8 @@ BROKEN = [
     ("unknown top key", _set(["peices"], {}), "unknown key 'peices'"),
     ("piece without boundary", _set(_FRONT + ["boundary"], _DELETE), "scheme A, piece front: no 'boundary'"),
     ("one landmark", _set(_FRONT + ["boundary"], ["FNP"]), "piece front: a piece needs at least two landmarks"),
-    ("unknown landmark", _set(_FRONT + ["boundary", 0], "XNP"), "scheme A, piece front: unknown landmark XNP (known: SNP"),
+    ("unknown landmark", _set(_FRONT + ["boundary", 0], "XNP"),
+     "scheme A, piece front: unknown landmark XNP (known: SNP"),
     ("landmark twice", _set(_FRONT + ["boundary", 2], "FNP"), "piece front: the landmark FNP is twice in its boundary"),
     ("level only", _set(_FRONT + ["boundary", 0], "CROTCH"), "piece front: unknown landmark CROTCH"),
     ("unknown piece key", _set(_FRONT + ["flod"], ["FNP", "FWP"]), "piece front: unknown key 'flod'"),
@@ -168,15 +169,18 @@ BROKEN = [
     ("unknown fold landmark", _set(_FRONT + ["fold"], ["FNP", "FXP"]), "piece front: unknown fold landmark FXP"),
     ("stretch of three pieces", _set(["pieces", "yoke"], _YOKE),
      "scheme A, stretch SNP-SP: bounds 3 pieces (front, back, yoke)"),
-    ("seam to an unknown piece", _set(["seams", 0, "b"], "bak"), "scheme A, seam shoulder: no piece 'bak' (pieces: front, back)"),
+    ("seam to an unknown piece", _set(["seams", 0, "b"], "bak"),
+     "scheme A, seam shoulder: no piece 'bak' (pieces: front, back)"),
     ("seam to itself", _set(["seams", 0, "b"], "front"), "seam shoulder: sews piece front to itself"),
     ("seam without an end", _set(["seams", 1, "to"], _DELETE), "seam side: no 'to'"),
-    ("seam off a piece", _set(["seams", 1, "to"], "FAP"), "seam side: FAP is not a corner of piece back (its corners: BNP"),
+    ("seam off a piece", _set(["seams", 1, "to"], "FAP"),
+     "seam side: FAP is not a corner of piece back (its corners: BNP"),
     ("seam not shared", _set(["seams", 1, "to"], "SP"),
      "seam side: SXP to SP is not a run of stretches that pieces front and back share (shared: SNP-SP, SWP-SXP)"),
     ("unknown seam landmark", _set(["seams", 1, "to"], "SWX"), "seam side: unknown landmark SWX"),
     ("two seams, one name", _set(["seams", 1, "name"], "shoulder"), "seam shoulder: two seams have this name"),
-    ("a stretch sewn twice", _set(["seams", 1], {"name": "again", "a": "back", "b": "front", "from": "SP", "to": "SNP"}),
+    ("a stretch sewn twice",
+     _set(["seams", 1], {"name": "again", "a": "back", "b": "front", "from": "SP", "to": "SNP"}),
      "seam again: sews the stretch SNP-SP, which seam shoulder sews"),
     ("unknown seam class", _set(["classes", "nek"], ["FNP-SNP"]), "unknown seam class 'nek' (known: centre, neck"),
     ("stretch in two classes", _set(["classes", "hem"], ["FWP-SWP", "SNP-FNP"]),
@@ -202,7 +206,8 @@ def test_a_seam_along_stretches_of_two_classes_is_refused():
     classes = data["classes"]
     classes["panel"].remove("BP-P2")
     classes["hem"].append("BP-P2")
-    with pytest.raises(SchemeError, match="^scheme B, seam front-princess: runs along stretches of classes hem and panel$"):
+    expected = "^scheme B, seam front-princess: runs along stretches of classes hem and panel$"
+    with pytest.raises(SchemeError, match=expected):
         as_scheme(data)
 
 

@@ -258,4 +258,3 @@ def surface_area(face, deflection=0.2):
     v = np.array([tuple(p) for p in vertices])
     t = np.asarray(triangles)
     return float(0.5 * np.linalg.norm(np.cross(v[t[:, 1]] - v[t[:, 0]], v[t[:, 2]] - v[t[:, 0]]), axis=1).sum())
-

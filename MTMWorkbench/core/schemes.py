@@ -278,7 +278,8 @@ def scheme_path(name):
         return name
     path = os.path.join(SCHEMES_DIR, f"scheme_{name}.json")
     if not os.path.isfile(path):
-        raise SchemeError("scheme", f"no scheme {name!r} (built in: {', '.join(list_schemes())}; or give a scheme file)")
+        built_in = ", ".join(list_schemes())
+        raise SchemeError("scheme", f"no scheme {name!r} (built in: {built_in}; or give a scheme file)")
     return path
 
 
@@ -383,7 +384,8 @@ class _Checker:
     def keys(self, element, data, known):
         unknown = [k for k in data if k not in known and not str(k).startswith("_")]
         if unknown:
-            self.fail(element, f"unknown key {unknown[0]!r} (known: {_listed(known)}; keys starting with _ are ignored)")
+            self.fail(element, f"unknown key {unknown[0]!r} (known: {_listed(known)}; "
+                      "keys starting with _ are ignored)")
 
     def landmark(self, element, name, what="landmark"):
         if not isinstance(name, str) or name not in self.landmarks:
@@ -392,7 +394,8 @@ class _Checker:
 
     def scheme(self, data):
         if not isinstance(data, dict):
-            self.fail(None, f"a scheme is one JSON object ({{\"name\": ..., \"pieces\": ...}}), not {type(data).__name__}")
+            self.fail(None, "a scheme is one JSON object ({\"name\": ..., \"pieces\": ...}), "
+                      f"not {type(data).__name__}")
         version = data.get("version", VERSION)
         if type(version) is not int or version != VERSION:
             self.fail(None, f"unknown scheme version {version!r} (this MTM Workbench reads version {VERSION})")
@@ -503,7 +506,8 @@ class _Checker:
                 cycle = pieces[side].boundary
                 for corner in (start, end):
                     if corner not in cycle:
-                        self.fail(element, f"{corner} is not a corner of piece {side} (its corners: {', '.join(cycle)})")
+                        self.fail(element, f"{corner} is not a corner of piece {side} "
+                                  f"(its corners: {', '.join(cycle)})")
             shared = set(pieces[a].stretch_names) & set(pieces[b].stretch_names)
             sides = tuple(SeamSide(side, _seam_path(pieces[side].boundary, start, end, shared)) for side in (a, b))
             if any(side.path is None for side in sides):
@@ -532,7 +536,8 @@ class _Checker:
             for stretch in stretches:
                 ends = stretch.split("-") if isinstance(stretch, str) else []
                 if len(ends) != 2:
-                    self.fail(f"class {seam_class}", f"{json.dumps(stretch)} is not a stretch (two landmarks: \"SNP-SP\")")
+                    self.fail(f"class {seam_class}",
+                              f"{json.dumps(stretch)} is not a stretch (two landmarks: \"SNP-SP\")")
                 for corner in ends:
                     self.landmark(f"class {seam_class}", corner)
                 name = stretch_name(*ends)

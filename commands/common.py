@@ -42,9 +42,11 @@ def recompute(doc):
     """
     before = {obj.Name for obj in doc.Objects if "Invalid" in obj.State}
     doc.recompute()
-    broken = [obj.Label for obj in doc.Objects if "Invalid" in obj.State and obj.Name not in before]
+    broken = [obj for obj in doc.Objects if "Invalid" in obj.State and obj.Name not in before]
     if broken:
-        raise MTMError(doc.Label, f"could not recompute {', '.join(broken)} (the report view says why)")
+        why = broken[0].getStatusString()
+        raise MTMError(doc.Label, f"could not recompute {', '.join(obj.Label for obj in broken)}"
+                       + (f" ({broken[0].Label}: {why})" if why else ""))
 
 
 def run_in_transaction(doc, title, work):

@@ -50,6 +50,16 @@ def import_scan(path, doc=None, unit=None, up=None, front=None, spacing=SECTION_
     return points, sections
 
 
+def raise_broken(obj, where=None):
+    """An MTMError with why ``obj``'s last recompute failed (FreeCAD keeps the message in
+    its status string), named by ``where`` (a file the failure is about) or the object."""
+    reason = obj.getStatusString() or "could not be computed"
+    for prefix in (f"{obj.Label}: ", f"{obj.Name}: "):
+        if reason.startswith(prefix):
+            reason = reason[len(prefix):]
+    raise MTMError(where or obj.Label, reason)
+
+
 def add_torso_model(doc, sections_obj, landmarks_file=None, side="right"):
     """Add Torso surface, Landmarks and Feature line objects built on a Torso sections object.
 
@@ -73,9 +83,9 @@ def add_torso_model(doc, sections_obj, landmarks_file=None, side="right"):
         landmarks = make_landmarks(doc, surface, given=given)
         lines = make_feature_lines(doc, landmarks)
         doc.recompute()
-        broken = [o.Label for o in [surface, landmarks] + lines if "Invalid" in o.State]
+        broken = [o for o in [surface, landmarks] + lines if "Invalid" in o.State]
         if broken:
-            raise MTMError(sections_obj.Label, f"could not compute {', '.join(broken)}")
+            raise_broken(broken[0], landmarks_file if broken[0] is landmarks else None)
     except BaseException:
         for obj in list(doc.Objects):
             if obj.Name not in before:

@@ -68,7 +68,8 @@ class Landmarks(StatelessProxy):
         body = body_of(obj.Surface.Sections.Scan)
         given = {name: parse_point(text, name) for name, text in dict(obj.Given).items()}
         points = place_landmarks(geometry_of(obj.Surface), body, measure(body),
-                                 rules=load_line_rules(obj.RulesFile or LINES_FILE), given=given, source=obj.Label)
+                                 rules=load_line_rules(obj.RulesFile or LINES_FILE), given=given,
+                                 source="given landmarks")
         names = [n for n in LANDMARKS if n in points]
         obj.Names = names
         obj.Points = [FreeCAD.Vector(*points[n]) for n in names]

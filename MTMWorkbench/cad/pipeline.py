@@ -22,14 +22,12 @@ import numpy as np
 from MTMWorkbench.cad.flat_scheme import METHOD_BOUNDS_PCT, flatten_scheme
 from MTMWorkbench.cad.pieces import build_pieces
 from MTMWorkbench.core.schemes import as_scheme, load_scheme
-from MTMWorkbench.errors import GeometryError, MTMError
+from MTMWorkbench.errors import MTMError
 from MTMWorkbench.pattern.layout import layout
 from MTMWorkbench.pattern.piece import pattern_piece
 
 ALL_SCHEMES = ("A", "B", "C")
 DEFAULT_SEAM_ALLOWANCE_MM = 10.0
-#: How far a user's landmark may lie off the torso surface before it is refused, mm.
-LANDMARK_REACH_MM = 30.0
 #: Sampling of feature lines carried into the pattern as construction lines, mm.
 INTERNAL_LINE_STEP_MM = 5.0
 #: A point this close to a piece's mesh is on the piece, mm (the mesh's chords are finer).
@@ -236,15 +234,9 @@ def _body_name(scan):
 
 def _model_of(surface_obj, landmarks_obj, line_objs, landmarks_file):
     """What build_pieces and flatten_scheme need, from the document's computed objects."""
-    from MTMWorkbench.cad.landmark_objects import geometry_of, landmark_points, parse_point
+    from MTMWorkbench.cad.landmark_objects import geometry_of, landmark_points
 
-    geometry = geometry_of(surface_obj)
-    for name, text in dict(landmarks_obj.Given).items():
-        point = parse_point(text, name)
-        off = float(np.linalg.norm(geometry.project(point)[0] - point))
-        if off > LANDMARK_REACH_MM:
-            raise GeometryError(landmarks_file or "landmarks",
-                                f"landmark {name} lies {off:.0f} mm off the torso surface (outside the body?)")
+    geometry = geometry_of(surface_obj)  # given landmarks off the surface: refused by the Landmarks object
     return SimpleNamespace(surface=geometry.surface, geometry=geometry, landmarks=landmark_points(landmarks_obj),
                            lines={obj.LineName: obj.Shape for obj in line_objs})
 

@@ -243,3 +243,30 @@ def test_fold_lines_are_straight_and_on_the_grain(run_all, scheme):
         g = np.array(grain[0].dxf.end)[:2] - np.array(grain[0].dxf.start)[:2]
         assert abs(g[0]) < 1e-9 * np.linalg.norm(g)
     assert folds == (1 if scheme == "C" else 2)
+
+
+@pytest.mark.parametrize("scheme", SCHEMES)
+def test_the_report_measures_the_body_levels_junctions_and_grain(run_all, scheme):
+    from MTMWorkbench.core.body import load_body
+    from MTMWorkbench.core.measurements import measure
+    from MTMWorkbench.core.schemes import load_scheme
+
+    out, _ = run_all
+    report = json.loads((out / scheme / "report.json").read_text())
+    measured = measure(load_body(str(SAMPLE)))
+    levels = {row["name"]: row for row in report["levels"]}
+    assert set(levels) == {"waist", "bust", "below armpit"}
+    # The half torso surface at a level is half the tape-measure girth there.
+    assert 2.0 * levels["bust"]["length_3d_mm"] == pytest.approx(measured.bust_girth, rel=0.01)
+    assert 2.0 * levels["waist"]["length_3d_mm"] == pytest.approx(measured.waist_girth, rel=0.01)
+    for row in levels.values():
+        assert row["ease_mm"] == pytest.approx(2.0 * (row["length_2d_mm"] - row["length_3d_mm"]))
+    plan = load_scheme(scheme)
+    ends = {(end, (seam.a, seam.b)) for seam in plan.seams for end in (seam.start, seam.end)}
+    ends |= {(end, (fold.piece,)) for fold in plan.folds for end in (fold.stretch.start, fold.stretch.end)}
+    assert {(row["at"], tuple(row["pieces"])) for row in report["junctions"]} == ends
+    assert all(0.0 < row["angle_deg"] < 720.0 for row in report["junctions"])
+    assert {(row["piece"], row["seam"]) for row in report["grain"]} == {
+        (side.piece, seam.name) for seam in plan.seams for side in seam.sides}
+    assert all(0.0 <= row["angle_deg"] <= 90.0 for row in report["grain"])
+    assert "## Fit: body levels, seam junctions, grain" in (out / scheme / "report.md").read_text()

@@ -236,9 +236,12 @@ def _model_of(surface_obj, landmarks_obj, line_objs, landmarks_file):
     """What build_pieces and flatten_scheme need, from the document's computed objects."""
     from MTMWorkbench.cad.landmark_objects import geometry_of, landmark_points
 
+    from MTMWorkbench.cad.scan_points import body_of
+
     geometry = geometry_of(surface_obj)  # given landmarks off the surface: refused by the Landmarks object
     return SimpleNamespace(surface=geometry.surface, geometry=geometry, landmarks=landmark_points(landmarks_obj),
-                           lines={obj.LineName: obj.Shape for obj in line_objs})
+                           lines={obj.LineName: obj.Shape for obj in line_objs},
+                           body_levels=body_levels(body_of(surface_obj.Sections.Scan)))
 
 
 def _diagnosis_png(points_obj, sections_obj, model):
@@ -261,7 +264,7 @@ def _run_scheme(doc, model, scheme, surface_obj, landmarks_obj, out, body_name, 
     flat_pieces = [_pattern_piece(piece_name, results[piece_name], scheme, model, body_name, seam_allowance)
                    for piece_name in pieces]
     pattern = layout(flat_pieces, gap=30.0, scheme=name, body=body_name)
-    report = scheme_report(scan, scheme, pieces, results)
+    report = scheme_report(scan, scheme, pieces, results, flat_pieces, model.body_levels)
     final = os.path.join(out, _folder_name(name))
     staging = tempfile.mkdtemp(prefix=f".{_folder_name(name)}-", dir=out)
     try:
@@ -375,9 +378,12 @@ def _landmark_names():
 
 # --- the report ------------------------------------------------------------------------------
 
-def scheme_report(scan, scheme, pieces, results):
+def scheme_report(scan, scheme, pieces, results, pattern_pieces=(), levels=None):
     """The ``report.json`` dict of one scheme (anything :func:`as_scheme` takes) from
-    :func:`flatten_scheme`'s results."""
+    :func:`flatten_scheme`'s results; with the pattern pieces and the body's levels
+    (name -> height, mm, see :func:`body_levels`) its fit tables too (levels, seam
+    junctions, grain: :func:`MTMWorkbench.pattern.fit.fit_tables`)."""
+    from MTMWorkbench.pattern.fit import fit_tables
     from MTMWorkbench.pattern.report import make_report
 
     scheme = as_scheme(scheme)
@@ -401,8 +407,28 @@ def scheme_report(scan, scheme, pieces, results):
         for key, side in zip(("length_a_mm", "length_b_mm"), seam.sides):
             row[key] = sum(results[side.piece]["lines"][stretch][1] for stretch in side.stretches)
         seam_rows.append(row)
+    fit = ([], [], [])
+    if pattern_pieces:
+        meshes = {name: (r["mesh"].vertices, r["flat"].triangles, r["flat"].uv) for name, r in results.items()}
+        fit = fit_tables(scheme, meshes, pattern_pieces, levels or {})
     return make_report(os.path.basename(scan), scheme.name, piece_rows, curve_rows, seam_rows,
-                       bounds=METHOD_BOUNDS_PCT.get(scheme.name))
+                       bounds=METHOD_BOUNDS_PCT.get(scheme.name), levels=fit[0], junctions=fit[1], grain=fit[2])
+
+
+#: The waist level is taken this far above the waistline, inside the pieces (the waistline
+#: is their lower edge), mm.
+WAIST_LEVEL_INSIDE_MM = 2.0
+#: "Just below the armpit": this far below the lower armpit, mm.
+BELOW_ARMPIT_MM = 25.0
+
+
+def body_levels(body):
+    """The horizontal body levels a pattern maker checks a bodice at: name -> height, mm."""
+    from MTMWorkbench.core.measurements import measure
+
+    measured = measure(body)
+    return {"waist": measured.waist_height + WAIST_LEVEL_INSIDE_MM, "bust": measured.bust_height,
+            "below armpit": body.levels.armpit_z - BELOW_ARMPIT_MM}
 
 
 # --- files -----------------------------------------------------------------------------------

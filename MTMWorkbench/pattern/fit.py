@@ -141,3 +141,56 @@ def grain_angle(grain, chord):
     along = chord[-1] - chord[0]
     cosine = abs(direction @ along) / (np.linalg.norm(direction) * np.linalg.norm(along))
     return float(np.degrees(np.arccos(np.clip(cosine, 0.0, 1.0))))
+
+
+def fit_tables(scheme, meshes, pieces, levels):
+    """The report's ``levels``, ``junctions`` and ``grain`` rows of a flattened scheme.
+
+    Parameters
+    ----------
+    scheme : MTMWorkbench.core.schemes.Scheme
+    meshes : dict piece name -> (vertices (n, 3), triangles (m, 3), uv (n, 2))
+        Each piece's 3D mesh and its flattening, mm.
+    pieces : sequence of MTMWorkbench.pattern.types.PatternPiece
+        The pattern pieces (their net lines, corner landmarks and grain lines).
+    levels : dict name -> float
+        Body levels to measure (``"waist"``: height in mm); a level that crosses no piece
+        is left out.
+
+    Returns
+    -------
+    levels, junctions, grain : list of dict
+        See :func:`MTMWorkbench.pattern.report.make_report`.
+    """
+    by_name = {piece.name: piece for piece in pieces}
+    level_rows = []
+    for name, height in levels.items():
+        lengths = [level_lengths(*meshes[piece], height) for piece in meshes]
+        length_3d, length_2d = (sum(pair[k] for pair in lengths) for k in (0, 1))
+        if length_3d > 0.0:
+            level_rows.append({"name": name, "z_mm": float(height), "length_3d_mm": length_3d,
+                               "length_2d_mm": length_2d, "ease_mm": 2.0 * (length_2d - length_3d)})
+    junctions, seen = [], set()
+
+    def junction(at, names):
+        key = (at, tuple(names))
+        if key in seen:
+            return
+        seen.add(key)
+        angles = [outline_angle(by_name[n].net, by_name[n].landmarks[at]) for n in names]
+        junctions.append({"at": at, "pieces": list(names), "angle_deg": junction_angle(*angles)})
+
+    for seam in scheme.seams:
+        for end in (seam.start, seam.end):
+            junction(end, [seam.a, seam.b])
+    for fold in scheme.folds:
+        for end in (fold.stretch.start, fold.stretch.end):
+            junction(end, [fold.piece])
+    grain_rows = []
+    for seam in scheme.seams:
+        for side in seam.sides:
+            piece = by_name[side.piece]
+            chord = [piece.landmarks[seam.start], piece.landmarks[seam.end]]
+            grain_rows.append({"piece": side.piece, "seam": seam.name, "class": seam.seam_class or "",
+                               "angle_deg": grain_angle(piece.grain, chord)})
+    return level_rows, junctions, grain_rows

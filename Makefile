@@ -6,11 +6,11 @@ OUT    := out
 
 # Debian packages the project needs; `make deps` installs whichever are missing.
 DEBS := freecad-python3 python3-numpy python3-scipy python3-pytest python3-hypothesis \
-        python3-ezdxf python3-matplotlib python3-shapely xvfb xauth
+        python3-ezdxf python3-matplotlib python3-shapely python3-flake8 xvfb xauth
 
 MOD_DIR := $(HOME)/.local/share/FreeCAD/Mod
 
-.PHONY: deps demo test test-fast bench install uninstall clean
+.PHONY: deps demo lint test test-fast bench install uninstall clean
 
 deps:
 	@missing=$$(for p in $(DEBS); do dpkg-query -W -f='$${Status}\n' $$p 2>/dev/null | grep -q '^install ok installed' || echo $$p; done); \
@@ -25,7 +25,11 @@ demo: deps
 	$(PYTHON) -m MTMWorkbench measure $(SAMPLE)
 	$(PYTHON) -m MTMWorkbench run $(SAMPLE) --scheme all --out $(OUT)
 
-test: deps
+# flake8 at 120 columns (.flake8), before the tests.
+lint: deps
+	$(PYTHON) -m flake8
+
+test: deps lint
 	$(PYTHON) -m pytest -q
 
 test-fast: deps

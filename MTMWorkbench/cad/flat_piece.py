@@ -186,7 +186,7 @@ class FlatPiece(StatelessProxy):
         except (MTMError, ValueError) as exc:  # ValueError: a parameter the flattener refuses
             self._clear(obj, str(exc))
             raise GeometryError(obj.Label, str(exc)) from None
-        self._store(obj, piece, len(vertices))
+        self.store(obj, piece, len(vertices))
 
     @staticmethod
     def _clear(obj, message):
@@ -205,7 +205,7 @@ class FlatPiece(StatelessProxy):
         obj.Warnings = [" ".join(message.split())]
 
     @staticmethod
-    def _store(obj, piece, n):
+    def store(obj, piece, n):
         import FreeCAD
 
         uv = piece.uv - piece.uv.min(axis=0)  # the piece's own frame starts at its corner

@@ -13,6 +13,7 @@ from MTMWorkbench.cad.face_mesher import mesh_faces
 from MTMWorkbench.cad.pieces import build_pieces, stretch_edges
 from MTMWorkbench.core.flattening import flatten
 from MTMWorkbench.core.schemes import cycle_stretches, stretch_name
+from MTMWorkbench.defaults import MESH_SIZE_MM, STRUCTURE_STIFFNESS
 from MTMWorkbench.errors import GeometryError
 
 #: Bounds reached by Yang & Zhang (Tables 1 and 2): worst area error and worst
@@ -23,7 +24,7 @@ METHOD_BOUNDS_PCT = {"A": {"area": 0.50, "line": 3.10}, "B": {"area": 0.27, "lin
 # 1e4 rather than 1e3: the two sides of every seam then come out within about 0.1 mm of
 # each other on every shared body (1.2 mm on f02's bust princess seam at 1e3), at no cost
 # in area error, flips or convergence.
-DEFAULT_STRUCTURE_STIFFNESS = 10000.0
+DEFAULT_STRUCTURE_STIFFNESS = STRUCTURE_STIFFNESS
 
 
 def stretch_names(pieces):
@@ -46,7 +47,7 @@ def _fold_path(piece_name, fold, boundary_nodes):
     return [np.asarray(boundary_nodes[stretch])]
 
 
-def flatten_scheme(model, scheme, h=10.0, structure_stiffness=DEFAULT_STRUCTURE_STIFFNESS, pieces=None):
+def flatten_scheme(model, scheme, h=MESH_SIZE_MM, structure_stiffness=STRUCTURE_STIFFNESS, pieces=None):
     """Mesh and flatten a scheme's pieces on a torso model (``scheme``: anything
     :func:`~MTMWorkbench.cad.pieces.build_pieces` takes).
 

@@ -14,6 +14,7 @@ from MTMWorkbench.cad.pieces import build_pieces, seam_lengths, surface_area
 from MTMWorkbench.cad.proxies import StatelessProxy, property_adder
 from MTMWorkbench.cad.view_providers import attach_icon
 from MTMWorkbench.core.schemes import LINES_FILE, load_scheme
+from MTMWorkbench.errors import MTMError
 
 #: Piece colours, cycled (pattern makers' pastel card).
 PALETTE = [(0.95, 0.62, 0.55), (0.55, 0.75, 0.95), (0.6, 0.88, 0.6), (0.98, 0.85, 0.45),
@@ -60,7 +61,7 @@ class PatternPieces(StatelessProxy):
 
     def execute(self, obj):
         if obj.Landmarks is None:
-            raise ValueError("Pattern pieces: no Landmarks linked")
+            raise MTMError(obj.Label, "no Landmarks linked")
         scheme = scheme_of(obj)
         self.store(obj, build_pieces(model_of_landmarks(obj.Landmarks), scheme), scheme)
 
@@ -92,7 +93,7 @@ class PatternPiece(StatelessProxy):
     def execute(self, obj):
         names = list(obj.Pieces.PieceNames)
         if obj.PieceName not in names:
-            raise ValueError(f"Pattern piece: the scheme has no piece {obj.PieceName!r} any more")
+            raise MTMError(obj.Label, f"the scheme has no piece {obj.PieceName!r} any more")
         index = names.index(obj.PieceName)
         obj.Shape = obj.Pieces.Shape.Faces[index].copy()
         obj.SurfaceArea = obj.Pieces.PieceAreas[index]

@@ -22,12 +22,13 @@ import numpy as np
 from MTMWorkbench.cad.flat_scheme import METHOD_BOUNDS_PCT, flatten_scheme
 from MTMWorkbench.cad.pieces import build_pieces
 from MTMWorkbench.core.schemes import as_scheme, load_scheme
+from MTMWorkbench.defaults import MESH_SIZE_MM, SCHEMES, SEAM_ALLOWANCE_MM
 from MTMWorkbench.errors import MTMError
 from MTMWorkbench.pattern.layout import layout
 from MTMWorkbench.pattern.piece import pattern_piece
 
 ALL_SCHEMES = ("A", "B", "C")
-DEFAULT_SEAM_ALLOWANCE_MM = 10.0
+DEFAULT_SEAM_ALLOWANCE_MM = SEAM_ALLOWANCE_MM
 #: Sampling of feature lines carried into the pattern as construction lines, mm.
 INTERNAL_LINE_STEP_MM = 5.0
 #: A point this close to a piece's mesh is on the piece, mm (the mesh's chords are finer).
@@ -101,8 +102,8 @@ def scheme_names(choice):
     return list(choice)
 
 
-def run_pipeline(scan, out, schemes="all", landmarks_file=None, seam_allowance=DEFAULT_SEAM_ALLOWANCE_MM,
-                 h=10.0, progress=None, unit=None, up=None, front=None, parallel=None):
+def run_pipeline(scan, out, schemes=SCHEMES, landmarks_file=None, seam_allowance=SEAM_ALLOWANCE_MM,
+                 h=MESH_SIZE_MM, progress=None, unit=None, up=None, front=None, parallel=None):
     """Scan -> pattern files and report for each scheme (FreeCAD App only; no GUI needed).
 
     Parameters
@@ -288,7 +289,8 @@ def _replace_folder(staging, final):
     """Put the finished folder in place; an older run's folder goes only once the new one is whole."""
     old = None
     if os.path.exists(final):
-        old = final + ".old-" + next(tempfile._get_candidate_names())
+        old = tempfile.mkdtemp(prefix=os.path.basename(final) + ".old-", dir=os.path.dirname(final) or ".")
+        os.rmdir(old)  # a free name beside the folder: the old folder moves there
         os.rename(final, old)
     os.rename(staging, final)
     os.chmod(final, 0o777 & ~_umask())
@@ -325,9 +327,9 @@ def _internal_lines(on_mesh, model, boundary_lines):
 
 def _on_mesh(mesh, flat):
     """A test: which 3-D points lie on a piece's mesh (within ``ON_PIECE_MM``)."""
-    from MTMWorkbench.pattern.piece import _MeshMap
+    from MTMWorkbench.pattern.piece import MeshMap
 
-    mapper = _MeshMap(mesh.vertices, flat.triangles, flat.uv)
+    mapper = MeshMap(mesh.vertices, flat.triangles, flat.uv)
 
     def on_mesh(points):
         points = np.asarray(points, dtype=float).reshape(-1, 3)
@@ -483,7 +485,7 @@ def _save_model(doc, folder, landmarks_obj, scheme, pieces, results, pattern, re
             PieceMesh.store(mesh_obj, [r["mesh"]])
             mesh_obj.purgeTouched()
             flat_obj = make_flat_piece(doc, mesh_obj)  # the run's settings: pattern_piece_defaults
-            FlatPiece._store(flat_obj, r["flat"], len(r["mesh"].vertices))
+            FlatPiece.store(flat_obj, r["flat"], len(r["mesh"].vertices))
             flat_obj.purgeTouched()
             flats[child.PieceName] = flat_obj
         make_pattern_sketches(doc, pattern, group_name=f"Pattern_{_folder_name(scheme.name)}", sources=flats)

@@ -14,6 +14,7 @@ from shapely.geometry.polygon import orient
 from shapely.ops import polygonize, unary_union
 
 from MTMWorkbench.core.schemes import cycle_stretches, stretch_name
+from MTMWorkbench.defaults import SEAM_ALLOWANCE_MM
 from MTMWorkbench.errors import GeometryError
 from MTMWorkbench.pattern.types import Notch, PatternPiece
 
@@ -114,7 +115,7 @@ def _closest_on_triangles(points, a, b, c):
     return np.stack(options, axis=1)[rows, best], np.stack(distances, axis=1)[rows, best]
 
 
-class _MeshMap:
+class MeshMap:
     """Carries 3D points on a mesh to the plane by their barycentric coordinates.
 
     Candidate triangles come from a k-d tree of triangle centroids: the closest triangle
@@ -293,7 +294,7 @@ def _fold_name(fold):
 
 def pattern_piece(name, uv, triangles, boundary_paths, corners, vertices_3d=None,
                   grain_3d=(0, 0, 1), internal_lines=None, notch_points=(), fold=None,
-                  cut_count=2, seam_allowance=10.0, label=()):
+                  cut_count=2, seam_allowance=SEAM_ALLOWANCE_MM, label=()):
     """Build the pattern piece of a flattened mesh piece.
 
     Parameters
@@ -391,7 +392,7 @@ def pattern_piece(name, uv, triangles, boundary_paths, corners, vertices_3d=None
         vertices_3d = np.asarray(vertices_3d, dtype=np.float64)
         if vertices_3d.shape != (len(uv), 3) or not np.all(np.isfinite(vertices_3d)):
             raise GeometryError(where, f"vertices_3d must be finite with shape ({len(uv)}, 3)")
-        mesh_map = _MeshMap(vertices_3d, triangles, uv)
+        mesh_map = MeshMap(vertices_3d, triangles, uv)
         direction = _grain_direction(where, grain_3d, vertices_3d, triangles, uv)
     else:
         direction = np.array([0.0, 1.0])

@@ -32,6 +32,7 @@ from MTMWorkbench.errors import GeometryError
 from MTMWorkbench.core.meshing.boundary import discretise_boundary, target_size
 from MTMWorkbench.core.meshing.surfaces import first_fundamental_form
 from MTMWorkbench.core.meshing import quality
+from MTMWorkbench.defaults import MESH_SIZE_MM
 
 _EDGE_KEY = 1 << 32  # a directed front edge (a, b) is the int a * _EDGE_KEY + b
 _CELL_KEY = 1 << 20  # a grid cell (i, j) is the int i * _CELL_KEY + j
@@ -500,7 +501,7 @@ def _best_existing(a, b, candidates, E, F, G, base, existing_ok, edges, nodes, X
     return None
 
 
-def mesh_boundary(surface, boundary, h=10.0, improve=True):
+def mesh_boundary(surface, boundary, h=MESH_SIZE_MM, improve=True):
     """Mesh a piece whose boundary is already discretised.
 
     Parameters
@@ -547,7 +548,7 @@ def mesh_boundary(surface, boundary, h=10.0, improve=True):
                            stats=stats)
 
 
-def mesh_piece(surface, loops, h=10.0, book=None, improve=True, piece="piece"):
+def mesh_piece(surface, loops, h=MESH_SIZE_MM, book=None, improve=True, piece="piece"):
     """Discretise a piece's trim loops and mesh it with the advancing front.
 
     Parameters

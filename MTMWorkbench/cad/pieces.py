@@ -14,6 +14,7 @@ import numpy as np
 
 from MTMWorkbench.core.schemes import Stretch, as_scheme, cycle_stretches
 from MTMWorkbench.errors import GeometryError
+from MTMWorkbench.core.triangles import triangle_areas
 
 #: A landmark is on a line when the line passes this close, mm (as for the feature lines;
 #: the stretch then starts and ends exactly at the landmark).
@@ -257,4 +258,4 @@ def surface_area(face, deflection=0.2):
     vertices, triangles = face.tessellate(deflection, True)
     v = np.array([tuple(p) for p in vertices])
     t = np.asarray(triangles)
-    return float(0.5 * np.linalg.norm(np.cross(v[t[:, 1]] - v[t[:, 0]], v[t[:, 2]] - v[t[:, 0]]), axis=1).sum())
+    return float(triangle_areas(v, t).sum())

@@ -17,6 +17,7 @@ from MTMWorkbench.core.schemes import cycle_stretches, stretch_name
 from MTMWorkbench.defaults import SEAM_ALLOWANCE_MM
 from MTMWorkbench.errors import GeometryError
 from MTMWorkbench.pattern.types import Notch, PatternPiece
+from MTMWorkbench.core.triangles import triangle_areas
 
 #: Mitre limit of the seam-allowance corners (mitre length / allowance): a right angle is
 #: mitred in full (sqrt 2), corners sharper than about 60 degrees are bevelled.
@@ -159,7 +160,7 @@ def _grain_direction(where, grain_3d, vertices_3d, triangles, uv):
     # the pseudo-inverse drops the grain's component normal to the triangle.
     jacobian = edges_2d @ np.linalg.pinv(edges_3d)
     image = jacobian @ (grain_3d / np.linalg.norm(grain_3d))
-    area = 0.5 * np.linalg.norm(np.cross(edges_3d[:, :, 0], edges_3d[:, :, 1]), axis=1)
+    area = triangle_areas(vertices_3d, triangles)
     mean = (image * area[:, None]).sum(axis=0)
     # A unit grain in the plane of a nearly isometric map has an image of length about 1.
     if not np.linalg.norm(mean) > 0.1 * area.sum():

@@ -10,6 +10,7 @@ from scipy.sparse import csgraph
 
 from MTMWorkbench.errors import GeometryError
 from MTMWorkbench.core.flattening.common import STAGE, TIE_TOLERANCE
+from MTMWorkbench.core.triangles import triangle_areas
 
 # A triangle thinner than this (twice its area over its longest edge squared) is degenerate.
 DEGENERATE_ASPECT = 1e-9
@@ -85,8 +86,7 @@ def validate(vertices, triangles):
     repeated = ((triangles[:, 0] == triangles[:, 1]) | (triangles[:, 1] == triangles[:, 2])
                 | (triangles[:, 2] == triangles[:, 0]))
     corners = vertices[triangles]
-    double_area = np.linalg.norm(
-        np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0]), axis=1)
+    double_area = 2.0 * triangle_areas(vertices, triangles)
     longest = np.max(np.linalg.norm(corners - np.roll(corners, 1, axis=1), axis=2), axis=1)
     degenerate = repeated | (double_area <= DEGENERATE_ASPECT * longest ** 2)
     if degenerate.any():

@@ -12,6 +12,7 @@ Shape (angles, areas) is judged in 3D.
 import numpy as np
 
 from MTMWorkbench.core.meshing.surfaces import first_fundamental_form
+from MTMWorkbench.core.triangles import triangle_areas
 
 #: Bin edges (degrees) of :func:`angle_histogram`.
 ANGLE_BINS = (0, 10, 20, 30, 40, 50, 60)
@@ -59,12 +60,6 @@ def min_angles(vertices, triangles):
     with np.errstate(invalid="ignore", divide="ignore"):
         cosine = (b2 + c2 - a2) / (2.0 * np.sqrt(b2 * c2))
     return np.degrees(np.arccos(np.clip(np.nan_to_num(cosine, nan=1.0), -1.0, 1.0)))
-
-
-def triangle_areas(vertices, triangles):
-    """Area of each (flat) triangle in 3D, mm^2, shape (m,)."""
-    p = np.asarray(vertices, dtype=np.float64)[triangles]
-    return 0.5 * np.linalg.norm(np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0]), axis=1)
 
 
 def signed_uv_areas(uv, triangles):

@@ -38,12 +38,12 @@ def main():
             result = flatten_scheme(model, scheme, structure_stiffness=stiffness)
             seconds = time.perf_counter() - start
             for name, r in result.items():
-                flat = r["flat"]
-                errors = {k: 100.0 * (l2 - l3) / l3 for k, (l3, l2) in r["lines"].items()}
+                flat = r.flat
+                errors = {k: 100.0 * (l2 - l3) / l3 for k, (l3, l2) in r.lines.items()}
                 worst = max(errors, key=lambda k: abs(errors[k]))
                 ok = abs(flat.area_error_pct) <= bounds["area"] and abs(errors[worst]) <= bounds["line"]
                 print(f"{path.name[:24]:<24} {scheme} {name:<13} {len(flat.triangles):6d} tris  "
-                      f"mesh {100 * r['mesh'].stats['area_error']:+.3f} %  pattern area {flat.area_error_pct:+.3f} %  "
+                      f"mesh {100 * r.mesh.stats['area_error']:+.3f} %  pattern area {flat.area_error_pct:+.3f} %  "
                       f"W-rms {flat.rms_strain_pct:.2f} %  flips {flat.flips}  "
                       f"worst line {worst} {errors[worst]:+.2f} %"
                       f"  {'within' if ok else 'OUTSIDE'} the method's bounds")

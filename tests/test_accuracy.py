@@ -25,7 +25,7 @@ def test_pattern_areas_and_lines_within_the_methods_bounds(model, scheme):
     bounds = METHOD_BOUNDS_PCT[scheme]
     results = flatten_scheme(model, scheme)
     # the report's numbers (what report.json says) within the method's bounds too
-    report = scheme_report("scan", load_scheme(scheme), {n: r["piece"] for n, r in results.items()}, results)
+    report = scheme_report("scan", load_scheme(scheme), {n: r.piece for n, r in results.items()}, results)
     surface = sum(p["area_surface_mm2"] for p in report["pieces"])
     pattern = sum(p["area_pattern_mm2"] for p in report["pieces"])
     assert 100.0 * abs(pattern - surface) / surface <= bounds["area"]
@@ -36,10 +36,10 @@ def test_pattern_areas_and_lines_within_the_methods_bounds(model, scheme):
         # flags a difference over 1 mm)
         assert abs(seam["length_a_mm"] - seam["length_b_mm"]) < 1.0, seam
     for name, result in results.items():
-        flat, mesh = result["flat"], result["mesh"]
+        flat, mesh = result.flat, result.mesh
         assert flat.flips == 0, name
         assert abs(100.0 * mesh.stats["area_error"]) < 0.05, name  # 3-D mesh vs surface
         assert abs(flat.area_error_pct) <= bounds["area"], name
-        for line, (length_3d, length_2d) in result["lines"].items():
+        for line, (length_3d, length_2d) in result.lines.items():
             error = 100.0 * abs(length_2d - length_3d) / length_3d
             assert error <= bounds["line"], f"{name} {line}: {error:.2f} %"

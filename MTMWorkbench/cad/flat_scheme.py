@@ -7,6 +7,9 @@ as much as possible"). A piece cut on the fold (its spec's ``fold``, a pair of l
 has that stretch laid out exactly straight: the fabric is folded along a straight line.
 """
 
+from dataclasses import dataclass
+from typing import Dict, Tuple
+
 import numpy as np
 
 from MTMWorkbench.cad.face_mesher import mesh_faces
@@ -47,14 +50,35 @@ def _fold_path(piece_name, fold, boundary_nodes):
     return [np.asarray(boundary_nodes[stretch])]
 
 
+@dataclass
+class FlattenedPiece:
+    """One piece of a scheme, meshed and flattened (what :func:`flatten_scheme` returns per piece).
+
+    Attributes
+    ----------
+    mesh : MTMWorkbench.core.meshing.PieceMeshResult
+        The 3D mesh (its ``boundary_nodes``: stretch name -> node indices).
+    flat : MTMWorkbench.core.flattening.FlatPieceResult
+        Its flattening (``uv``, strains, areas).
+    lines : dict stretch name -> (length_3d, length_2d)
+        Each boundary stretch's length on the mesh and on the pattern, mm.
+    piece : dict
+        The piece as :func:`~MTMWorkbench.cad.pieces.build_pieces` made it (face, spec, lines).
+    """
+
+    mesh: object
+    flat: object
+    lines: Dict[str, Tuple[float, float]]
+    piece: dict
+
+
 def flatten_scheme(model, scheme, h=MESH_SIZE_MM, structure_stiffness=STRUCTURE_STIFFNESS, pieces=None):
     """Mesh and flatten a scheme's pieces on a torso model (``scheme``: anything
     :func:`~MTMWorkbench.cad.pieces.build_pieces` takes).
 
     Returns
     -------
-    dict name -> {"mesh": PieceMeshResult, "flat": FlatPieceResult,
-                  "lines": {stretch: (length_3d, length_2d)}, "piece": piece}
+    dict name -> FlattenedPiece
         A piece with a ``fold`` in its spec has its fold stretch exactly straight in ``flat.uv``.
     """
     pieces = pieces or build_pieces(model, scheme)
@@ -71,5 +95,5 @@ def flatten_scheme(model, scheme, h=MESH_SIZE_MM, structure_stiffness=STRUCTURE_
             nodes = np.asarray(nodes)
             lines[line] = (float(np.linalg.norm(np.diff(mesh.vertices[nodes], axis=0), axis=1).sum()),
                            float(np.linalg.norm(np.diff(flat.uv[nodes], axis=0), axis=1).sum()))
-        result[name] = {"mesh": mesh, "flat": flat, "lines": lines, "piece": pieces[name]}
+        result[name] = FlattenedPiece(mesh=mesh, flat=flat, lines=lines, piece=pieces[name])
     return result

@@ -14,13 +14,13 @@ import shutil
 import tempfile
 import time
 from dataclasses import dataclass, field
-from types import SimpleNamespace
 from typing import Dict
 
 import numpy as np
 
 from MTMWorkbench.cad.flat_scheme import METHOD_BOUNDS_PCT, flatten_scheme
 from MTMWorkbench.cad.pieces import build_pieces
+from MTMWorkbench.cad.torso_model import TorsoModel
 from MTMWorkbench.core.schemes import as_scheme, load_scheme
 from MTMWorkbench.defaults import MESH_SIZE_MM, SCHEMES, SEAM_ALLOWANCE_MM
 from MTMWorkbench.errors import MTMError
@@ -60,6 +60,24 @@ class SchemeRun:
     files: list
     report: dict
     pattern: object
+
+
+@dataclass
+class SchemeJob:
+    """What one scheme's part of the run needs: the run's document and torso model (shared
+    by every scheme), the scheme, where its files go and the run's settings."""
+
+    doc: object
+    model: TorsoModel
+    scheme: object
+    surface_obj: object
+    landmarks_obj: object
+    out: str
+    body_name: str
+    scan: str
+    seam_allowance: float
+    h: float
+    diagnosis: bytes
 
 
 @dataclass
@@ -163,7 +181,9 @@ def run_pipeline(scan, out, schemes=SCHEMES, landmarks_file=None, seam_allowance
             os.makedirs(out, exist_ok=True)
         except OSError as exc:
             raise MTMError(out, f"cannot make the output folder: {exc.strerror or exc}") from None
-        jobs = [(doc, model, scheme, surface_obj, landmarks_obj, out, body_name, scan, seam_allowance, h, diagnosis)
+        jobs = [SchemeJob(doc=doc, model=model, scheme=scheme, surface_obj=surface_obj, landmarks_obj=landmarks_obj,
+                          out=out, body_name=body_name, scan=scan, seam_allowance=seam_allowance, h=h,
+                          diagnosis=diagnosis)
                 for scheme in scheme_data]
         runs = _run_schemes(jobs, stages, parallel)
         stages.start("compare", "comparing the schemes")
@@ -186,15 +206,15 @@ def _run_schemes(jobs, stages, parallel):
 
     import FreeCAD
 
-    order = [job[2].name for job in jobs]
+    order = [job.scheme.name for job in jobs]
     workers = min(len(jobs), os.cpu_count() or 1)
     if parallel is None:
         parallel = workers > 1 and not FreeCAD.GuiUp and "fork" in multiprocessing.get_all_start_methods()
     if not parallel or workers < 2:
-        return {job[2].name: _run_scheme(*job, stages) for job in jobs}
+        return {job.scheme.name: _run_scheme(job, stages) for job in jobs}
     stages.stop()
     # the schemes with most pieces take longest: start them first
-    jobs = sorted(jobs, key=lambda job: -len(job[2].pieces))
+    jobs = sorted(jobs, key=lambda job: -len(job.scheme.pieces))
     _FORKED_JOBS[:] = [(job, stages.progress) for job in jobs]
     try:
         with multiprocessing.get_context("fork").Pool(workers) as pool:
@@ -209,7 +229,8 @@ def _run_schemes(jobs, stages, parallel):
             error_type, where, problem = payload
             raise error_type(where, problem)
         runs[payload.scheme] = payload
-    return {job[2].name: runs[job[2].name] for job in sorted(jobs, key=lambda job: order.index(job[2].name))}
+    return {job.scheme.name: runs[job.scheme.name]
+            for job in sorted(jobs, key=lambda job: order.index(job.scheme.name))}
 
 
 def _forked_scheme(index):
@@ -217,7 +238,7 @@ def _forked_scheme(index):
     job, progress = _FORKED_JOBS[index]
     stages = _Stages(progress)
     try:
-        return "run", _run_scheme(*job, stages), stages.seconds
+        return "run", _run_scheme(job, stages), stages.seconds
     except MTMError as exc:
         # MTMError's (where, problem) does not survive pickling as an exception
         return "error", (type(exc), exc.where, exc.problem), stages.seconds
@@ -234,15 +255,19 @@ def _body_name(scan):
 
 
 def _model_of(surface_obj, landmarks_obj, line_objs, landmarks_file):
-    """What build_pieces and flatten_scheme need, from the document's computed objects."""
-    from MTMWorkbench.cad.landmark_objects import geometry_of, landmark_points
-
+    """The torso model of the document's computed objects (the chain's stages, see
+    :mod:`MTMWorkbench.cad.torso_model`), for build_pieces and flatten_scheme."""
+    from MTMWorkbench.cad.landmark_objects import geometry_of, landmark_points, parse_point
     from MTMWorkbench.cad.scan_points import body_of
+    from MTMWorkbench.cad.torso_sections import stack_of
+    from MTMWorkbench.core.measurements import measure
 
+    body = body_of(surface_obj.Sections.Scan)
     geometry = geometry_of(surface_obj)  # given landmarks off the surface: refused by the Landmarks object
-    return SimpleNamespace(surface=geometry.surface, geometry=geometry, landmarks=landmark_points(landmarks_obj),
-                           lines={obj.LineName: obj.Shape for obj in line_objs},
-                           body_levels=body_levels(body_of(surface_obj.Sections.Scan)))
+    return TorsoModel(body=body, measurements=measure(body), stack=stack_of(surface_obj.Sections),
+                      surface=geometry.surface, half_face=surface_obj.Shape, geometry=geometry,
+                      landmarks=landmark_points(landmarks_obj), lines={obj.LineName: obj.Shape for obj in line_objs},
+                      given={name: parse_point(text, name) for name, text in dict(landmarks_obj.Given).items()})
 
 
 def _diagnosis_png(points_obj, sections_obj, model):
@@ -254,8 +279,10 @@ def _diagnosis_png(points_obj, sections_obj, model):
     return diagnosis_png(diagnosis_of(body_of(points_obj), stack_of(sections_obj), model.landmarks))
 
 
-def _run_scheme(doc, model, scheme, surface_obj, landmarks_obj, out, body_name, scan, seam_allowance, h, diagnosis,
-                stages):
+def _run_scheme(job, stages):
+    doc, model, scheme, surface_obj, landmarks_obj = job.doc, job.model, job.scheme, job.surface_obj, job.landmarks_obj
+    out, body_name, scan, seam_allowance, h, diagnosis = (job.out, job.body_name, job.scan, job.seam_allowance, job.h,
+                                                          job.diagnosis)
     name = scheme.name
     stages.start(f"{name}: pieces", f"scheme {name}: cutting the surface into pieces")
     pieces = build_pieces(model, scheme)
@@ -265,7 +292,7 @@ def _run_scheme(doc, model, scheme, surface_obj, landmarks_obj, out, body_name, 
     flat_pieces = [_pattern_piece(piece_name, results[piece_name], scheme, model, body_name, seam_allowance)
                    for piece_name in pieces]
     pattern = layout(flat_pieces, gap=30.0, scheme=name, body=body_name)
-    report = scheme_report(scan, scheme, pieces, results, flat_pieces, model.body_levels)
+    report = scheme_report(scan, scheme, pieces, results, flat_pieces, body_levels(model.body))
     final = os.path.join(out, _folder_name(name))
     staging = tempfile.mkdtemp(prefix=f".{_folder_name(name)}-", dir=out)
     try:
@@ -339,7 +366,7 @@ def _on_mesh(mesh, flat):
 
 
 def _pattern_piece(piece_name, result, scheme, model, body_name, seam_allowance):
-    piece, mesh, flat = result["piece"], result["mesh"], result["flat"]
+    piece, mesh, flat = result.piece, result.mesh, result.flat
     spec = scheme.piece(piece_name)
     corners = list(spec.boundary)
     marks = {c: c for c in scheme.seam_corners(piece_name)}
@@ -391,14 +418,14 @@ def scheme_report(scan, scheme, pieces, results, pattern_pieces=(), levels=None)
     scheme = as_scheme(scheme)
     piece_rows, curve_rows, seam_rows = [], [], []
     for name, r in results.items():
-        mesh, flat = r["mesh"], r["flat"]
+        mesh, flat = r.mesh, r.flat
         piece_rows.append({"name": name, "area_surface_mm2": float(mesh.stats["face_area"]),
                            "area_mesh_mm2": float(mesh.stats["area"]), "area_pattern_mm2": float(flat.area_2d),
                            "triangles": int(len(flat.triangles)), "strain_rms_pct": float(flat.rms_strain_pct),
                            "strain_max_pct": float(flat.max_strain_pct)})
         totals = {}
         for stretch, line in zip(scheme.piece(name).stretch_names, pieces[name]["lines"]):
-            length_3d, length_2d = r["lines"][stretch]
+            length_3d, length_2d = r.lines[stretch]
             t = totals.setdefault(line, [0.0, 0.0])
             t[0] += length_3d
             t[1] += length_2d
@@ -407,11 +434,11 @@ def scheme_report(scan, scheme, pieces, results, pattern_pieces=(), levels=None)
     for seam in scheme.seams:
         row = {"name": seam.name, "a": seam.a, "b": seam.b}
         for key, side in zip(("length_a_mm", "length_b_mm"), seam.sides):
-            row[key] = sum(results[side.piece]["lines"][stretch][1] for stretch in side.stretches)
+            row[key] = sum(results[side.piece].lines[stretch][1] for stretch in side.stretches)
         seam_rows.append(row)
     fit = ([], [], [])
     if pattern_pieces:
-        meshes = {name: (r["mesh"].vertices, r["flat"].triangles, r["flat"].uv) for name, r in results.items()}
+        meshes = {name: (r.mesh.vertices, r.flat.triangles, r.flat.uv) for name, r in results.items()}
         fit = fit_tables(scheme, meshes, pattern_pieces, levels or {})
     return make_report(os.path.basename(scan), scheme.name, piece_rows, curve_rows, seam_rows,
                        bounds=METHOD_BOUNDS_PCT.get(scheme.name), levels=fit[0], junctions=fit[1], grain=fit[2])
@@ -455,7 +482,7 @@ def _write_files(folder, pattern, report, results, pieces, surface_obj, diagnosi
     write_layout_png(pattern, path("layout.png"))
     strain = []
     for name, r in results.items():
-        flat = r["flat"]
+        flat = r.flat
         strain.append(path(f"strain-{name}.png"))
         write_strain_png(flat.uv, flat.triangles, flat.edges, flat.edge_strain, strain[-1],
                          title=f"{name}: edge strain (scheme {report['scheme']})")
@@ -476,16 +503,16 @@ def _save_model(doc, folder, landmarks_obj, scheme, pieces, results, pattern, re
 
     before = {o.Name for o in doc.Objects}
     try:
-        areas = [results[name]["mesh"].stats["face_area"] for name in pieces]
+        areas = [results[name].mesh.stats["face_area"] for name in pieces]
         _parent, children = make_pattern_pieces(doc, landmarks_obj, scheme.source, pieces=pieces, areas=areas)
         flats = {}
         for child in children:
             r = results[child.PieceName]
             mesh_obj = make_piece_mesh(doc, child)
-            PieceMesh.store(mesh_obj, [r["mesh"]])
+            PieceMesh.store(mesh_obj, [r.mesh])
             mesh_obj.purgeTouched()
             flat_obj = make_flat_piece(doc, mesh_obj)  # the run's settings: pattern_piece_defaults
-            FlatPiece.store(flat_obj, r["flat"], len(r["mesh"].vertices))
+            FlatPiece.store(flat_obj, r.flat, len(r.mesh.vertices))
             flat_obj.purgeTouched()
             flats[child.PieceName] = flat_obj
         make_pattern_sketches(doc, pattern, group_name=f"Pattern_{_folder_name(scheme.name)}", sources=flats)

@@ -6,12 +6,11 @@ sections or choosing another scheme recomputes the pieces.
 """
 
 import json
-from types import SimpleNamespace
 
-from MTMWorkbench.cad.feature_lines import all_feature_lines, load_line_rules
-from MTMWorkbench.cad.landmark_objects import geometry_of, landmark_points
+from MTMWorkbench.cad.feature_lines import load_line_rules
 from MTMWorkbench.cad.pieces import build_pieces, seam_lengths, surface_area
 from MTMWorkbench.cad.proxies import StatelessProxy, property_adder
+from MTMWorkbench.cad.torso_model import document_torso_model
 from MTMWorkbench.cad.view_providers import attach_icon
 from MTMWorkbench.core.schemes import LINES_FILE, load_scheme
 from MTMWorkbench.errors import MTMError
@@ -19,15 +18,6 @@ from MTMWorkbench.errors import MTMError
 #: Piece colours, cycled (pattern makers' pastel card).
 PALETTE = [(0.95, 0.62, 0.55), (0.55, 0.75, 0.95), (0.6, 0.88, 0.6), (0.98, 0.85, 0.45),
            (0.8, 0.65, 0.95), (0.5, 0.88, 0.85), (0.95, 0.7, 0.85), (0.75, 0.75, 0.55)]
-
-
-def model_of_landmarks(landmarks_obj):
-    """What :func:`build_pieces` needs, from a Landmarks document object."""
-    geometry = geometry_of(landmarks_obj.Surface)
-    points = landmark_points(landmarks_obj)
-    rules = load_line_rules(landmarks_obj.RulesFile or LINES_FILE)
-    return SimpleNamespace(surface=geometry.surface, geometry=geometry, landmarks=points,
-                           lines=all_feature_lines(geometry, points, rules))
 
 
 def scheme_of(parent):
@@ -63,7 +53,7 @@ class PatternPieces(StatelessProxy):
         if obj.Landmarks is None:
             raise MTMError(obj.Label, "no Landmarks linked")
         scheme = scheme_of(obj)
-        self.store(obj, build_pieces(model_of_landmarks(obj.Landmarks), scheme), scheme)
+        self.store(obj, build_pieces(document_torso_model(obj.Landmarks), scheme), scheme)
 
     @staticmethod
     def store(obj, pieces, scheme, areas=None):

@@ -20,7 +20,7 @@ import numpy as np
 
 from MTMWorkbench.cad.flat_scheme import METHOD_BOUNDS_PCT, flatten_scheme
 from MTMWorkbench.cad.pieces import build_pieces
-from MTMWorkbench.cad.torso_model import TorsoModel
+from MTMWorkbench.cad.torso_model import TorsoModel, document_torso_model
 from MTMWorkbench.core.schemes import as_scheme, load_scheme
 from MTMWorkbench.defaults import MESH_SIZE_MM, SCHEMES, SEAM_ALLOWANCE_MM
 from MTMWorkbench.errors import MTMError
@@ -173,7 +173,7 @@ def run_pipeline(scan, out, schemes=SCHEMES, landmarks_file=None, seam_allowance
         points_obj, sections = import_scan(scan, doc, unit=unit, up=up, front=front, landmarks_file=landmarks_file)
         stages.start("torso", "skinning the torso surface; landmarks and feature lines")
         surface_obj, landmarks_obj, line_objs = add_torso_model(doc, sections, landmarks_file=landmarks_file)
-        model = _model_of(surface_obj, landmarks_obj, line_objs, landmarks_file)
+        model = document_torso_model(landmarks_obj, line_objs)
         stages.start("diagnosis", "drawing the diagnosis picture: levels, arm cuts, sections, landmarks")
         diagnosis = _diagnosis_png(points_obj, sections, model)
         body_name = _body_name(scan)
@@ -252,22 +252,6 @@ def _body_name(scan):
         if name.lower().endswith(suffix):
             name = name[: -len(suffix)]
     return name
-
-
-def _model_of(surface_obj, landmarks_obj, line_objs, landmarks_file):
-    """The torso model of the document's computed objects (the chain's stages, see
-    :mod:`MTMWorkbench.cad.torso_model`), for build_pieces and flatten_scheme."""
-    from MTMWorkbench.cad.landmark_objects import geometry_of, landmark_points, parse_point
-    from MTMWorkbench.cad.scan_points import body_of
-    from MTMWorkbench.cad.torso_sections import stack_of
-    from MTMWorkbench.core.measurements import measure
-
-    body = body_of(surface_obj.Sections.Scan)
-    geometry = geometry_of(surface_obj)  # given landmarks off the surface: refused by the Landmarks object
-    return TorsoModel(body=body, measurements=measure(body), stack=stack_of(surface_obj.Sections),
-                      surface=geometry.surface, half_face=surface_obj.Shape, geometry=geometry,
-                      landmarks=landmark_points(landmarks_obj), lines={obj.LineName: obj.Shape for obj in line_objs},
-                      given={name: parse_point(text, name) for name, text in dict(landmarks_obj.Given).items()})
 
 
 def _diagnosis_png(points_obj, sections_obj, model):

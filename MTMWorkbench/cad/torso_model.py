@@ -71,6 +71,33 @@ class TorsoModel:
                 if name in LANDMARKS}
 
 
+def document_torso_model(landmarks_obj, line_objs=None):
+    """The torso model a document's computed objects hold (Scan points, Torso sections,
+    Torso surface, Landmarks and, if given, Feature line objects; without them the lines
+    are built from the Landmarks' rules).
+
+    The same stages as :func:`build_torso_model`, read off the document: what the run and
+    the Pattern pieces object cut and flatten the pieces of.
+    """
+    from MTMWorkbench.cad.landmark_objects import geometry_of, landmark_points, parse_point
+    from MTMWorkbench.cad.scan_points import body_of
+    from MTMWorkbench.cad.torso_sections import stack_of
+    from MTMWorkbench.core.schemes import LINES_FILE
+
+    surface_obj = landmarks_obj.Surface
+    body = body_of(surface_obj.Sections.Scan)
+    geometry = geometry_of(surface_obj)  # given landmarks off the surface: refused by the Landmarks object
+    points = landmark_points(landmarks_obj)
+    if line_objs is None:
+        lines = all_feature_lines(geometry, points, load_line_rules(landmarks_obj.RulesFile or LINES_FILE))
+    else:
+        lines = {obj.LineName: obj.Shape for obj in line_objs}
+    return TorsoModel(body=body, measurements=measure(body), stack=stack_of(surface_obj.Sections),
+                      surface=geometry.surface, half_face=surface_obj.Shape, geometry=geometry, landmarks=points,
+                      lines=lines,
+                      given={name: parse_point(text, name) for name, text in dict(landmarks_obj.Given).items()})
+
+
 def build_torso_model(body, spacing=SECTION_SPACING_MM, samples=SECTION_SAMPLES, landmarks=None, landmarks_file=None,
                       rules=None, partial=False):
     """Sections, surface, landmarks and lines of a prepared body.

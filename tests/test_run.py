@@ -130,6 +130,30 @@ def test_model_reopens_with_every_object(run_all):
         FreeCAD.closeDocument(doc.Name)
 
 
+def test_a_model_saved_before_the_torso_piece_rename_still_opens(run_all, tmp_path):
+    """Saved documents name their proxies' classes: the piece proxy's old name still loads."""
+    import zipfile
+
+    import FreeCAD
+
+    out, _ = run_all
+    old = tmp_path / "old.FCStd"
+    with zipfile.ZipFile(out / "A" / "model.FCStd") as new, zipfile.ZipFile(old, "w") as again:
+        for item in new.infolist():
+            data = new.read(item.filename)
+            if item.filename == "Document.xml":
+                assert b'class="TorsoPiece"' in data
+                data = data.replace(b'class="TorsoPiece"', b'class="PatternPiece"')
+            again.writestr(item, data)
+    doc = FreeCAD.openDocument(str(old))
+    try:
+        pieces = [o for o in doc.Objects if {"Pieces", "PieceName"} <= set(o.PropertiesList)]
+        assert {o.PieceName for o in pieces} == {"front", "back"}
+        assert all(type(o.Proxy).__name__ == "TorsoPiece" for o in pieces)
+    finally:
+        FreeCAD.closeDocument(doc.Name)
+
+
 SCRIPT = textwrap.dedent(
     """
     import json

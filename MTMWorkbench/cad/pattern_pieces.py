@@ -66,12 +66,13 @@ class PatternPieces(StatelessProxy):
         obj.PieceAreas = list(areas) if areas is not None else [surface_area(p["face"]) for p in pieces.values()]
         obj.SeamsJson = json.dumps(seam_lengths(pieces, scheme))
         for child in obj.InList:
-            if getattr(child, "Proxy", None).__class__.__name__ == "PatternPiece":
+            if isinstance(getattr(child, "Proxy", None), TorsoPiece):
                 child.touch()
 
 
-class PatternPiece(StatelessProxy):
-    """Proxy of one piece: a face of its parent's compound, by name."""
+class TorsoPiece(StatelessProxy):
+    """Proxy of one piece cut from the torso surface: a face of its parent's compound, by
+    name (the flat pattern piece is :class:`MTMWorkbench.pattern.types.PatternPiece`)."""
 
     @staticmethod
     def setup_properties(obj):
@@ -87,6 +88,10 @@ class PatternPiece(StatelessProxy):
         index = names.index(obj.PieceName)
         obj.Shape = obj.Pieces.Shape.Faces[index].copy()
         obj.SurfaceArea = obj.Pieces.PieceAreas[index]
+
+
+#: Documents saved before the rename store their piece proxies under this name.
+PatternPiece = TorsoPiece
 
 
 def _group(parent):
@@ -112,7 +117,7 @@ def _sync_children(parent, names):
         child = existing.get(name)
         if child is None:
             child = doc.addObject("Part::FeaturePython", "Piece")
-            PatternPiece(child)
+            TorsoPiece(child)
             child.Pieces = parent
             child.PieceName = name
             child.Label = name

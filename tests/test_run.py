@@ -110,6 +110,9 @@ def test_step_files_read_back_with_the_same_areas(run_all):
     assert pieces.Area == pytest.approx(surface, rel=2e-3)  # OCC's quadrature vs the exact area
     torso = Part.read(str(out / "C" / "torso.step"))
     assert torso.Area > surface
+    # STEP files are written like the others: the usual permissions, not mkstemp's 0600
+    modes = {name: os.stat(out / "C" / name).st_mode & 0o777 for name in ("torso.step", "pieces.step", "pattern.dxf")}
+    assert len(set(modes.values())) == 1, modes
 
 
 def test_model_reopens_with_every_object(run_all):

@@ -198,20 +198,13 @@ def make_torso_surface(doc, sections_obj, side="right", name="TorsoSurface"):
 
 
 def export_step(shapes, path):
-    """Write shapes as one STEP compound, atomically (no half-written file on failure)."""
-    import os
-    import tempfile
-
+    """Write shapes as one STEP compound, atomically (no half-written file on failure), with
+    the usual file permissions."""
     import Part
 
+    from MTMWorkbench.core.atomic import atomic_path
+
     compound = Part.makeCompound(list(shapes))
-    folder = os.path.dirname(os.path.abspath(path))
-    fd, tmp = tempfile.mkstemp(prefix=".tmp-", suffix=".step", dir=folder)
-    os.close(fd)
-    try:
+    with atomic_path(path) as tmp:
         compound.exportStep(tmp)
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.remove(tmp)
     return path

@@ -133,26 +133,37 @@ def test_model_reopens_with_every_object(run_all):
         FreeCAD.closeDocument(doc.Name)
 
 
-def test_a_model_saved_before_the_torso_piece_rename_still_opens(run_all, tmp_path):
-    """Saved documents name their proxies' classes: the piece proxy's old name still loads."""
+def test_a_model_saved_before_the_proxy_renames_still_opens(run_all, tmp_path):
+    """Saved documents name their proxies' modules and classes: the old names still load
+    (the piece proxy was PatternPiece; the Feature line proxy lived in landmark_objects)."""
     import zipfile
 
     import FreeCAD
 
     out, _ = run_all
     old = tmp_path / "old.FCStd"
+    renames = [(b'class="TorsoPiece"', b'class="PatternPiece"'),
+               (b'module="MTMWorkbench.cad.feature_line_objects"', b'module="MTMWorkbench.cad.landmark_objects"')]
     with zipfile.ZipFile(out / "A" / "model.FCStd") as new, zipfile.ZipFile(old, "w") as again:
         for item in new.infolist():
             data = new.read(item.filename)
             if item.filename == "Document.xml":
-                assert b'class="TorsoPiece"' in data
-                data = data.replace(b'class="TorsoPiece"', b'class="PatternPiece"')
+                for now, before in renames:
+                    assert now in data
+                    data = data.replace(now, before)
             again.writestr(item, data)
     doc = FreeCAD.openDocument(str(old))
     try:
         pieces = [o for o in doc.Objects if {"Pieces", "PieceName"} <= set(o.PropertiesList)]
         assert {o.PieceName for o in pieces} == {"front", "back"}
         assert all(type(o.Proxy).__name__ == "TorsoPiece" for o in pieces)
+        lines = [o for o in doc.Objects if "LineName" in o.PropertiesList]
+        assert lines and all(type(o.Proxy).__name__ == "FeatureLine" for o in lines)
+        line = lines[0]
+        length = line.Length.Value
+        line.touch()
+        doc.recompute()
+        assert "Invalid" not in line.State and abs(line.Length.Value - length) < 1e-6 and length > 50
     finally:
         FreeCAD.closeDocument(doc.Name)
 

@@ -70,7 +70,8 @@ def add_torso_model(doc, sections_obj, landmarks_file=None, side="right"):
     -------
     (surface_obj, landmarks_obj, [feature_line_obj, ...])
     """
-    from MTMWorkbench.cad.landmark_objects import make_feature_lines, make_landmarks
+    from MTMWorkbench.cad.feature_line_objects import make_feature_lines
+    from MTMWorkbench.cad.landmark_objects import make_landmarks
     from MTMWorkbench.cad.scan_points import body_of
     from MTMWorkbench.cad.torso_surface import make_torso_surface
     from MTMWorkbench.core.landmarks import LEVEL_ONLY, read_landmarks

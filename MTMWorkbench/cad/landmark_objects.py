@@ -1,6 +1,7 @@
-"""Parametric "Landmarks" and "Feature line" document objects.
+"""The parametric "Landmarks" document object.
 
-Landmarks hang off a Torso surface object; every Feature line hangs off the Landmarks.
+Landmarks hang off a Torso surface object; every Feature line
+(:mod:`MTMWorkbench.cad.feature_line_objects`) hangs off the Landmarks.
 A user moves a landmark by setting it in ``Given`` (a map name -> "x y z", body frame,
 mm), from a script or with the GUI's landmark panel; recompute places it on the surface
 and every line that uses it follows.
@@ -8,7 +9,7 @@ and every line that uses it follows.
 
 import numpy as np
 
-from MTMWorkbench.cad.feature_lines import TorsoGeometry, feature_line, load_line_rules, place_landmarks
+from MTMWorkbench.cad.feature_lines import TorsoGeometry, load_line_rules, place_landmarks
 from MTMWorkbench.cad.proxies import StatelessProxy, property_adder
 from MTMWorkbench.cad.view_providers import attach_icon
 from MTMWorkbench.core.landmarks import LANDMARKS
@@ -100,29 +101,6 @@ def set_landmark(obj, name, point):
     obj.Given = given
 
 
-class FeatureLine(StatelessProxy):
-    """Proxy of a Part::FeaturePython "Feature line"."""
-
-    @staticmethod
-    def setup_properties(obj):
-        add = property_adder(obj)
-        add("App::PropertyLink", "Landmarks", "Line", "Landmarks object the line is built from")
-        add("App::PropertyString", "LineName", "Line", "Name of the line in the rules, e.g. SNP-SP")
-        add("App::PropertyLength", "Length", "Result", "Length of the line on the surface", read_only=True)
-
-    def execute(self, obj):
-        landmarks = obj.Landmarks
-        if landmarks is None:
-            raise MTMError(obj.Label, "no Landmarks linked")
-        rules = load_line_rules(landmarks.RulesFile or LINES_FILE)
-        rule = next((r for r in rules["lines"] if r["name"] == obj.LineName), None)
-        if rule is None:
-            raise MTMError(obj.Label, f"no feature-line rule named {obj.LineName!r}")
-        shape = feature_line(geometry_of(landmarks.Surface), rule, landmark_points(landmarks))
-        obj.Shape = shape
-        obj.Length = shape.Length
-
-
 def make_landmarks(doc, surface_obj, given=None, name="Landmarks"):
     obj = doc.addObject("Part::FeaturePython", name)
     Landmarks(obj)
@@ -134,21 +112,10 @@ def make_landmarks(doc, surface_obj, given=None, name="Landmarks"):
     return obj
 
 
-def make_feature_lines(doc, landmarks_obj, names=None):
-    """One Feature line object per rule (or per name in ``names``); returns them in order."""
-    rules = load_line_rules(landmarks_obj.RulesFile or LINES_FILE)
-    objects = []
-    group = doc.addObject("App::DocumentObjectGroup", "FeatureLines")
-    group.Label = "Feature lines"
-    for rule in rules["lines"]:
-        if names and rule["name"] not in names:
-            continue
-        obj = doc.addObject("Part::FeaturePython", "Line")
-        FeatureLine(obj)
-        obj.Label = rule["name"]
-        obj.LineName = rule["name"]
-        obj.Landmarks = landmarks_obj
-        attach_icon(obj, "FeatureLine.svg", LineColor=(0.8, 0.2, 0.1), LineWidth=3.0)
-        group.addObject(obj)
-        objects.append(obj)
-    return objects
+def __getattr__(name):
+    # Documents saved before the Feature line proxy had its own module name this one as its home.
+    if name == "FeatureLine":
+        from MTMWorkbench.cad.feature_line_objects import FeatureLine
+
+        return FeatureLine
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -22,6 +22,7 @@ from MTMWorkbench.cad.flat_scheme import METHOD_BOUNDS_PCT, flatten_scheme
 from MTMWorkbench.cad.pieces import build_pieces
 from MTMWorkbench.cad.torso_model import TorsoModel, document_torso_model
 from MTMWorkbench.core.schemes import as_scheme, load_scheme
+from MTMWorkbench.core.tape import BELOW_ARMPIT_MM as TAPE_BELOW_ARMPIT_MM
 from MTMWorkbench.defaults import MESH_SIZE_MM, SCHEMES, SEAM_ALLOWANCE_MM
 from MTMWorkbench.errors import MTMError
 from MTMWorkbench.pattern.layout import layout
@@ -431,8 +432,8 @@ def scheme_report(scan, scheme, pieces, results, pattern_pieces=(), levels=None)
 #: The waist level is taken this far above the waistline, inside the pieces (the waistline
 #: is their lower edge), mm.
 WAIST_LEVEL_INSIDE_MM = 2.0
-#: "Just below the armpit": this far below the lower armpit, mm.
-BELOW_ARMPIT_MM = 25.0
+#: "Just below the armpit": the high bust level of the tape measures, below the lower armpit.
+BELOW_ARMPIT_MM = TAPE_BELOW_ARMPIT_MM
 
 
 def body_levels(body):

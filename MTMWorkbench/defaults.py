@@ -34,3 +34,10 @@ SCHEMES = "all"
 
 #: The scheme ``pieces`` and the GUI start from.
 SCHEME = "A"
+
+#: Wearing ease of a close-fitting bodice block, added to the whole body's measure, mm
+#: (MTMWorkbench/core/ease.py; ``--ease NAME=MM`` or ``--ease none``). The bust's 80 mm is
+#: what Joseph-Armstrong's fitted bodice ends up with (about 8 cm; Aldrich's close-fitting
+#: block gives 10 cm); waist, hip, across back, armhole depth and neck are the usual small
+#: allowances of a block that is to be fitted, not worn loose (docs/ease.md).
+EASE_MM = {"bust": 80.0, "waist": 30.0, "hip": 50.0, "across_back": 10.0, "armhole_depth": 20.0, "neck": 10.0}

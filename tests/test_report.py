@@ -348,8 +348,9 @@ def test_levels_junctions_and_grain_flag_what_a_pattern_maker_would_check(tmp_pa
     report = fit_report()
     text = report_markdown(report)
     fit = section(text, "Fit: body levels, seam junctions, grain")
-    assert "| bust | 1200 | 430.0 | 405.3 | -5.74 | -49.4 | **check** |" in fit  # past 1 %
-    assert "| waist | 1060 | 340.0 | 341.0 | +0.29 | +2.0 | ok |" in fit
+    assert "| bust | 1200 | 430.0 | 405.3 | -49.4 | 0 | -5.74 | **check** |" in fit  # past 1 %
+    assert "| waist | 1060 | 340.0 | 341.0 | +2.0 | 0 | +0.29 | ok |" in fit
+    assert "No wearing ease" in fit
     assert "| SNP | front + back | 236.0 | **check** |" in fit and "| SWP | front + back | 181.2 | ok |" in fit
     assert "| FNP | front | 178.0 | ok |" in fit
     assert "| front | side | side | 29.7 | **check** |" in fit  # a side seam 30 deg off the grain
@@ -357,6 +358,22 @@ def test_levels_junctions_and_grain_flag_what_a_pattern_maker_would_check(tmp_pa
     path = tmp_path / "report.json"
     write_report_json(report, str(path))
     assert read_report_json(str(path))["junctions"] == report["junctions"]
+
+
+def test_levels_are_held_to_the_body_plus_the_ease_meant_there():
+    levels = [{"name": "bust", "z_mm": 1200.0, "length_3d_mm": 430.0, "length_2d_mm": 455.5, "ease_mm": 51.0,
+               "ease_target_mm": 80.0},
+              {"name": "waist", "z_mm": 1060.0, "length_3d_mm": 340.0, "length_2d_mm": 356.0, "ease_mm": 32.0,
+               "ease_target_mm": 30.0}]
+    report = make_report("f01", "A", paper_pieces("A"), paper_curves("A"), [], bounds=BOUNDS["A"], levels=levels,
+                         ease={"bust": 80.0, "waist": 30.0})
+    fit = section(report_markdown(report), "Fit: body levels, seam junctions, grain")
+    assert "Wearing ease (whole body, mm): bust 80, waist 30." in fit
+    assert "| bust | 1200 | 430.0 | 455.5 | +51.0 | 80 | -3.09 | **check** |" in fit  # 470 meant
+    assert "| waist | 1060 | 340.0 | 356.0 | +32.0 | 30 | +0.28 | ok |" in fit  # 355 meant
+    assert report["ease"] == {"bust": 80.0, "waist": 30.0}
+    with pytest.raises(MTMError, match="ease_target_mm"):
+        make_report("f01", "A", paper_pieces("A"), [], [], levels=[dict(levels[0], ease_target_mm=-1.0)])
 
 
 def test_a_report_without_fit_tables_has_no_fit_section_and_bad_fit_rows_are_refused():

@@ -106,10 +106,12 @@ def test_step_files_read_back_with_the_same_areas(run_all):
     report = json.loads((out / "C" / "report.json").read_text())
     pieces = Part.read(str(out / "C" / "pieces.step"))
     assert len(pieces.Faces) == len(report["pieces"]) == 6
-    surface = sum(p["area_surface_mm2"] for p in report["pieces"])
-    assert pieces.Area == pytest.approx(surface, rel=2e-3)  # OCC's quadrature vs the exact area
+    # the STEP holds the pieces as cut from the body; the report's surface is the garment's (with ease)
+    body = sum(p["area_body_mm2"] for p in report["pieces"])
+    assert pieces.Area == pytest.approx(body, rel=2e-3)  # OCC's quadrature vs the exact area
+    assert sum(p["area_surface_mm2"] for p in report["pieces"]) > 1.02 * body
     torso = Part.read(str(out / "C" / "torso.step"))
-    assert torso.Area > surface
+    assert torso.Area > body
     # STEP files are written like the others: the usual permissions, not mkstemp's 0600
     modes = {name: os.stat(out / "C" / name).st_mode & 0o777 for name in ("torso.step", "pieces.step", "pattern.dxf")}
     assert len(set(modes.values())) == 1, modes

@@ -14,6 +14,7 @@ import numpy as np
 
 from MTMWorkbench.cad.face_mesher import mesh_faces
 from MTMWorkbench.cad.pieces import build_pieces, stretch_edges
+from MTMWorkbench.core.ease import EASE_NAMES, ease_displacement
 from MTMWorkbench.core.flattening import flatten
 from MTMWorkbench.core.schemes import cycle_stretches, stretch_name
 from MTMWorkbench.defaults import MESH_SIZE_MM, STRUCTURE_STIFFNESS
@@ -61,20 +62,45 @@ class FlattenedPiece:
     flat : MTMWorkbench.core.flattening.FlatPieceResult
         Its flattening (``uv``, strains, areas).
     lines : dict stretch name -> (length_3d, length_2d)
-        Each boundary stretch's length on the mesh and on the pattern, mm.
+        Each boundary stretch's length on the garment mesh and on the pattern, mm.
     piece : dict
         The piece as :func:`~MTMWorkbench.cad.pieces.build_pieces` made it (face, spec, lines).
+    garment_vertices : ndarray, shape (n, 3)
+        The mesh with the wearing ease added (:mod:`MTMWorkbench.core.ease`): what was
+        flattened. ``mesh.vertices`` stay on the body, where the landmarks and levels are.
     """
 
     mesh: object
     flat: object
     lines: Dict[str, Tuple[float, float]]
     piece: dict
+    garment_vertices: np.ndarray = None
+
+    def __post_init__(self):
+        if self.garment_vertices is None:
+            self.garment_vertices = self.mesh.vertices
 
 
-def flatten_scheme(model, scheme, h=MESH_SIZE_MM, structure_stiffness=STRUCTURE_STIFFNESS, pieces=None):
+def ease_levels(model):
+    """The levels the wearing ease is given at (hip, waist, bust, armpit, neck), mm."""
+    m = model.measurements
+    return {"hip": m.hip_height, "waist": m.waist_height, "bust": m.bust_height, "armpit": m.armpit_height,
+            "neck": float(model.landmarks["SNP"][2])}
+
+
+def garment_vertices(model, vertices, ease):
+    """A mesh's vertices moved out onto the eased garment surface (``ease``: name -> mm)."""
+    if not ease or not any(ease.values()):
+        return vertices
+    full = {name: float(ease.get(name, 0.0)) for name in EASE_NAMES}
+    return vertices + ease_displacement(vertices, model.stack.heights, model.stack.points, ease_levels(model),
+                                        model.landmarks, full)
+
+
+def flatten_scheme(model, scheme, h=MESH_SIZE_MM, structure_stiffness=STRUCTURE_STIFFNESS, pieces=None, ease=None):
     """Mesh and flatten a scheme's pieces on a torso model (``scheme``: anything
-    :func:`~MTMWorkbench.cad.pieces.build_pieces` takes).
+    :func:`~MTMWorkbench.cad.pieces.build_pieces` takes), with the wearing ``ease``
+    (name -> mm, see :mod:`MTMWorkbench.core.ease`; none by default) added to the surface.
 
     Returns
     -------
@@ -88,12 +114,13 @@ def flatten_scheme(model, scheme, h=MESH_SIZE_MM, structure_stiffness=STRUCTURE_
     for name, mesh in meshes.items():
         paths = [np.asarray(nodes) for nodes in mesh.boundary_nodes.values()]
         straight = _fold_path(name, pieces[name]["spec"].fold, mesh.boundary_nodes)
-        flat = flatten(mesh.vertices, mesh.triangles, structure_edges=paths, structure_stiffness=structure_stiffness,
+        garment = garment_vertices(model, mesh.vertices, ease)
+        flat = flatten(garment, mesh.triangles, structure_edges=paths, structure_stiffness=structure_stiffness,
                        straight_paths=straight)
         lines = {}
         for line, nodes in mesh.boundary_nodes.items():
             nodes = np.asarray(nodes)
-            lines[line] = (float(np.linalg.norm(np.diff(mesh.vertices[nodes], axis=0), axis=1).sum()),
+            lines[line] = (float(np.linalg.norm(np.diff(garment[nodes], axis=0), axis=1).sum()),
                            float(np.linalg.norm(np.diff(flat.uv[nodes], axis=0), axis=1).sum()))
-        result[name] = FlattenedPiece(mesh=mesh, flat=flat, lines=lines, piece=pieces[name])
+        result[name] = FlattenedPiece(mesh=mesh, flat=flat, lines=lines, piece=pieces[name], garment_vertices=garment)
     return result

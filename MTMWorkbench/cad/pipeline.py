@@ -23,7 +23,7 @@ from MTMWorkbench.cad.pieces import build_pieces
 from MTMWorkbench.cad.torso_model import TorsoModel, document_torso_model
 from MTMWorkbench.core.schemes import as_scheme, load_scheme
 from MTMWorkbench.core.tape import BELOW_ARMPIT_MM as TAPE_BELOW_ARMPIT_MM
-from MTMWorkbench.defaults import MESH_SIZE_MM, SCHEMES, SEAM_ALLOWANCE_MM
+from MTMWorkbench.defaults import EASE_MM, MESH_SIZE_MM, SCHEMES, SEAM_ALLOWANCE_MM
 from MTMWorkbench.errors import MTMError
 from MTMWorkbench.pattern.layout import layout
 from MTMWorkbench.pattern.piece import pattern_piece
@@ -79,6 +79,7 @@ class SchemeJob:
     seam_allowance: float
     h: float
     diagnosis: bytes
+    ease: Dict[str, float] = field(default_factory=dict)
 
 
 @dataclass
@@ -122,7 +123,7 @@ def scheme_names(choice):
 
 
 def run_pipeline(scan, out, schemes=SCHEMES, landmarks_file=None, seam_allowance=SEAM_ALLOWANCE_MM,
-                 h=MESH_SIZE_MM, progress=None, unit=None, up=None, front=None, parallel=None):
+                 h=MESH_SIZE_MM, progress=None, unit=None, up=None, front=None, parallel=None, ease=None):
     """Scan -> pattern files and report for each scheme (FreeCAD App only; no GUI needed).
 
     Parameters
@@ -147,6 +148,9 @@ def run_pipeline(scan, out, schemes=SCHEMES, landmarks_file=None, seam_allowance
     parallel : bool, optional
         Run the schemes in forked processes, one per core (default: when there is more
         than one core, more than one scheme and no GUI; a forked GUI process is unsafe).
+    ease : dict name -> mm, optional
+        Wearing ease (:mod:`MTMWorkbench.core.ease`; default
+        :data:`MTMWorkbench.defaults.EASE_MM`, a close-fitting bodice block; ``{}`` none).
 
     Returns
     -------
@@ -165,6 +169,7 @@ def run_pipeline(scan, out, schemes=SCHEMES, landmarks_file=None, seam_allowance
 
     if not seam_allowance >= 0:
         raise MTMError("--seam-allowance", f"must be 0 or more mm, got {seam_allowance}")
+    ease = dict(EASE_MM if ease is None else ease)
     names = scheme_names(schemes)
     scheme_data = [load_scheme(name) for name in names]  # unknown schemes fail before any work
     stages = _Stages(progress)
@@ -184,7 +189,7 @@ def run_pipeline(scan, out, schemes=SCHEMES, landmarks_file=None, seam_allowance
             raise MTMError(out, f"cannot make the output folder: {exc.strerror or exc}") from None
         jobs = [SchemeJob(doc=doc, model=model, scheme=scheme, surface_obj=surface_obj, landmarks_obj=landmarks_obj,
                           out=out, body_name=body_name, scan=scan, seam_allowance=seam_allowance, h=h,
-                          diagnosis=diagnosis)
+                          diagnosis=diagnosis, ease=ease)
                 for scheme in scheme_data]
         runs = _run_schemes(jobs, stages, parallel)
         stages.start("compare", "comparing the schemes")
@@ -272,12 +277,12 @@ def _run_scheme(job, stages):
     stages.start(f"{name}: pieces", f"scheme {name}: cutting the surface into pieces")
     pieces = build_pieces(model, scheme)
     stages.start(f"{name}: mesh+flatten", f"scheme {name}: meshing and flattening {len(pieces)} pieces")
-    results = flatten_scheme(model, scheme, h=h, pieces=pieces)
+    results = flatten_scheme(model, scheme, h=h, pieces=pieces, ease=job.ease)
     stages.start(f"{name}: pattern", f"scheme {name}: pattern pieces, seam allowance {seam_allowance:g} mm")
     flat_pieces = [_pattern_piece(piece_name, results[piece_name], scheme, model, body_name, seam_allowance)
                    for piece_name in pieces]
     pattern = layout(flat_pieces, gap=30.0, scheme=name, body=body_name)
-    report = scheme_report(scan, scheme, pieces, results, flat_pieces, body_levels(model.body))
+    report = scheme_report(scan, scheme, pieces, results, flat_pieces, body_levels(model.body), ease=job.ease)
     final = os.path.join(out, _folder_name(name))
     staging = tempfile.mkdtemp(prefix=f".{_folder_name(name)}-", dir=out)
     try:
@@ -392,11 +397,13 @@ def _landmark_names():
 
 # --- the report ------------------------------------------------------------------------------
 
-def scheme_report(scan, scheme, pieces, results, pattern_pieces=(), levels=None):
+def scheme_report(scan, scheme, pieces, results, pattern_pieces=(), levels=None, ease=None):
     """The ``report.json`` dict of one scheme (anything :func:`as_scheme` takes) from
     :func:`flatten_scheme`'s results; with the pattern pieces and the body's levels
     (name -> height, mm, see :func:`body_levels`) its fit tables too (levels, seam
-    junctions, grain: :func:`MTMWorkbench.pattern.fit.fit_tables`)."""
+    junctions, grain: :func:`MTMWorkbench.pattern.fit.fit_tables`), each level against
+    the body plus the ``ease`` the run added (name -> mm)."""
+    from MTMWorkbench.core.triangles import triangle_areas
     from MTMWorkbench.pattern.fit import fit_tables
     from MTMWorkbench.pattern.report import make_report
 
@@ -404,8 +411,11 @@ def scheme_report(scan, scheme, pieces, results, pattern_pieces=(), levels=None)
     piece_rows, curve_rows, seam_rows = [], [], []
     for name, r in results.items():
         mesh, flat = r.mesh, r.flat
-        piece_rows.append({"name": name, "area_surface_mm2": float(mesh.stats["face_area"]),
-                           "area_mesh_mm2": float(mesh.stats["area"]), "area_pattern_mm2": float(flat.area_2d),
+        # With ease the garment surface is the body's, grown as its mesh grew.
+        grown = triangle_areas(r.garment_vertices, mesh.triangles).sum() / mesh.stats["area"]
+        piece_rows.append({"name": name, "area_surface_mm2": float(mesh.stats["face_area"] * grown),
+                           "area_mesh_mm2": float(mesh.stats["area"] * grown), "area_pattern_mm2": float(flat.area_2d),
+                           "area_body_mm2": float(mesh.stats["face_area"]),
                            "triangles": int(len(flat.triangles)), "strain_rms_pct": float(flat.rms_strain_pct),
                            "strain_max_pct": float(flat.max_strain_pct)})
         totals = {}
@@ -424,9 +434,16 @@ def scheme_report(scan, scheme, pieces, results, pattern_pieces=(), levels=None)
     fit = ([], [], [])
     if pattern_pieces:
         meshes = {name: (r.mesh.vertices, r.flat.triangles, r.flat.uv) for name, r in results.items()}
-        fit = fit_tables(scheme, meshes, pattern_pieces, levels or {})
+        fit = fit_tables(scheme, meshes, pattern_pieces, levels or {}, ease=level_ease(levels or {}, ease or {}))
     return make_report(os.path.basename(scan), scheme.name, piece_rows, curve_rows, seam_rows,
-                       bounds=METHOD_BOUNDS_PCT.get(scheme.name), levels=fit[0], junctions=fit[1], grain=fit[2])
+                       bounds=METHOD_BOUNDS_PCT.get(scheme.name), levels=fit[0], junctions=fit[1], grain=fit[2],
+                       ease=ease or {})
+
+
+def level_ease(levels, ease):
+    """The girth ease meant at each body level of the fit report (name -> mm): the waist's
+    and the bust's their own; just below the armpit the bust's (held up to the armpit)."""
+    return {name: float(ease.get("bust" if name == "below armpit" else name, 0.0)) for name in levels}
 
 
 #: The waist level is taken this far above the waistline, inside the pieces (the waistline

@@ -5,7 +5,8 @@ import sys
 import time
 
 from MTMWorkbench.cli._options import add_scan_arguments, scan_overrides
-from MTMWorkbench.defaults import MESH_SIZE_MM, SCHEMES, SEAM_ALLOWANCE_MM
+from MTMWorkbench.core.ease import EASE_NAMES, parse_ease
+from MTMWorkbench.defaults import EASE_MM, MESH_SIZE_MM, SCHEMES, SEAM_ALLOWANCE_MM
 from MTMWorkbench.errors import MTMError
 
 HELP = "the whole run: pattern files (DXF, SVG, tiled PDF, STEP, FCStd) and the error report per scheme"
@@ -21,6 +22,10 @@ def add_arguments(parser):
     parser.add_argument("--seam-allowance", type=float, default=SEAM_ALLOWANCE_MM, metavar="MM",
                         help=f"seam allowance around the net line, mm (default {SEAM_ALLOWANCE_MM:g}; 0: the net "
                              "prototype)")
+    parser.add_argument("--ease", action="append", metavar="NAME=MM",
+                        help=f"wearing ease on the whole body's measure, repeatable: {', '.join(EASE_NAMES)} "
+                             f"(default a close-fitting bodice block: "
+                             f"{', '.join(f'{k}={v:g}' for k, v in EASE_MM.items())}); none: the body's own surface")
     parser.add_argument("--h", type=float, default=MESH_SIZE_MM, metavar="MM",
                         help=f"target mesh edge length, mm (default {MESH_SIZE_MM:g})")
 
@@ -36,6 +41,7 @@ def run(args):
 
     if not args.h > 0:
         raise MTMError("--h", f"the target edge length must be positive, not {args.h}")
+    ease = parse_ease(args.ease, EASE_MM)
     started = time.perf_counter()
 
     def progress(stage, text):
@@ -43,7 +49,8 @@ def run(args):
         print(f"[{time.perf_counter() - started:5.1f} s] {text}", file=sys.stderr, flush=True)
 
     result = run_pipeline(args.scan, args.out, schemes=args.scheme, landmarks_file=args.landmarks,
-                          seam_allowance=args.seam_allowance, h=args.h, progress=progress, **scan_overrides(args))
+                          seam_allowance=args.seam_allowance, h=args.h, progress=progress, ease=ease,
+                          **scan_overrides(args))
     summary = {"out": args.out, "seconds": {k: round(v, 2) for k, v in result.seconds.items()},
                "schemes": {name: {"folder": r.folder, "files": r.files,
                                   "pieces": [p["name"] for p in r.report["pieces"]]}

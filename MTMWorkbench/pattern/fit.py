@@ -143,7 +143,7 @@ def grain_angle(grain, chord):
     return float(np.degrees(np.arccos(np.clip(cosine, 0.0, 1.0))))
 
 
-def fit_tables(scheme, meshes, pieces, levels):
+def fit_tables(scheme, meshes, pieces, levels, ease=None):
     """The report's ``levels``, ``junctions`` and ``grain`` rows of a flattened scheme.
 
     Parameters
@@ -156,6 +156,8 @@ def fit_tables(scheme, meshes, pieces, levels):
     levels : dict name -> float
         Body levels to measure (``"waist"``: height in mm); a level that crosses no piece
         is left out.
+    ease : dict name -> float, optional
+        The girth ease meant at each level, mm (``ease_target_mm``; default 0).
 
     Returns
     -------
@@ -169,7 +171,8 @@ def fit_tables(scheme, meshes, pieces, levels):
         length_3d, length_2d = (sum(pair[k] for pair in lengths) for k in (0, 1))
         if length_3d > 0.0:
             level_rows.append({"name": name, "z_mm": float(height), "length_3d_mm": length_3d,
-                               "length_2d_mm": length_2d, "ease_mm": 2.0 * (length_2d - length_3d)})
+                               "length_2d_mm": length_2d, "ease_mm": 2.0 * (length_2d - length_3d),
+                               "ease_target_mm": float((ease or {}).get(name, 0.0))})
     junctions, seen = [], set()
 
     def junction(at, names):

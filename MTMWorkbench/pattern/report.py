@@ -9,15 +9,23 @@ A report is a plain dict (JSON-ready) that other tools read; its shape is fixed:
      "curves": [{"name": "FNP-FWP", "piece": "front", "length_3d_mm": ..., "length_2d_mm": ...}],
      "seams":  [{"name": "side", "a": "front", "b": "back", "length_a_mm": ..., "length_b_mm": ...}],
      "bounds": {"area": 0.27, "line": 1.51} or None,
-     "levels":    [{"name": "bust", "z_mm": ..., "length_3d_mm": ..., "length_2d_mm": ..., "ease_mm": ...}],
+     "levels":    [{"name": "bust", "z_mm": ..., "length_3d_mm": ..., "length_2d_mm": ..., "ease_mm": ...,
+                    "ease_target_mm": ...}],
      "junctions": [{"at": "SNP", "pieces": ["front", "back"], "angle_deg": ...}],
      "grain":     [{"piece": "front", "seam": "side", "class": "side", "angle_deg": ...}],
+     "ease": {"bust": 80.0, ...},
      "units": "mm", "created_by": "MTM Workbench 0.1.0"}
+
+With wearing ease (:mod:`MTMWorkbench.core.ease`, ``ease``) the 3-D surface, mesh and
+structure lines are the garment's, the body's surface offset by the ease: what was
+flattened (``run`` adds each piece's ``area_body_mm2`` too, the body under it). The levels
+stay the body's: ``length_3d_mm`` is on the body, and ``ease_target_mm`` the girth ease
+meant there.
 
 ``levels``, ``junctions`` and ``grain`` (how the pattern fits, see
 :mod:`MTMWorkbench.pattern.fit`) may be empty: a level's lengths are the half body's, summed
 over the pieces of the half, and ``ease_mm`` is what the pattern adds to the whole girth
-there, ``2 (length_2d - length_3d)``; a junction's angle is the one its two outlines make as
+there, ``2 (length_2d - length_3d)``, to be held to ``ease_target_mm``; a junction's angle is the one its two outlines make as
 sewn; a grain row is a seam's angle off the piece's grain line.
 
 Everything is stored in mm and mm^2; the Markdown tables show cm and cm^2 as the paper does
@@ -171,6 +179,9 @@ def _validated(report, where):
                      for i, entry in enumerate(_list(report.get("levels", []), where, "levels"))]
     for row, entry in zip(out["levels"], report.get("levels", [])):
         row["ease_mm"] = _signed_number(entry.get("ease_mm"), where, f"levels {row['name']!r}.ease_mm")
+        row["ease_target_mm"] = _number(entry.get("ease_target_mm", 0.0), where,
+                                        f"levels {row['name']!r}.ease_target_mm")
+    out["ease"] = {str(name): _number(mm, where, f"ease.{name}") for name, mm in (report.get("ease") or {}).items()}
     _unique([row["name"] for row in out["levels"]], where, "level")
     out["junctions"] = []
     for i, entry in enumerate(_list(report.get("junctions", []), where, "junctions")):
@@ -195,7 +206,7 @@ def _signed_number(value, where, label):
     return float(value)
 
 
-def make_report(scan, scheme, pieces, curves, seams, bounds=None, levels=(), junctions=(), grain=()):
+def make_report(scan, scheme, pieces, curves, seams, bounds=None, levels=(), junctions=(), grain=(), ease=None):
     """Build and validate the report of one scheme.
 
     Parameters
@@ -219,9 +230,12 @@ def make_report(scan, scheme, pieces, curves, seams, bounds=None, levels=(), jun
         and worst line error the method reached, e.g. ``METHOD_BOUNDS_PCT["B"]``).
     levels, junctions, grain : sequence of dict, optional
         How the pattern fits (see the module docstring): per body level ``name``,
-        ``z_mm``, ``length_3d_mm``, ``length_2d_mm``, ``ease_mm``; per seam end ``at`` (a
+        ``z_mm``, ``length_3d_mm``, ``length_2d_mm``, ``ease_mm`` and optionally
+        ``ease_target_mm`` (the girth ease meant there, default 0); per seam end ``at`` (a
         landmark), ``pieces`` (one name for a fold, else two), ``angle_deg``; per piece
         and seam ``piece``, ``seam``, ``angle_deg`` (and optionally its ``class``).
+    ease : dict name -> mm, optional
+        The wearing ease the pattern was made with (:mod:`MTMWorkbench.core.ease`).
 
     Returns
     -------
@@ -237,7 +251,7 @@ def make_report(scan, scheme, pieces, curves, seams, bounds=None, levels=(), jun
     """
     report = {"scan": scan, "scheme": scheme, "pieces": list(pieces), "curves": list(curves),
               "seams": list(seams), "bounds": bounds, "levels": list(levels), "junctions": list(junctions),
-              "grain": list(grain), "units": "mm",
+              "grain": list(grain), "ease": dict(ease or {}), "units": "mm",
               "created_by": f"MTM Workbench {__version__}"}
     return _validated(report, "report")
 
@@ -406,9 +420,10 @@ def fit_flags(report):
     """The fit rows a pattern maker would look at again: (table, what, one-line reason)."""
     flags = []
     for row in report.get("levels", []):
-        error = 100.0 * (row["length_2d_mm"] - row["length_3d_mm"]) / row["length_3d_mm"]
+        error = level_error_pct(row)
         if abs(error) > LEVEL_LIMIT_PCT:
-            flags.append(("levels", row["name"], f"pattern {_signed(error)} % against the body"))
+            meant = " with its ease" if row.get("ease_target_mm") else ""
+            flags.append(("levels", row["name"], f"pattern {_signed(error)} % against the body{meant}"))
     for row in report.get("junctions", []):
         if abs(row["angle_deg"] - 180.0) > JUNCTION_LIMIT_DEG:
             flags.append(("junctions", f"{row['at']} {'+'.join(row['pieces'])}",
@@ -417,6 +432,12 @@ def fit_flags(report):
         if row.get("class") == "side" and row["angle_deg"] > SIDE_GRAIN_LIMIT_DEG:
             flags.append(("grain", f"{row['piece']} {row['seam']}", f"{row['angle_deg']:.1f} deg off the grain"))
     return flags
+
+
+def level_error_pct(row):
+    """A level's pattern length against the half body's plus half the ease meant there, %."""
+    target = row["length_3d_mm"] + 0.5 * row.get("ease_target_mm", 0.0)
+    return 100.0 * (row["length_2d_mm"] - target) / target
 
 
 def _fit_markdown(report):
@@ -428,15 +449,21 @@ def _fit_markdown(report):
              f"Flagged: a level whose pattern length is off the body's by more than {LEVEL_LIMIT_PCT:g} %, a "
              f"junction off 180 deg by more than {JUNCTION_LIMIT_DEG:g} deg, a side seam more than "
              f"{SIDE_GRAIN_LIMIT_DEG:g} deg off the grain. Levels are the half body's; ease is what the "
-             "pattern adds to the whole girth.", ""]
+             "pattern adds to the whole girth, the error is against the body plus the ease meant.", ""]
+    ease = report.get("ease") or {}
+    if any(ease.values()):
+        lines += ["Wearing ease (whole body, mm): " + ", ".join(f"{k.replace('_', ' ')} {v:g}" for k, v in ease.items())
+                  + ".", ""]
+    else:
+        lines += ["No wearing ease: the pattern is the body's own surface.", ""]
     rows = []
     for row in report.get("levels", []):
-        error = 100.0 * (row["length_2d_mm"] - row["length_3d_mm"]) / row["length_3d_mm"]
         rows.append([row["name"], f"{row['z_mm']:.0f}", f"{row['length_3d_mm']:.1f}", f"{row['length_2d_mm']:.1f}",
-                     _signed(error), _signed(row["ease_mm"], 1),
+                     _signed(row["ease_mm"], 1), f"{row.get('ease_target_mm', 0.0):.0f}", _signed(level_error_pct(row)),
                      "**check**" if ("levels", row["name"]) in flagged else "ok"])
     if rows:
-        lines += _table(["Level", "z, mm", "Body, mm", "Pattern, mm", "Error, %", "Ease, mm", ""], rows) + [""]
+        lines += _table(["Level", "z, mm", "Body, mm", "Pattern, mm", "Ease, mm", "Ease meant, mm", "Error, %", ""],
+                        rows) + [""]
     rows = [[row["at"], " + ".join(row["pieces"]), f"{row['angle_deg']:.1f}",
              "**check**" if ("junctions", f"{row['at']} {'+'.join(row['pieces'])}") in flagged else "ok"]
             for row in report.get("junctions", [])]

@@ -25,8 +25,9 @@ meant there.
 ``levels``, ``junctions`` and ``grain`` (how the pattern fits, see
 :mod:`MTMWorkbench.pattern.fit`) may be empty: a level's lengths are the half body's, summed
 over the pieces of the half, and ``ease_mm`` is what the pattern adds to the whole girth
-there, ``2 (length_2d - length_3d)``, to be held to ``ease_target_mm``; a junction's angle is the one its two outlines make as
-sewn; a grain row is a seam's angle off the piece's grain line.
+there, ``2 (length_2d - length_3d)``, to be held to ``ease_target_mm``; a junction's angle
+is the one its two outlines make as sewn; a grain row is a seam's angle off the piece's
+grain line.
 
 Everything is stored in mm and mm^2; the Markdown tables show cm and cm^2 as the paper does
 (Yang & Zhang, Tables 1 and 2). Errors are always the 2-D pattern (or the 3-D mesh) against

@@ -85,8 +85,9 @@ def test_dxf_blocks_hold_the_pieces(run_all, scheme):
         net = [e for e in block if e.dxftype() == "POLYLINE" and e.dxf.layer == "14"]
         assert len(cut) == 1 and cut[0].is_closed and len(net) == 1
         net_area = shoelace([v.dxf.location for v in net[0].vertices])
-        # the net line is the flat mesh's boundary: its area is the pattern's
-        assert net_area == pytest.approx(piece["area_pattern_mm2"], rel=1e-6)
+        # the net line is the flat mesh's boundary, trued where seams end
+        assert net_area == pytest.approx(piece["area_net_mm2"], rel=1e-6)
+        assert net_area == pytest.approx(piece["area_pattern_mm2"], rel=0.03)
         assert shoelace([v.dxf.location for v in cut[0].vertices]) > net_area
 
 

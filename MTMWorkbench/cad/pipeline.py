@@ -27,6 +27,7 @@ from MTMWorkbench.defaults import EASE_MM, MESH_SIZE_MM, SCHEMES, SEAM_ALLOWANCE
 from MTMWorkbench.errors import MTMError
 from MTMWorkbench.pattern.layout import layout
 from MTMWorkbench.pattern.piece import pattern_piece
+from MTMWorkbench.pattern.truing import true_pattern
 
 ALL_SCHEMES = ("A", "B", "C")
 DEFAULT_SEAM_ALLOWANCE_MM = SEAM_ALLOWANCE_MM
@@ -281,8 +282,10 @@ def _run_scheme(job, stages):
     stages.start(f"{name}: pattern", f"scheme {name}: pattern pieces, seam allowance {seam_allowance:g} mm")
     flat_pieces = [_pattern_piece(piece_name, results[piece_name], scheme, model, body_name, seam_allowance)
                    for piece_name in pieces]
+    flat_pieces, truings = true_pattern(flat_pieces, scheme)
     pattern = layout(flat_pieces, gap=30.0, scheme=name, body=body_name)
-    report = scheme_report(scan, scheme, pieces, results, flat_pieces, body_levels(model.body), ease=job.ease)
+    report = scheme_report(scan, scheme, pieces, results, flat_pieces, body_levels(model.body), ease=job.ease,
+                           truings=truings)
     final = os.path.join(out, _folder_name(name))
     staging = tempfile.mkdtemp(prefix=f".{_folder_name(name)}-", dir=out)
     try:
@@ -397,18 +400,22 @@ def _landmark_names():
 
 # --- the report ------------------------------------------------------------------------------
 
-def scheme_report(scan, scheme, pieces, results, pattern_pieces=(), levels=None, ease=None):
+def scheme_report(scan, scheme, pieces, results, pattern_pieces=(), levels=None, ease=None, truings=()):
     """The ``report.json`` dict of one scheme (anything :func:`as_scheme` takes) from
     :func:`flatten_scheme`'s results; with the pattern pieces and the body's levels
     (name -> height, mm, see :func:`body_levels`) its fit tables too (levels, seam
     junctions, grain: :func:`MTMWorkbench.pattern.fit.fit_tables`), each level against
-    the body plus the ``ease`` the run added (name -> mm)."""
+    the body plus the ``ease`` the run added (name -> mm), and the ``truings``
+    (:func:`MTMWorkbench.pattern.truing.true_pattern`) that made them."""
+    from shapely.geometry import Polygon
+
     from MTMWorkbench.core.triangles import triangle_areas
     from MTMWorkbench.pattern.fit import fit_tables
     from MTMWorkbench.pattern.report import make_report
 
     scheme = as_scheme(scheme)
     piece_rows, curve_rows, seam_rows = [], [], []
+    nets = {p.name: p.net for p in pattern_pieces}
     for name, r in results.items():
         mesh, flat = r.mesh, r.flat
         # With ease the garment surface is the body's, grown as its mesh grew.
@@ -416,6 +423,7 @@ def scheme_report(scan, scheme, pieces, results, pattern_pieces=(), levels=None,
         piece_rows.append({"name": name, "area_surface_mm2": float(mesh.stats["face_area"] * grown),
                            "area_mesh_mm2": float(mesh.stats["area"] * grown), "area_pattern_mm2": float(flat.area_2d),
                            "area_body_mm2": float(mesh.stats["face_area"]),
+                           **({"area_net_mm2": float(Polygon(nets[name]).area)} if name in nets else {}),
                            "triangles": int(len(flat.triangles)), "strain_rms_pct": float(flat.rms_strain_pct),
                            "strain_max_pct": float(flat.max_strain_pct)})
         totals = {}
@@ -437,7 +445,7 @@ def scheme_report(scan, scheme, pieces, results, pattern_pieces=(), levels=None,
         fit = fit_tables(scheme, meshes, pattern_pieces, levels or {}, ease=level_ease(levels or {}, ease or {}))
     return make_report(os.path.basename(scan), scheme.name, piece_rows, curve_rows, seam_rows,
                        bounds=METHOD_BOUNDS_PCT.get(scheme.name), levels=fit[0], junctions=fit[1], grain=fit[2],
-                       ease=ease or {})
+                       ease=ease or {}, truing=[vars(t) for t in truings])
 
 
 def level_ease(levels, ease):

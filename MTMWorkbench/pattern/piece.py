@@ -185,7 +185,7 @@ def _grain_line(net_polygon, direction):
     return ends if (ends[1] - ends[0]) @ direction > 0 else ends[::-1]
 
 
-def _outward_normal(net, point, tolerance):
+def outward_normal(net, point, tolerance):
     """Outward unit normal (2,) of the counter-clockwise net line (n, 2) at a point on it.
 
     At a vertex (within ``tolerance``) it bisects the normals of the two sides there.
@@ -220,7 +220,7 @@ def _notch_specs(notch_points):
     return specs
 
 
-def _cut_line(where, net_polygon, seam_allowance, fold_points=None):
+def cut_line(where, net_polygon, seam_allowance, fold_points=None):
     """The net polygon offset outwards by the allowance, (m, 2), counter-clockwise.
 
     With ``fold_points`` (the fold stretch (k, 2) along the counter-clockwise net) there is
@@ -428,14 +428,14 @@ def pattern_piece(name, uv, triangles, boundary_paths, corners, vertices_3d=None
             point = np.array(on_net.interpolate(on_net.project(Point(point))).coords[0])
             if mark:
                 landmarks[mark] = point
-        notches.append(Notch(point.copy(), _outward_normal(net, point, 1e-9 * scale), mark))
+        notches.append(Notch(point.copy(), outward_normal(net, point, 1e-9 * scale), mark))
 
     fold = _fold_name(fold)
     if fold is not None and fold not in stretches:
         raise GeometryError(where, f"the fold {fold} is not a stretch of the piece "
                             f"({', '.join(names)})")
-    cut = _cut_line(where, net_polygon, float(seam_allowance),
-                    None if fold is None else stretches[fold])
+    cut = cut_line(where, net_polygon, float(seam_allowance),
+                   None if fold is None else stretches[fold])
     return PatternPiece(
         name=name, net=net, cut=cut,
         seam_allowance=float(seam_allowance), stretches=stretches, internal_lines=lines,

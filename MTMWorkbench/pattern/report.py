@@ -183,6 +183,14 @@ def _validated(report, where):
         row["ease_target_mm"] = _number(entry.get("ease_target_mm", 0.0), where,
                                         f"levels {row['name']!r}.ease_target_mm")
     out["ease"] = {str(name): _number(mm, where, f"ease.{name}") for name, mm in (report.get("ease") or {}).items()}
+    out["truing"] = []
+    for i, entry in enumerate(_list(report.get("truing", []), where, "truing")):
+        row = _entry(entry, where, "truing", i, ("piece", "at", "line"), ())
+        for key in ("turned_deg", "length_change_mm"):
+            row[key] = _signed_number(entry.get(key), where, f"truing[{i}].{key}")
+        if row["piece"] not in piece_names:
+            raise MTMError(where, f"truing row {i} names {row['piece']!r}, not a piece of the report")
+        out["truing"].append(row)
     _unique([row["name"] for row in out["levels"]], where, "level")
     out["junctions"] = []
     for i, entry in enumerate(_list(report.get("junctions", []), where, "junctions")):
@@ -207,7 +215,8 @@ def _signed_number(value, where, label):
     return float(value)
 
 
-def make_report(scan, scheme, pieces, curves, seams, bounds=None, levels=(), junctions=(), grain=(), ease=None):
+def make_report(scan, scheme, pieces, curves, seams, bounds=None, levels=(), junctions=(), grain=(), ease=None,
+                truing=()):
     """Build and validate the report of one scheme.
 
     Parameters
@@ -237,6 +246,9 @@ def make_report(scan, scheme, pieces, curves, seams, bounds=None, levels=(), jun
         and seam ``piece``, ``seam``, ``angle_deg`` (and optionally its ``class``).
     ease : dict name -> mm, optional
         The wearing ease the pattern was made with (:mod:`MTMWorkbench.core.ease`).
+    truing : sequence of dict, optional
+        Per free line turned where a seam ends (:mod:`MTMWorkbench.pattern.truing`):
+        ``piece``, ``at``, ``line``, ``turned_deg``, ``length_change_mm``.
 
     Returns
     -------
@@ -252,7 +264,7 @@ def make_report(scan, scheme, pieces, curves, seams, bounds=None, levels=(), jun
     """
     report = {"scan": scan, "scheme": scheme, "pieces": list(pieces), "curves": list(curves),
               "seams": list(seams), "bounds": bounds, "levels": list(levels), "junctions": list(junctions),
-              "grain": list(grain), "ease": dict(ease or {}), "units": "mm",
+              "grain": list(grain), "ease": dict(ease or {}), "truing": list(truing), "units": "mm",
               "created_by": f"MTM Workbench {__version__}"}
     return _validated(report, "report")
 
@@ -470,6 +482,12 @@ def _fit_markdown(report):
             for row in report.get("junctions", [])]
     if rows:
         lines += _table(["Seam end", "Pieces", "Angle as sewn, deg", ""], rows, 2) + [""]
+    rows = [[row["piece"], row["at"], row["line"], _signed(row["turned_deg"], 1), _signed(row["length_change_mm"], 1)]
+            for row in report.get("truing", [])]
+    if rows:
+        lines += ["Trued: at each seam end the free line (neck, armhole, waist) was turned about the corner "
+                  "and blended back; seams keep their lengths. Angles above are after truing.", ""]
+        lines += _table(["Piece", "At", "Line", "Turned, deg", "Length change, mm"], rows, 3) + [""]
     rows = [[row["piece"], row["seam"], row.get("class", ""), f"{row['angle_deg']:.1f}",
              "**check**" if ("grain", f"{row['piece']} {row['seam']}") in flagged else "ok"]
             for row in report.get("grain", [])]

@@ -1,0 +1,198 @@
+"""Trued seams: where two pieces are sewn, the lines that cross the seam run on smoothly.
+
+A pattern maker trues a pattern by laying the pieces together along each seam and blending
+the neckline, armhole, waist or hem across it, so that the sewn line has no point or dip
+at the seam: front and back meet at 180 degrees, and a piece cut on the fold meets its
+mirror image at 180 (it is square to the fold).
+
+:func:`true_pattern` does that on the flattened pieces. At every seam end (and fold end)
+it takes the pieces' inside angles there (:func:`MTMWorkbench.pattern.fit.outline_angle`),
+shares what is missing to 180 degrees between the pieces whose line there is free (not a
+seam or a fold itself), and turns the start of each free line about the corner by its
+share: rigidly for :data:`HOLD_MM`, then blending back to the line as flattened by
+:data:`BLEND_MM` along it (a smoothstep). Seams and folds are never touched, so every seam
+keeps its length exactly; a corner whose two lines are both seams is left as it is.
+
+Pure numpy and shapely (for the cut line, through :func:`MTMWorkbench.pattern.piece.cut_line`).
+"""
+
+from dataclasses import dataclass, replace
+
+import numpy as np
+from shapely.geometry import Point, Polygon
+
+from MTMWorkbench.pattern.fit import outline_angle
+from MTMWorkbench.pattern.piece import NOTCH_TOLERANCE, cut_line, outward_normal
+from MTMWorkbench.pattern.types import Notch
+
+#: The free line turns rigidly about the corner this far along it, mm (past the reach the
+#: junction's angle is read over).
+HOLD_MM = 10.0
+#: ... and is back on its flattened course this far along it, mm (at most half the line).
+BLEND_MM = 40.0
+#: A piece's share larger than this is not trued: the line would fold over, degrees.
+MAX_TURN_DEG = 80.0
+
+
+@dataclass
+class Truing:
+    """One free line turned at one corner."""
+
+    piece: str
+    at: str
+    line: str
+    turned_deg: float
+    length_change_mm: float
+
+
+def _stretch_from(piece, name, corner):
+    """The stretch ``name`` of a piece as points running from ``corner`` outwards, and
+    whether that is the net's own (counter-clockwise) direction."""
+    points = np.asarray(piece.stretches[name], dtype=float)
+    at = piece.landmarks[corner]
+    if np.linalg.norm(points[0] - at) <= np.linalg.norm(points[-1] - at):
+        return points, True
+    return points[::-1], False
+
+
+def _blend_weights(points):
+    """1 for the first HOLD_MM, a smoothstep down to 0 at the blend's end, 0 beyond."""
+    s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(points, axis=0), axis=1))])
+    blend = min(BLEND_MM, 0.5 * s[-1])
+    hold = min(HOLD_MM, 0.25 * blend)
+    t = np.clip((s - hold) / max(blend - hold, 1e-9), 0.0, 1.0)
+    return 1.0 - t * t * (3.0 - 2.0 * t)
+
+
+def turned(points, turn_deg):
+    """A line (k, 2) from its first point, turned about that point by ``turn_deg``
+    (counter-clockwise positive) at its start and blended back to itself along it."""
+    points = np.asarray(points, dtype=float)
+    angle = np.radians(turn_deg) * _blend_weights(points)
+    c, s = np.cos(angle), np.sin(angle)
+    d = points - points[0]
+    return points[0] + np.c_[c * d[:, 0] - s * d[:, 1], s * d[:, 0] + c * d[:, 1]]
+
+
+def _free_line(piece, corner, fixed):
+    """The one stretch at ``corner`` that is not in ``fixed`` (seams, folds), or None."""
+    at = piece.landmarks.get(corner)
+    if at is None:
+        return None
+    touching = [name for name, pts in piece.stretches.items()
+                if min(np.linalg.norm(pts[0] - at), np.linalg.norm(pts[-1] - at)) < 1e-6]
+    free = [name for name in touching if name not in fixed]
+    return free[0] if len(touching) == 2 and len(free) == 1 else None
+
+
+def _rebuilt(piece, changed):
+    """The piece with some stretches replaced (name -> new points in the stretch's own
+    order): net, cut line, landmarks and notches on them follow."""
+    net = np.array(piece.net, dtype=float)
+    index = {tuple(p): i for i, p in enumerate(net)}
+    moved = {}
+    for name, points in changed.items():
+        for old, new in zip(piece.stretches[name], points):
+            i = index[tuple(old)]
+            moved[tuple(old)] = new
+            net[i] = new
+    stretches = {name: np.asarray(changed.get(name, pts), dtype=float) for name, pts in piece.stretches.items()}
+    polygon = Polygon(net)
+    if not polygon.is_valid or not polygon.area > 0:
+        return None
+    landmarks = {k: np.asarray(moved.get(tuple(v), v), dtype=float) for k, v in piece.landmarks.items()}
+    notches = []
+    scale = float(np.ptp(net, axis=0).max())
+    for notch in piece.notches:
+        point = np.asarray(moved.get(tuple(notch.point), notch.point), dtype=float)
+        if polygon.exterior.distance(Point(point)) > NOTCH_TOLERANCE:
+            point = np.array(polygon.exterior.interpolate(polygon.exterior.project(Point(point))).coords[0])
+        notches.append(Notch(point, outward_normal(net, point, 1e-9 * scale), notch.name))
+    fold = stretches[piece.fold] if piece.fold else None
+    cut = cut_line(f"piece {piece.name}", polygon, piece.seam_allowance, fold)
+    return replace(piece, net=net, cut=cut, stretches=stretches, landmarks=landmarks, notches=notches)
+
+
+#: Passes of truing: a blend shorter than the angle's reach leaves a little of the turn
+#: to the next pass.
+PASSES = 3
+#: A junction within this of 180 degrees is left as it is, degrees.
+TRUE_WITHIN_DEG = 0.5
+
+
+def true_pattern(pieces, scheme):
+    """The pattern pieces with every seam end trued (see the module docstring).
+
+    Parameters
+    ----------
+    pieces : sequence of PatternPiece
+        A scheme's pieces, each in its own frame (before layout).
+    scheme : MTMWorkbench.core.schemes.Scheme
+
+    Returns
+    -------
+    pieces : list of PatternPiece
+        In the same order.
+    truings : list of Truing
+        Per piece and corner: the free line turned, by how much in all, and how its length
+        changed.
+    """
+    fixed = {p.name: set() for p in pieces}
+    ends = []
+    for seam in scheme.seams:
+        for side in seam.sides:
+            fixed[side.piece].update(side.stretches)
+        ends += [(end, [seam.a, seam.b]) for end in (seam.start, seam.end)]
+    for fold in scheme.folds:
+        fixed[fold.piece].add(fold.stretch.name)
+        ends += [(end, [fold.piece]) for end in (fold.stretch.start, fold.stretch.end)]
+    pieces = list(pieces)
+    done = {}  # (piece, corner) -> Truing
+    for _ in range(PASSES):
+        turns = _turns(pieces, ends, fixed)
+        if not turns:
+            break
+        for k, piece in enumerate(pieces):
+            for (name, corner), (line, share) in turns.items():
+                if name != piece.name:
+                    continue
+                points, forward = _stretch_from(pieces[k], line, corner)
+                # The inside angle opens when the line leaving the corner along the net
+                # turns clockwise, or the line arriving at it turns counter-clockwise.
+                new = turned(points, -share if forward else share)
+                trued = _rebuilt(pieces[k], {line: new if forward else new[::-1]})
+                if trued is None:
+                    continue
+                change = _length(new) - _length(points)
+                before = done.get((name, corner), Truing(name, corner, line, 0.0, 0.0))
+                done[(name, corner)] = Truing(name, corner, line, before.turned_deg + float(share),
+                                              before.length_change_mm + change)
+                pieces[k] = trued
+    return pieces, list(done.values())
+
+
+def _length(points):
+    return float(np.linalg.norm(np.diff(points, axis=0), axis=1).sum())
+
+
+def _turns(pieces, ends, fixed):
+    """(piece, corner) -> (free line, degrees to open its inside angle by) for every seam or
+    fold end that is off 180 degrees and has a free line."""
+    by_name = {p.name: p for p in pieces}
+    turns = {}
+    for corner, names in ends:
+        if any(corner not in by_name[n].landmarks for n in names):
+            continue
+        angles = [outline_angle(by_name[n].net, by_name[n].landmarks[corner]) for n in names]
+        sewn = 2.0 * angles[0] if len(names) == 1 else sum(angles)
+        if abs(sewn - 180.0) <= TRUE_WITHIN_DEG:
+            continue
+        free = [(n, _free_line(by_name[n], corner, fixed[n])) for n in names]
+        free = [(n, line) for n, line in free if line is not None]
+        if not free:
+            continue
+        share = (180.0 - sewn) / (2.0 if len(names) == 1 else len(free))
+        for n, line in free:
+            if (n, corner) not in turns and abs(share) <= MAX_TURN_DEG:
+                turns[(n, corner)] = (line, share)
+    return turns

@@ -35,3 +35,29 @@ def test_meshes_and_flat_pieces_of_pattern_pieces_follow_the_scheme():
         assert front.Flips == 0 and abs(front.AreaErrorPercent) <= 0.0101
         # the back of scheme A is on the fold too; nothing else is
         assert [f.StraightLines for f in flats] == [["FNP-FWP"], ["BNP-BWP"]]
+
+
+def test_the_pattern_pieces_ease_goes_into_their_flat_pieces_and_changing_it_reflattens():
+    from MTMWorkbench.cad.flat_piece import make_flat_pieces
+    from MTMWorkbench.cad.pattern_pieces import EASE_PROPERTIES, ease_of, make_pattern_pieces, set_ease
+    from MTMWorkbench.cad.piece_mesh import make_piece_meshes
+    from MTMWorkbench.defaults import EASE_MM
+
+    with torso_document("Ease") as (doc, landmarks):
+        parent, children = make_pattern_pieces(doc, landmarks, "B")
+        assert ease_of(parent) == EASE_MM and set(EASE_PROPERTIES.values()) <= set(parent.PropertiesList)
+        meshes = make_piece_meshes(doc, children)
+        flats = make_flat_pieces(doc, meshes)
+        body = [m.MeshArea.Value for m in meshes]
+        eased = [f.Area3D.Value for f in flats]
+        # every piece stands off the body: its garment surface is larger (5 % in the middle, 11-13 % at the
+        # side, where the body turns most and the underarm is lowered)
+        assert all(1.02 < e / b < 1.2 for e, b in zip(eased, body)), (eased, body)
+        assert all(abs(f.AreaErrorPercent) <= 0.0101 and f.Flips == 0 for f in flats)
+        set_ease(parent, {})
+        assert all("Touched" in f.State for f in flats) and "Touched" not in parent.State
+        doc.recompute()
+        assert [f.Area3D.Value for f in flats] == pytest.approx(body, rel=1e-6)  # FreeCAD meshes are float32
+        parent.EaseWaist = 40.0
+        doc.recompute()
+        assert all(f.Area3D.Value > b for f, b in zip(flats, body))

@@ -82,6 +82,31 @@ def structure_paths(obj, names):
     return [lines[n] for n in names if len(lines[n]) > 1]
 
 
+def garment_of(source, vertices):
+    """``vertices`` moved out by the wearing ease of the Pattern pieces that ``source`` (a
+    Piece mesh of one of its pieces) was meshed from; as they are for any other mesh."""
+    link = getattr(source, "Source", None)
+    torso_piece = link[0] if isinstance(link, tuple) and link else None
+    parent = getattr(torso_piece, "Pieces", None)
+    if parent is None or getattr(parent, "Landmarks", None) is None:
+        return vertices
+    from MTMWorkbench.cad.pattern_pieces import ease_of
+
+    ease = ease_of(parent)
+    if not any(ease.values()):
+        return vertices
+    from MTMWorkbench.cad.flat_scheme import garment_vertices
+    from MTMWorkbench.cad.landmark_objects import landmark_points
+    from MTMWorkbench.cad.scan_points import body_of
+    from MTMWorkbench.cad.torso_sections import stack_of
+    from MTMWorkbench.core.measurements import measure
+
+    landmarks = parent.Landmarks
+    sections = landmarks.Surface.Sections
+    return garment_vertices(vertices, ease, stack_of(sections), measure(body_of(sections.Scan)),
+                            landmark_points(landmarks))
+
+
 def vertex_strain(piece, n):
     """Signed strain of every vertex: the length-weighted mean over its edges, shape (n,)."""
     weight = np.bincount(piece.edges.ravel(), np.repeat(piece.rest_lengths, 2), minlength=n)
@@ -173,6 +198,7 @@ class FlatPiece(StatelessProxy):
             if source is None:
                 raise GeometryError("Source", "no mesh object linked")
             vertices, triangles = mesh_arrays(source)
+            vertices = garment_of(source, vertices)
             grain = np.array(tuple(obj.GrainDirection), dtype=np.float64)
             if not np.linalg.norm(grain) > 0:
                 raise GeometryError(obj.Label, "GrainDirection must not be the zero vector")

@@ -81,20 +81,21 @@ class FlattenedPiece:
             self.garment_vertices = self.mesh.vertices
 
 
-def ease_levels(model):
+def ease_levels(measurements, landmarks):
     """The levels the wearing ease is given at (hip, waist, bust, armpit, neck), mm."""
-    m = model.measurements
+    m = measurements
     return {"hip": m.hip_height, "waist": m.waist_height, "bust": m.bust_height, "armpit": m.armpit_height,
-            "neck": float(model.landmarks["SNP"][2])}
+            "neck": float(landmarks["SNP"][2])}
 
 
-def garment_vertices(model, vertices, ease):
-    """A mesh's vertices moved out onto the eased garment surface (``ease``: name -> mm)."""
+def garment_vertices(vertices, ease, stack, measurements, landmarks):
+    """A mesh's vertices moved out onto the eased garment surface (``ease``: name -> mm),
+    given the torso's section stack, measurements and landmarks (a TorsoModel's)."""
     if not ease or not any(ease.values()):
         return vertices
     full = {name: float(ease.get(name, 0.0)) for name in EASE_NAMES}
-    return vertices + ease_displacement(vertices, model.stack.heights, model.stack.points, ease_levels(model),
-                                        model.landmarks, full)
+    return vertices + ease_displacement(vertices, stack.heights, stack.points, ease_levels(measurements, landmarks),
+                                        landmarks, full)
 
 
 def flatten_scheme(model, scheme, h=MESH_SIZE_MM, structure_stiffness=STRUCTURE_STIFFNESS, pieces=None, ease=None):
@@ -114,7 +115,7 @@ def flatten_scheme(model, scheme, h=MESH_SIZE_MM, structure_stiffness=STRUCTURE_
     for name, mesh in meshes.items():
         paths = [np.asarray(nodes) for nodes in mesh.boundary_nodes.values()]
         straight = _fold_path(name, pieces[name]["spec"].fold, mesh.boundary_nodes)
-        garment = garment_vertices(model, mesh.vertices, ease)
+        garment = garment_vertices(mesh.vertices, ease, model.stack, model.measurements, model.landmarks)
         flat = flatten(garment, mesh.triangles, structure_edges=paths, structure_stiffness=structure_stiffness,
                        straight_paths=straight)
         lines = {}

@@ -12,8 +12,13 @@ from MTMWorkbench.cad.pieces import build_pieces, seam_lengths, surface_area
 from MTMWorkbench.cad.proxies import StatelessProxy, property_adder
 from MTMWorkbench.cad.torso_model import document_torso_model
 from MTMWorkbench.cad.view_providers import attach_icon
+from MTMWorkbench.core.ease import EASE_NAMES
 from MTMWorkbench.core.schemes import LINES_FILE, load_scheme
+from MTMWorkbench.defaults import EASE_MM
 from MTMWorkbench.errors import MTMError
+
+#: Ease name -> the Pattern pieces property holding it (mm, group "Ease").
+EASE_PROPERTIES = {name: "Ease" + "".join(part.title() for part in name.split("_")) for name in EASE_NAMES}
 
 #: Piece colours, cycled (pattern makers' pastel card).
 PALETTE = [(0.95, 0.62, 0.55), (0.55, 0.75, 0.95), (0.6, 0.88, 0.6), (0.98, 0.85, 0.45),
@@ -31,7 +36,7 @@ class PatternPieces(StatelessProxy):
     """Proxy of the Part::FeaturePython "Pattern pieces"."""
 
     @staticmethod
-    def setup_properties(obj):
+    def setup_properties(obj, ease=None):
         add = property_adder(obj)
         add("App::PropertyLink", "Landmarks", "Scheme", "Landmarks object of the torso")
         add("App::PropertyString", "Scheme", "Scheme", "Cutting scheme: A, B, C or a scheme file (.json)", "A")
@@ -42,12 +47,28 @@ class PatternPieces(StatelessProxy):
         add("App::PropertyStringList", "PieceNames", "Result", "Piece names, in the scheme's order", read_only=True)
         add("App::PropertyFloatList", "PieceAreas", "Result", "Piece surface areas (mm^2)", read_only=True)
         add("App::PropertyString", "SeamsJson", "Result", "Seam lengths on both sides (JSON)", read_only=True)
+        ease = EASE_MM if ease is None else ease
+        for name, prop in EASE_PROPERTIES.items():
+            add("App::PropertyLength", prop, "Ease",
+                f"Wearing ease added to the whole body's {name.replace('_', ' ')} before flattening (mm; "
+                "docs/ease.md)", float(ease.get(name, 0.0)))
+            obj.setPropertyStatus(prop, "Output")  # the pieces do not change: only their flattenings
+
+    def onDocumentRestored(self, obj):
+        # A document saved before ease existed was flattened without: it keeps none.
+        self.setup_properties(obj, ease={})
 
     def onChanged(self, obj, prop):
         # Another scheme has other pieces: one child per piece of the new scheme (children
         # of pieces both schemes have are kept, so links to them survive).
         if prop == "Scheme" and "Restoring" not in obj.State and _group(obj) is not None:
             _sync_children(obj, list(scheme_of(obj).piece_names))
+        if prop in EASE_PROPERTIES.values() and "Restoring" not in obj.State:
+            from MTMWorkbench.cad.flat_piece import FlatPiece
+
+            for dependent in obj.InListRecursive:  # their flattenings, not the pieces, change
+                if isinstance(getattr(dependent, "Proxy", None), FlatPiece):
+                    dependent.touch()
 
     def execute(self, obj):
         if obj.Landmarks is None:
@@ -92,6 +113,17 @@ class TorsoPiece(StatelessProxy):
 
 #: Documents saved before the rename store their piece proxies under this name.
 PatternPiece = TorsoPiece
+
+
+def ease_of(parent):
+    """The wearing ease a Pattern pieces object holds: name -> mm."""
+    return {name: float(getattr(parent, prop, 0.0)) for name, prop in EASE_PROPERTIES.items()}
+
+
+def set_ease(parent, ease):
+    """Set a Pattern pieces object's ease (name -> mm; names left out get 0)."""
+    for name, prop in EASE_PROPERTIES.items():
+        setattr(parent, prop, float(ease.get(name, 0.0)))
 
 
 def _group(parent):

@@ -292,7 +292,7 @@ def _run_scheme(job, stages):
         stages.start(f"{name}: files", f"scheme {name}: DXF, SVG, PDF, STEP, strain maps, report")
         files = _write_files(staging, pattern, report, results, pieces, surface_obj, diagnosis)
         stages.start(f"{name}: model", f"scheme {name}: the FreeCAD model (sketches, report sheet)")
-        files.append(_save_model(doc, staging, landmarks_obj, scheme, pieces, results, pattern, report))
+        files.append(_save_model(doc, staging, landmarks_obj, scheme, pieces, results, pattern, report, job.ease))
         _replace_folder(staging, final)
     except BaseException:
         shutil.rmtree(staging, ignore_errors=True)
@@ -503,10 +503,10 @@ def _write_files(folder, pattern, report, results, pieces, surface_obj, diagnosi
     return [path(f) for f in FILES if f != "model.FCStd"] + strain
 
 
-def _save_model(doc, folder, landmarks_obj, scheme, pieces, results, pattern, report):
+def _save_model(doc, folder, landmarks_obj, scheme, pieces, results, pattern, report, ease):
     """Add the scheme's objects (holding the results already computed), save a copy, take them out."""
     from MTMWorkbench.cad.flat_piece import FlatPiece, make_flat_piece
-    from MTMWorkbench.cad.pattern_pieces import make_pattern_pieces
+    from MTMWorkbench.cad.pattern_pieces import make_pattern_pieces, set_ease
     from MTMWorkbench.cad.pattern_sketch import make_pattern_sketches
     from MTMWorkbench.cad.piece_mesh import PieceMesh, make_piece_mesh
     from MTMWorkbench.cad.report_sheet import make_report_sheet
@@ -514,7 +514,9 @@ def _save_model(doc, folder, landmarks_obj, scheme, pieces, results, pattern, re
     before = {o.Name for o in doc.Objects}
     try:
         areas = [results[name].mesh.stats["face_area"] for name in pieces]
-        _parent, children = make_pattern_pieces(doc, landmarks_obj, scheme.source, pieces=pieces, areas=areas)
+        parent, children = make_pattern_pieces(doc, landmarks_obj, scheme.source, pieces=pieces, areas=areas)
+        set_ease(parent, ease)  # a recompute of the model's Flat pieces keeps the run's ease
+        parent.purgeTouched()
         flats = {}
         for child in children:
             r = results[child.PieceName]

@@ -1,0 +1,147 @@
+"""Slits: a dart's cut from a piece's edge to its apex, made part of the piece's boundary.
+
+A dart is a slit the flattening may open: its two sides are two boundary paths of the mesh
+with the same 3D points, free to part in the plane. :func:`slit_boundary` inserts one into
+a discretised :class:`~MTMWorkbench.core.meshing.boundary.Boundary` before the advancing
+front meshes it: the outer loop runs from the mouth (a node of an edge) along the dart to
+the apex and back along its other side to a twin of the mouth, and goes on along the edge.
+The two sides lie :data:`SLIT_GAP` apart in the parameter plane (nodes must not coincide
+for the mesher), a gap of about a micrometre on the body.
+
+The slit runs in the plane through the mouth and the apex that holds the surface's normal
+(a normal section, as the feature lines are), found point by point from a straight line
+in (u, v) by Newton steps across it.
+
+Pure numpy; mm.
+"""
+
+from dataclasses import replace
+
+import numpy as np
+
+from MTMWorkbench.errors import GeometryError
+
+#: The slit's two sides lie this far apart in (u, v), relative to the boundary's extent.
+SLIT_GAP = 1e-7
+#: Newton steps putting each slit node on the dart's plane.
+NEWTON_STEPS = 8
+
+
+def mouth_node(boundary, edge_name, point):
+    """The node of edge ``edge_name`` (not one of its ends) nearest the 3D ``point``."""
+    nodes = boundary.edge_nodes.get(edge_name)
+    if nodes is None or len(nodes) < 3:
+        raise GeometryError(edge_name, "the dart's edge is missing or has no inner node to start from")
+    inner = np.asarray(nodes[1:-1])
+    return int(inner[np.argmin(np.linalg.norm(boundary.xyz[inner] - np.asarray(point, float), axis=1))])
+
+
+def project_uv(surface, point, uv_start, steps=20):
+    """(u, v) of the surface point nearest ``point``, by Gauss-Newton from ``uv_start``."""
+    uv = np.asarray(uv_start, dtype=float).copy()
+    point = np.asarray(point, dtype=float)
+    for _ in range(steps):
+        xyz, du, dv = surface.evaluate(uv[None])
+        jacobian = np.column_stack([du[0], dv[0]])
+        step, *_ = np.linalg.lstsq(jacobian, point - xyz[0], rcond=None)
+        uv += step
+        if np.linalg.norm(jacobian @ step) < 1e-9:
+            break
+    return uv
+
+
+def slit_path(surface, mouth_uv, apex_uv, spacing):
+    """The slit's nodes from the mouth to the apex in (u, v), shape (k + 1, 2), on the
+    plane through both that holds the surface normal at its middle."""
+    mouth_uv, apex_uv = np.asarray(mouth_uv, float), np.asarray(apex_uv, float)
+    ends, du, dv = surface.evaluate(np.vstack([mouth_uv, apex_uv, 0.5 * (mouth_uv + apex_uv)]))
+    chord = ends[1] - ends[0]
+    length = float(np.linalg.norm(chord))
+    if not length > 0:
+        raise GeometryError("dart", "its mouth and apex are the same point")
+    normal = np.cross(du[2], dv[2])
+    plane = np.cross(chord, normal)
+    plane /= np.linalg.norm(plane)
+    k = max(2, int(np.ceil(length / spacing)))
+    t = np.linspace(0.0, 1.0, k + 1)
+    uv = mouth_uv + t[:, None] * (apex_uv - mouth_uv)
+    across = np.array([-(apex_uv - mouth_uv)[1], (apex_uv - mouth_uv)[0]])
+    inner = uv[1:-1]
+    for _ in range(NEWTON_STEPS):  # slide each inner node across the line onto the plane
+        xyz, du, dv = surface.evaluate(inner)
+        off = (xyz - ends[0]) @ plane
+        slope = (du * across[0] + dv * across[1]) @ plane
+        inner = inner - (off / np.where(np.abs(slope) > 1e-12, slope, 1e-12))[:, None] * across
+    uv[1:-1] = inner
+    return uv
+
+
+def slit_boundary(boundary, surface, edge_name, mouth, apex_uv, spacing, name):
+    """The boundary with a slit from node ``mouth`` of edge ``edge_name`` to ``apex_uv``.
+
+    Parameters
+    ----------
+    boundary : Boundary
+        Discretised; ``mouth`` must be an inner node of ``edge_name`` on the outer loop.
+    surface : Surface
+    edge_name : str
+    mouth : int
+        Node index (see :func:`mouth_node`).
+    apex_uv : array_like, shape (2,)
+        The slit's end inside the piece.
+    spacing : float
+        Target node spacing along the slit, mm.
+    name : str
+        The dart's name: its sides become edges ``name + ":a"`` (mouth to apex) and
+        ``name + ":b"`` (apex to the mouth's twin); ``edge_name`` becomes ``edge_name + ":1"``
+        (its start to the mouth) and ``edge_name + ":2"`` (the twin to its end), each in
+        the edge's own direction.
+
+    Returns
+    -------
+    Boundary
+    """
+    edge = np.asarray(boundary.edge_nodes[edge_name])
+    at = np.flatnonzero(edge == mouth)
+    if len(at) != 1 or at[0] in (0, len(edge) - 1):
+        raise GeometryError(edge_name, f"dart {name}: its mouth is not an inner node of the edge")
+    outer = list(boundary.loops[0])
+    if mouth not in outer:
+        raise GeometryError(edge_name, f"dart {name}: only the outer loop can hold a dart")
+    position = outer.index(mouth)
+    next_node = outer[(position + 1) % len(outer)]
+    path = slit_path(surface, boundary.uv[mouth], apex_uv, spacing)
+    extent = float(np.ptp(boundary.uv, axis=0).max())
+    gap = SLIT_GAP * extent
+    # The piece lies left of the loop: side a (out to the apex) has the piece on its left,
+    # side b (back) on its right, so side b lies a gap to the right of side a.
+    tangent = np.gradient(path, axis=0)
+    right = np.column_stack([tangent[:, 1], -tangent[:, 0]])
+    right /= np.linalg.norm(right, axis=1, keepdims=True)
+    side_a = path[1:]
+    side_b = path[1:-1][::-1] + gap * right[1:-1][::-1]
+    along_edge = boundary.uv[next_node] - boundary.uv[mouth]
+    twin = boundary.uv[mouth] + gap * along_edge / np.linalg.norm(along_edge)
+    new_uv = np.vstack([side_a, side_b, twin[None]])
+    new_xyz = surface.evaluate(new_uv)[0]
+    n = len(boundary.uv)
+    ids_a = n + np.arange(len(side_a))
+    ids_b = n + len(side_a) + np.arange(len(side_b))
+    twin_id = n + len(side_a) + len(side_b)
+    apex_id = int(ids_a[-1])
+    loop = np.array(outer[:position + 1] + ids_a.tolist() + ids_b.tolist() + [twin_id] + outer[position + 1:],
+                    dtype=np.int64)
+    edge_nodes = dict(boundary.edge_nodes)
+    del edge_nodes[edge_name]
+    forward = edge[at[0] + 1] == next_node  # does the loop run the edge in its own direction?
+    first, second = edge[:at[0] + 1], edge[at[0]:].copy()
+    if forward:
+        second[0] = twin_id
+    else:  # the loop meets the edge's end first: the twin starts the edge's first part
+        first = first.copy()
+        first[-1] = twin_id
+    edge_nodes[edge_name + ":1"], edge_nodes[edge_name + ":2"] = first, second
+    edge_nodes[name + ":a"] = np.concatenate([[mouth], ids_a])
+    edge_nodes[name + ":b"] = np.concatenate([[apex_id], ids_b, [twin_id]])
+    return replace(boundary, uv=np.vstack([boundary.uv, new_uv]), xyz=np.vstack([boundary.xyz, new_xyz]),
+                   loops=[loop] + list(boundary.loops[1:]), edge_nodes=edge_nodes)

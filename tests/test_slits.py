@@ -1,0 +1,97 @@
+"""Dart slits in a piece's boundary (core/meshing/slits.py), flattened: exact on a cone.
+
+A cone minus a ray from its apex is isometric to a plane sector: the slit must open by
+exactly the cone's angle deficit, 360 (1 - 1 / sqrt(1 + k^2)) degrees for z = -k r, with
+both legs as long as the slit is on the body. On a plane it must not open at all.
+"""
+
+import numpy as np
+import pytest
+
+from MTMWorkbench.core.flattening import flatten
+from MTMWorkbench.core.meshing.advancing_front import mesh_boundary
+from MTMWorkbench.core.meshing.boundary import TrimEdge, discretise_boundary
+from MTMWorkbench.core.meshing.slits import mouth_node, project_uv, slit_boundary
+from MTMWorkbench.core.meshing.surfaces import CallableSurface
+from MTMWorkbench.errors import GeometryError
+
+R = 100.0
+
+
+def cone(k, eps=1e-3):
+    """z = -k sqrt(x^2 + y^2) over (x, y), its tip rounded by ``eps`` mm."""
+    def point(u, v):
+        return np.c_[u, v, -k * np.sqrt(u * u + v * v + eps * eps)]
+
+    def derivatives(u, v):
+        r = np.sqrt(u * u + v * v + eps * eps)
+        one, zero = np.ones_like(u), np.zeros_like(u)
+        return np.c_[one, zero, -k * u / r], np.c_[zero, one, -k * v / r]
+
+    return CallableSurface(point, derivatives)
+
+
+def square_boundary(surface, h=5.0):
+    corners = [(-R, -R), (R, -R), (R, R), (-R, R)]
+    edges = [TrimEdge(name, np.array([corners[i], corners[(i + 1) % 4]]))
+             for i, name in enumerate(["bottom", "right", "top", "left"])]
+    return discretise_boundary(surface, [edges], h=h)
+
+
+def flattened_dart(k, mouth=(R, 0.0)):
+    surface = cone(k)
+    boundary = square_boundary(surface)
+    at = mouth_node(boundary, "right", surface.evaluate(np.array([mouth]))[0][0])
+    slit = slit_boundary(boundary, surface, "right", at, project_uv(surface, [0.0, 0.0, 0.0], [1.0, 1.0]), 5.0,
+                         "dart")
+    mesh = mesh_boundary(surface, slit, h=5.0)
+    legs = [np.asarray(slit.edge_nodes["dart:a"]), np.asarray(slit.edge_nodes["dart:b"])]
+    flat = flatten(mesh.vertices, mesh.triangles, structure_edges=legs, structure_stiffness=1e4)
+    return slit, mesh, flat, legs
+
+
+def opening_deg(uv, legs):
+    apex, mouth, twin = legs[0][-1], legs[0][0], legs[1][-1]
+    a, b = uv[mouth] - uv[apex], uv[twin] - uv[apex]
+    return float(np.degrees(np.arccos(a @ b / (np.linalg.norm(a) * np.linalg.norm(b))))), a, b
+
+
+@pytest.mark.parametrize("k", [0.3, 0.5, 0.8])
+def test_a_dart_on_a_cone_opens_by_exactly_its_angle_deficit(k):
+    slit, mesh, flat, legs = flattened_dart(k)
+    opening, a, b = opening_deg(flat.uv, legs)
+    # within 0.3 % (0.1 degree at k = 0.8): the mesh is 5 mm round a tip the surface rounds by 1 um
+    assert opening == pytest.approx(360.0 * (1.0 - 1.0 / np.sqrt(1.0 + k * k)), rel=3e-3)
+    on_body = np.linalg.norm(mesh.vertices[legs[0][0]] - mesh.vertices[legs[0][-1]])
+    assert np.linalg.norm(a) == pytest.approx(on_body, abs=0.01) and np.linalg.norm(b) == pytest.approx(
+        on_body, abs=0.01)
+    assert flat.flips == 0 and flat.rms_strain_pct < 0.1 and abs(flat.area_error_pct) <= 0.0101
+    # the two sides are one cut on the body: the same points, a micrometre apart
+    side_a, side_b = mesh.vertices[legs[0]], mesh.vertices[legs[1][::-1]]
+    assert np.abs(side_a - side_b).max() < 1e-3
+    assert mesh.stats["n_inverted"] == 0 and mesh.stats["min_angle"] > 20.0
+
+
+def test_a_dart_on_a_plane_stays_shut():
+    _, _, flat, legs = flattened_dart(0.0)
+    assert opening_deg(flat.uv, legs)[0] < 0.05
+
+
+def test_the_edge_is_split_at_the_mouth_and_its_twin():
+    slit, _, _, legs = flattened_dart(0.5)
+    first, second = slit.edge_nodes["right:1"], slit.edge_nodes["right:2"]
+    assert "right" not in slit.edge_nodes
+    assert first[-1] == legs[0][0] and second[0] == legs[1][-1]  # the loop runs the edge forward here
+    assert slit.uv[first[0]] == pytest.approx([R, -R]) and slit.uv[second[-1]] == pytest.approx([R, R])
+    outer = list(slit.loops[0])
+    assert len(outer) == len(set(outer)) == len(slit.uv)
+
+
+def test_a_mouth_must_be_an_inner_node_of_its_edge():
+    surface = cone(0.5)
+    boundary = square_boundary(surface)
+    corner = int(boundary.edge_nodes["right"][0])
+    with pytest.raises(GeometryError, match="inner node"):
+        slit_boundary(boundary, surface, "right", corner, [0.0, 0.0], 5.0, "dart")
+    with pytest.raises(GeometryError, match="missing"):
+        mouth_node(boundary, "nowhere", [0.0, 0.0, 0.0])

@@ -95,6 +95,7 @@ def test_scheme_errors_name_the_scheme_and_the_element(tmp_path):
         build_pieces(model, scheme)
     scheme = copy.deepcopy(load_scheme("A"))
     scheme["pieces"]["front"]["boundary"] = ["FNP", "BP", "SWP", "SXP", "SP", "SNP"]
+    scheme["darts"] = [d for d in scheme["darts"] if d["piece"] != "front"]  # they name its old stretches
     with pytest.raises(MTMError, match="no feature line runs from FNP to BP"):
         build_pieces(model, scheme)
     with pytest.raises(MTMError, match="no scheme 'Z'"):

@@ -311,3 +311,29 @@ def test_the_report_measures_the_body_levels_junctions_and_grain(run_all, scheme
         (side.piece, seam.name) for seam in plan.seams for side in seam.sides}
     assert all(0.0 <= row["angle_deg"] <= 90.0 for row in report["grain"])
     assert "## Fit: body levels, seam junctions, grain" in (out / scheme / "report.md").read_text()
+
+
+def test_scheme_a_has_its_darts_opened_drawn_and_drilled(run_all):
+    import ezdxf
+
+    out, _ = run_all
+    report = json.loads((out / "A" / "report.json").read_text())
+    darts = {d["name"]: d for d in report["darts"]}
+    assert set(darts) == {"bust", "front-waist", "back-waist", "back-shoulder"}
+    cut = [d for d in darts.values() if "dropped" not in d]
+    assert darts["bust"] in cut and darts["bust"]["intake_mm"] > 30.0  # the bust's cup, taken in at the side
+    for dart in cut:
+        assert dart["opening_deg"] > 1.0 and dart["intake_mm"] > 1.0, dart
+        assert dart["leg_a_mm"] == pytest.approx(dart["leg_b_mm"], abs=0.5), dart  # sewn leg to leg
+    for dart in darts.values():
+        if "dropped" in dart:
+            assert dart["intake_mm"] == 0.0 and "would not open" in dart["dropped"]
+    doc = ezdxf.readfile(out / "A" / "pattern.dxf")
+    holes = [e for piece in ("front", "back") for e in doc.blocks.get(piece) if e.dxf.layer == "13"]
+    assert len(holes) == len(cut) and all(e.dxftype() == "POINT" for e in holes)
+    assert (out / "A" / "pattern.svg").read_text().count('class="drill"') == len(cut)
+    # with its darts, scheme A's half pattern holds the bust and the waist with their ease
+    for level in report["levels"]:
+        if level["name"] in ("bust", "waist"):
+            meant = level["length_3d_mm"] + 0.5 * level["ease_target_mm"]
+            assert level["length_2d_mm"] == pytest.approx(meant, rel=0.015), level

@@ -39,7 +39,10 @@ def test_bundled_schemes_load_with_their_pieces(name):
     assert list(scheme.piece_names) == pieces
     assert sum(p.cut for p in scheme.pieces) == parts
     assert all(p.cut == (1 if p.fold else 2) for p in scheme.pieces)
-    assert scheme.darts == ()
+    assert all(d.piece in scheme.piece_names and d.edge_name in scheme.piece(d.piece).stretch_names
+               for d in scheme.darts)
+    assert [d.name for d in scheme.darts] == (["bust", "front-waist", "back-waist", "back-shoulder"]
+                                              if name == "A" else [])
     assert scheme.path == scheme_path(name)
     with open(scheme.path) as handle:
         assert json.load(handle)["version"] == 1
@@ -186,7 +189,19 @@ BROKEN = [
     ("stretch in two classes", _set(["classes", "hem"], ["FWP-SWP", "SNP-FNP"]),
      "class hem: the stretch FNP-SNP is in class neck too"),
     ("class of a non-stretch", _set(["classes", "hem"], ["FWP"]), "class hem: \"FWP\" is not a stretch"),
-    ("darts", _set(["darts"], [{"name": "bust"}]), "darts are not supported in scheme version 1"),
+    ("dart without apex", _set(["darts", 0], {"name": "x", "piece": "front", "edge": ["SXP", "SWP"]}),
+     "dart x: no 'apex'"),
+    ("dart on no piece", _set(["darts", 0, "piece"], "yoke"), "dart bust: 'piece' 'yoke' is not a piece of the scheme"),
+    ("dart off its piece's edges", _set(["darts", 0, "edge"], ["SXP", "FWP"]),
+     "dart bust: 'edge' must be two neighbouring corners of piece front"),
+    ("dart on the fold", _set(["darts", 0, "edge"], ["FNP", "FWP"]), "dart bust: a dart cannot start on the fold"),
+    ("two darts on a stretch", _set(["darts", 1, "edge"], ["SXP", "SWP"]),
+     "dart front-waist: one dart per stretch: SWP-SXP has one"),
+    ("dart mouth past the edge", _set(["darts", 3, "mouth"], 1.5), "dart back-shoulder: 'mouth' must be a fraction"),
+    ("dart named like a landmark", _set(["darts", 0, "name"], "BP"), "'name' must be a new name, not a landmark"),
+    ("two darts, one name", _set(["darts", 1, "name"], "bust"), "'name' must be a new name"),
+    ("dart to nowhere", _set(["darts", 0, "apex"], "XYZ"), "dart bust: unknown apex XYZ"),
+    ("dart cut short by a negative", _set(["darts", 0, "short_mm"], -5), "dart bust: 'short_mm' must be a length"),
 ]
 
 

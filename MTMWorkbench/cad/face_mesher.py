@@ -31,6 +31,9 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from MTMWorkbench.core.meshing import EdgeBook, TrimEdge, mesh_piece
+from MTMWorkbench.core.meshing.advancing_front import mesh_boundary
+from MTMWorkbench.core.meshing.boundary import discretise_boundary
+from MTMWorkbench.core.meshing.slits import mouth_node, project_uv, slit_boundary
 from MTMWorkbench.core.meshing.bspline import BSplineSurface, full_knots
 from MTMWorkbench.core.meshing.quality import surface_area
 from MTMWorkbench.core.meshing.sizing import chordal_deficit_density, curvatures
@@ -550,7 +553,7 @@ def face_area(surface, mesh, loops, book, samples_per_segment=8):
 # --- meshing ---------------------------------------------------------------------------------
 
 def mesh_face(face, h=MESH_SIZE_MM, book=None, edge_names=None, size_function=None,
-              max_area_error=DEFAULT_MAX_AREA_ERROR, name="piece", improve=True):
+              max_area_error=DEFAULT_MAX_AREA_ERROR, name="piece", improve=True, slits=()):
     """Mesh one OCC face with the advancing front.
 
     Parameters
@@ -573,6 +576,10 @@ def mesh_face(face, h=MESH_SIZE_MM, book=None, edge_names=None, size_function=No
         The piece's name in error messages.
     improve : bool
         The core's edge-swap and smoothing passes.
+    slits : sequence of Slit
+        Darts cut into the face before meshing (:class:`Slit`); their sides and the two
+        parts of their edge are named as :func:`MTMWorkbench.core.meshing.slits.slit_boundary`
+        names them.
 
     Returns
     -------
@@ -602,7 +609,13 @@ def mesh_face(face, h=MESH_SIZE_MM, book=None, edge_names=None, size_function=No
         if book.edge_names.setdefault(key, edge_name) != edge_name:
             raise ValueError(f"edge {key} is already named {book.edge_names[key]!r}")
     loops = face_loops(forward, book, surface, piece=name)
-    mesh = mesh_piece(surface, loops, h=size, book=book, improve=improve, piece=name)
+    if slits:
+        boundary = discretise_boundary(surface, loops, h=size, book=book, piece=name)
+        for slit in slits:
+            boundary = _cut_slit(boundary, forward, surface, slit, size, name)
+        mesh = mesh_boundary(surface, boundary, h=size, improve=improve)
+    else:
+        mesh = mesh_piece(surface, loops, h=size, book=book, improve=improve, piece=name)
     exact_area = face_area(surface, mesh, loops, book)
     if reversed_face:
         mesh.triangles = mesh.triangles[:, ::-1].copy()
@@ -613,8 +626,60 @@ def mesh_face(face, h=MESH_SIZE_MM, book=None, edge_names=None, size_function=No
     return mesh
 
 
+class Slit:
+    """A dart to cut into a face before meshing.
+
+    Attributes
+    ----------
+    name : str
+    edge : str
+        The face's edge (its name in the book) the dart starts on.
+    apex : ndarray (3,)
+        Where the dart points, mm (on the surface).
+    start : ndarray (3,)
+        The end of ``edge`` that ``fraction`` counts from, mm.
+    fraction : float or None
+        The mouth's place along the edge from ``start``; None: the edge's node nearest the apex.
+    short_mm : float
+        The cut ends this far short of the apex.
+    """
+
+    def __init__(self, name, edge, apex, start, fraction=None, short_mm=0.0):
+        self.name, self.edge, self.fraction, self.short_mm = name, edge, fraction, float(short_mm)
+        self.apex, self.start = np.asarray(apex, dtype=float), np.asarray(start, dtype=float)
+
+
+def _cut_slit(boundary, face, surface, slit, size, piece):
+    import FreeCAD
+
+    nodes = boundary.edge_nodes.get(slit.edge)
+    if nodes is None:
+        raise GeometryError(piece, f"dart {slit.name}: the piece has no edge {slit.edge}")
+    if slit.fraction is None:
+        mouth = mouth_node(boundary, slit.edge, slit.apex)
+    else:
+        xyz = boundary.xyz[nodes]
+        if np.linalg.norm(xyz[-1] - slit.start) < np.linalg.norm(xyz[0] - slit.start):
+            xyz, nodes = xyz[::-1], nodes[::-1]
+        along = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(xyz, axis=0), axis=1))])
+        inner = np.arange(1, len(nodes) - 1)
+        if not len(inner):
+            raise GeometryError(piece, f"dart {slit.name}: its edge {slit.edge} has no inner node")
+        mouth = int(nodes[inner[np.argmin(np.abs(along[inner] - slit.fraction * along[-1]))]])
+    mouth_xyz = boundary.xyz[mouth]
+    towards = slit.apex - mouth_xyz
+    length = float(np.linalg.norm(towards))
+    if not length > slit.short_mm + 1.0:
+        raise GeometryError(piece, f"dart {slit.name}: its apex is within {slit.short_mm + 1.0:g} mm of its mouth")
+    target = slit.apex - slit.short_mm * towards / length
+    u, v = face.Surface.parameter(FreeCAD.Vector(*target))
+    apex_uv = project_uv(surface, target, [u, v])
+    spacing = float(np.mean(size(np.array([mouth_xyz, target])))) if callable(size) else float(size)
+    return slit_boundary(boundary, surface, slit.edge, mouth, apex_uv, spacing, slit.name)
+
+
 def mesh_faces(faces, h=MESH_SIZE_MM, names=None, edge_names=None, size_function=None,
-               max_area_error=DEFAULT_MAX_AREA_ERROR, book=None, improve=True):
+               max_area_error=DEFAULT_MAX_AREA_ERROR, book=None, improve=True, slits=None):
     """Mesh faces with one shared book, so that meshes conform along shared edges.
 
     Parameters
@@ -628,6 +693,8 @@ def mesh_faces(faces, h=MESH_SIZE_MM, names=None, edge_names=None, size_function
         As :func:`mesh_face`.
     book : OccEdgeBook, optional
         Default: a new one with the common size.
+    slits : dict of str to sequence of Slit, optional
+        Darts to cut into faces, by face name (see :func:`mesh_face`).
 
     Returns
     -------
@@ -647,7 +714,8 @@ def mesh_faces(faces, h=MESH_SIZE_MM, names=None, edge_names=None, size_function
         for key, edge_name in edge_names.items():
             book.edge_names.setdefault(key, edge_name)
     return {name: mesh_face(face, h=h, book=book, size_function=size_function,
-                            max_area_error=max_area_error, name=name, improve=improve)
+                            max_area_error=max_area_error, name=name, improve=improve,
+                            slits=(slits or {}).get(name, ()))
             for name, face in zip(names, faces)}
 
 

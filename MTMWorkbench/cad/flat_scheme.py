@@ -7,16 +7,16 @@ as much as possible"). A piece cut on the fold (its spec's ``fold``, a pair of l
 has that stretch laid out exactly straight: the fabric is folded along a straight line.
 """
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Dict, Tuple
 
 import numpy as np
 
-from MTMWorkbench.cad.face_mesher import mesh_faces
+from MTMWorkbench.cad.face_mesher import Slit, mesh_faces
 from MTMWorkbench.cad.pieces import build_pieces, stretch_edges
 from MTMWorkbench.core.ease import EASE_NAMES, ease_displacement
 from MTMWorkbench.core.flattening import flatten
-from MTMWorkbench.core.schemes import cycle_stretches, stretch_name
+from MTMWorkbench.core.schemes import as_scheme, cycle_stretches, stretch_name
 from MTMWorkbench.defaults import MESH_SIZE_MM, STRUCTURE_STIFFNESS
 from MTMWorkbench.errors import GeometryError
 
@@ -68,6 +68,13 @@ class FlattenedPiece:
     garment_vertices : ndarray, shape (n, 3)
         The mesh with the wearing ease added (:mod:`MTMWorkbench.core.ease`): what was
         flattened. ``mesh.vertices`` stay on the body, where the landmarks and levels are.
+    corners : tuple of str
+        The piece's corner cycle with its darts' corners in it (the scheme's boundary
+        when it has none).
+    darts : dict name -> (opening_deg, mouth_mm)
+        Each dart cut: its opening at the apex and the width of its mouth (the intake).
+    dropped : dict name -> str
+        The scheme's darts on this piece left out, and why.
     """
 
     mesh: object
@@ -75,10 +82,52 @@ class FlattenedPiece:
     lines: Dict[str, Tuple[float, float]]
     piece: dict
     garment_vertices: np.ndarray = None
+    corners: Tuple[str, ...] = ()
+    darts: Dict[str, Tuple[float, float]] = field(default_factory=dict)
+    dropped: Dict[str, str] = field(default_factory=dict)
 
     def __post_init__(self):
         if self.garment_vertices is None:
             self.garment_vertices = self.mesh.vertices
+        if not self.corners:
+            self.corners = tuple(self.piece["spec"].boundary)
+
+
+def _name_dart_stretches(mesh, darts, landmarks):
+    """Rename a slit mesh's edges by corners (``SWP-bust.m2``, ``bust.apex-bust.m1``...) and
+    return the piece's corner cycle with each dart's corners put in between its edge's."""
+    renamed = {}
+    for dart in darts:
+        m1, apex, m2 = dart.corners
+        part1, part2 = (np.asarray(mesh.boundary_nodes.pop(dart.edge_name + k)) for k in (":1", ":2"))
+        leg_a, leg_b = (np.asarray(mesh.boundary_nodes.pop(dart.name + k)) for k in (":a", ":b"))
+        mouth = int(leg_a[0])
+        a, b = dart.edge
+        start = min((a, b), key=lambda c: np.linalg.norm(mesh.vertices[part1[0]] - landmarks[c]))
+        end = b if start == a else a
+        first_mouth = m1 if part1[-1] == mouth else m2
+        renamed[stretch_name(start, first_mouth)] = part1
+        renamed[stretch_name(end, m2 if first_mouth == m1 else m1)] = part2
+        renamed[stretch_name(m1, apex)] = leg_a
+        renamed[stretch_name(apex, m2)] = leg_b
+    mesh.boundary_nodes.update(renamed)
+
+
+def dart_cycle(corners, darts, boundary_nodes):
+    """The corner cycle with each dart's (mouth, apex, twin) between its edge's corners, in
+    the order the stretches join them."""
+    cycle = list(corners)
+    for dart in darts:
+        m1, apex, m2 = dart.corners
+        a, b = dart.edge
+        i, j = cycle.index(a), cycle.index(b)
+        first = m1 if stretch_name(a, m1) in boundary_nodes else m2
+        inserted = [first, apex, m2 if first == m1 else m1]
+        if (i + 1) % len(cycle) == j:
+            cycle[i + 1:i + 1] = inserted
+        else:  # b comes first round the cycle
+            cycle[j + 1:j + 1] = inserted[::-1]
+    return tuple(cycle)
 
 
 def ease_levels(measurements, landmarks):
@@ -98,10 +147,34 @@ def garment_vertices(vertices, ease, stack, measurements, landmarks):
                                         landmarks, full)
 
 
+#: A dart whose legs part by less than this at the apex is not wanted: the surface there
+#: has no excess to take up (under the bust it is saddle-shaped, and a slit would overlap
+#: itself); the piece is flattened without it, degrees.
+MIN_DART_OPENING_DEG = 1.0
+
+
+def dart_opening(mesh, uv, dart):
+    """A flattened dart's opening at its apex (degrees; negative: the legs overlap) and the
+    width of its mouth (mm)."""
+    m1, apex, m2 = dart.corners
+    leg_a = np.asarray(mesh.boundary_nodes[stretch_name(m1, apex)])
+    leg_b = np.asarray(mesh.boundary_nodes[stretch_name(apex, m2)])
+    tip = (set(leg_a[[0, -1]].tolist()) & set(leg_b[[0, -1]].tolist())).pop()
+    mouth = leg_a[0] if leg_a[0] != tip else leg_a[-1]
+    twin = leg_b[0] if leg_b[0] != tip else leg_b[-1]
+    a, b = uv[mouth] - uv[tip], uv[twin] - uv[tip]
+    # the boundary runs mouth -> apex -> twin with the piece on its left: the twin's leg
+    # lies counter-clockwise of the mouth's when the dart is open, clockwise when it overlaps
+    angle = float(np.degrees(np.arctan2(a[0] * b[1] - a[1] * b[0], a @ b)))
+    return angle, float(np.linalg.norm(uv[mouth] - uv[twin]))
+
+
 def flatten_scheme(model, scheme, h=MESH_SIZE_MM, structure_stiffness=STRUCTURE_STIFFNESS, pieces=None, ease=None):
     """Mesh and flatten a scheme's pieces on a torso model (``scheme``: anything
     :func:`~MTMWorkbench.cad.pieces.build_pieces` takes), with the wearing ``ease``
-    (name -> mm, see :mod:`MTMWorkbench.core.ease`; none by default) added to the surface.
+    (name -> mm, see :mod:`MTMWorkbench.core.ease`; none by default) added to the surface
+    and the scheme's darts cut (a dart that would not open, see
+    :data:`MIN_DART_OPENING_DEG`, is left out and listed in each piece's ``dropped``).
 
     Returns
     -------
@@ -109,10 +182,32 @@ def flatten_scheme(model, scheme, h=MESH_SIZE_MM, structure_stiffness=STRUCTURE_
         A piece with a ``fold`` in its spec has its fold stretch exactly straight in ``flat.uv``.
     """
     pieces = pieces or build_pieces(model, scheme)
+    scheme = as_scheme(scheme)
+    darts = list(scheme.darts)
+    result = _mesh_and_flatten(model, pieces, darts, h, structure_stiffness, ease)
+    shut = [d for d in darts if result[d.piece].darts[d.name][0] < MIN_DART_OPENING_DEG]
+    if shut:
+        kept = [d for d in darts if d not in shut]
+        result = _mesh_and_flatten(model, pieces, kept, h, structure_stiffness, ease)
+        for dart in shut:
+            result[dart.piece].dropped[dart.name] = "it would not open: the surface has no excess there"
+    return result
+
+
+def _mesh_and_flatten(model, pieces, darts, h, structure_stiffness, ease):
+    slits = {}
+    for dart in darts:
+        slits.setdefault(dart.piece, []).append(Slit(dart.name, dart.edge_name, model.landmarks[dart.apex],
+                                                     model.landmarks[dart.edge[0]], dart.mouth, dart.short_mm))
     meshes = mesh_faces([p["face"] for p in pieces.values()], h=h, names=list(pieces),
-                        size_function="curvature", edge_names=stretch_names(pieces))
+                        size_function="curvature", edge_names=stretch_names(pieces), slits=slits)
     result = {}
     for name, mesh in meshes.items():
+        own = [d for d in darts if d.piece == name]
+        corners = tuple(pieces[name]["spec"].boundary)
+        if own:
+            _name_dart_stretches(mesh, own, model.landmarks)
+            corners = dart_cycle(corners, own, mesh.boundary_nodes)
         paths = [np.asarray(nodes) for nodes in mesh.boundary_nodes.values()]
         straight = _fold_path(name, pieces[name]["spec"].fold, mesh.boundary_nodes)
         garment = garment_vertices(mesh.vertices, ease, model.stack, model.measurements, model.landmarks)
@@ -123,5 +218,10 @@ def flatten_scheme(model, scheme, h=MESH_SIZE_MM, structure_stiffness=STRUCTURE_
             nodes = np.asarray(nodes)
             lines[line] = (float(np.linalg.norm(np.diff(garment[nodes], axis=0), axis=1).sum()),
                            float(np.linalg.norm(np.diff(flat.uv[nodes], axis=0), axis=1).sum()))
-        result[name] = FlattenedPiece(mesh=mesh, flat=flat, lines=lines, piece=pieces[name], garment_vertices=garment)
+        for dart in own:  # the dart's edge, sewn with the dart closed: its two parts
+            m1, _, m2 = dart.corners
+            parts = [lines[stretch_name(c, m)] for c in dart.edge for m in (m1, m2) if stretch_name(c, m) in lines]
+            lines[dart.edge_name] = (sum(p[0] for p in parts), sum(p[1] for p in parts))
+        result[name] = FlattenedPiece(mesh=mesh, flat=flat, lines=lines, piece=pieces[name], garment_vertices=garment,
+                                      corners=corners, darts={d.name: dart_opening(mesh, flat.uv, d) for d in own})
     return result

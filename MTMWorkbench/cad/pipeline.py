@@ -21,7 +21,7 @@ import numpy as np
 from MTMWorkbench.cad.flat_scheme import METHOD_BOUNDS_PCT, flatten_scheme
 from MTMWorkbench.cad.pieces import build_pieces
 from MTMWorkbench.cad.torso_model import TorsoModel, document_torso_model
-from MTMWorkbench.core.schemes import as_scheme, load_scheme
+from MTMWorkbench.core.schemes import as_scheme, load_scheme, stretch_name
 from MTMWorkbench.core.tape import BELOW_ARMPIT_MM as TAPE_BELOW_ARMPIT_MM
 from MTMWorkbench.defaults import EASE_MM, MESH_SIZE_MM, SCHEMES, SEAM_ALLOWANCE_MM
 from MTMWorkbench.errors import MTMError
@@ -361,8 +361,10 @@ def _on_mesh(mesh, flat):
 def _pattern_piece(piece_name, result, scheme, model, body_name, seam_allowance):
     piece, mesh, flat = result.piece, result.mesh, result.flat
     spec = scheme.piece(piece_name)
-    corners = list(spec.boundary)
+    corners = list(result.corners)
+    darts = [d for d in scheme.darts_of(piece_name) if d.name in result.darts]  # the darts cut
     marks = {c: c for c in scheme.seam_corners(piece_name)}
+    marks.update({c: c for dart in darts for c in dart.corners if not c.endswith(".apex")})  # notch the legs
     on_mesh = _on_mesh(mesh, flat)
     inner = [n for n in model.landmarks if n not in corners and n in _landmark_names()]
     for name, inside in zip(inner, on_mesh([model.landmarks[n] for n in inner])):
@@ -373,7 +375,7 @@ def _pattern_piece(piece_name, result, scheme, model, body_name, seam_allowance)
                            vertices_3d=mesh.vertices, grain_3d=spec.grain,
                            internal_lines=_internal_lines(on_mesh, model, set(piece["lines"])), notch_points=marks,
                            fold=spec.fold, cut_count=spec.cut,
-                           seam_allowance=seam_allowance, label=label)
+                           seam_allowance=seam_allowance, label=label, darts=[d.corners for d in darts])
     if result.fold:
         _grain_along_fold(result)
     return result
@@ -434,6 +436,19 @@ def scheme_report(scan, scheme, pieces, results, pattern_pieces=(), levels=None,
             t[1] += length_2d
         for line, (length_3d, length_2d) in totals.items():
             curve_rows.append({"name": line, "piece": name, "length_3d_mm": length_3d, "length_2d_mm": length_2d})
+    dart_rows = []
+    for dart in scheme.darts:
+        r = results[dart.piece]
+        row = {"piece": dart.piece, "name": dart.name, "apex": dart.apex}
+        if dart.name in r.darts:
+            m1, apex, m2 = dart.corners
+            opening, intake = r.darts[dart.name]
+            row.update(opening_deg=opening, intake_mm=intake, leg_a_mm=r.lines[stretch_name(m1, apex)][1],
+                       leg_b_mm=r.lines[stretch_name(apex, m2)][1])
+        else:
+            row.update(opening_deg=0.0, intake_mm=0.0, leg_a_mm=0.0, leg_b_mm=0.0,
+                       dropped=r.dropped.get(dart.name, "not cut"))
+        dart_rows.append(row)
     for seam in scheme.seams:
         row = {"name": seam.name, "a": seam.a, "b": seam.b}
         for key, side in zip(("length_a_mm", "length_b_mm"), seam.sides):
@@ -445,7 +460,7 @@ def scheme_report(scan, scheme, pieces, results, pattern_pieces=(), levels=None,
         fit = fit_tables(scheme, meshes, pattern_pieces, levels or {}, ease=level_ease(levels or {}, ease or {}))
     return make_report(os.path.basename(scan), scheme.name, piece_rows, curve_rows, seam_rows,
                        bounds=METHOD_BOUNDS_PCT.get(scheme.name), levels=fit[0], junctions=fit[1], grain=fit[2],
-                       ease=ease or {}, truing=[vars(t) for t in truings])
+                       ease=ease or {}, truing=[vars(t) for t in truings], darts=dart_rows)
 
 
 def level_ease(levels, ease):

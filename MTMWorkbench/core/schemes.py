@@ -156,6 +156,55 @@ class Fold:
     stretch: Stretch
 
 
+#: What a dart's corners are called on its piece: the mouth on the edge where the cut
+#: starts (``.m1``), its twin across the opened dart (``.m2``) and the apex (``.apex``).
+DART_CORNERS = (".m1", ".apex", ".m2")
+_DART_KEYS = ("name", "piece", "edge", "apex", "mouth", "short_mm", "about")
+
+
+@dataclass(frozen=True)
+class Dart:
+    """A dart: a cut from a point of one of its piece's boundary stretches (the mouth) to
+    an apex inside the piece, opened by the flattening.
+
+    Attributes
+    ----------
+    name : str
+        Unique in the scheme (``"bust"``); its corners on the piece are
+        ``name + ".m1"``, ``".apex"``, ``".m2"`` (:data:`DART_CORNERS`).
+    piece : str
+    edge : (str, str)
+        The stretch the mouth lies on, by its corners.
+    apex : str
+        The landmark the dart points to.
+    mouth : float or None
+        Where the mouth lies on the edge, as a fraction of its length from ``edge[0]``;
+        None: the edge's point nearest the apex.
+    short_mm : float
+        The cut stops this far short of the apex (a dart ends before the bust point).
+    """
+
+    name: str
+    piece: str
+    edge: Tuple[str, str]
+    apex: str
+    mouth: Optional[float] = None
+    short_mm: float = 0.0
+
+    @property
+    def corners(self):
+        return tuple(self.name + suffix for suffix in DART_CORNERS)
+
+    @property
+    def edge_name(self):
+        return stretch_name(*self.edge)
+
+
+def dart_corner(name):
+    """Is ``name`` one of a dart's corners (not a landmark)?"""
+    return any(name.endswith(suffix) for suffix in DART_CORNERS) and name not in LANDMARKS
+
+
 @dataclass(frozen=True)
 class Scheme:
     """A cutting scheme, checked (see :func:`load_scheme`).
@@ -172,8 +221,8 @@ class Scheme:
     classes : tuple of (class, tuple of stretch names)
         The :data:`SEAM_CLASSES` of stretches, as the file groups them (may name stretches
         no piece has, e.g. in a scheme derived from another; see :meth:`stretch_class`).
-    darts : tuple
-        Room for darts; none are supported yet, so always empty.
+    darts : tuple of Dart
+        In the file's order.
     version : int
         The file format's version (:data:`VERSION`).
     path : str or None
@@ -224,6 +273,10 @@ class Scheme:
         """The piece's corners that lie on one of its seams (where notches go)."""
         return {corner for seam in self.seams_of(piece_name) for corner in seam.side(piece_name).path}
 
+    def darts_of(self, piece_name):
+        """The darts cut into this piece, in the scheme's order."""
+        return tuple(d for d in self.darts if d.piece == piece_name)
+
     def stretch_class(self, stretch):
         """The seam class (:data:`SEAM_CLASSES`) of a stretch name, or None if unclassed."""
         for seam_class, stretches in self.classes:
@@ -250,6 +303,10 @@ class Scheme:
         data["seams"] = [{"name": s.name, "a": s.a, "b": s.b, "from": s.start, "to": s.end} for s in self.seams]
         if self.classes:
             data["classes"] = {c: list(stretches) for c, stretches in self.classes}
+        if self.darts:
+            data["darts"] = [dict({"name": d.name, "piece": d.piece, "edge": list(d.edge), "apex": d.apex},
+                                  **({"mouth": d.mouth} if d.mouth is not None else {}),
+                                  **({"short_mm": d.short_mm} if d.short_mm else {})) for d in self.darts]
         return data
 
     @classmethod
@@ -416,11 +473,48 @@ class _Checker:
         classes = self.classes(data.get("classes", {}))
         seams = self.seams(data.get("seams", []), {p.name: p for p in pieces}, dict(
             (stretch, seam_class) for seam_class, stretches in classes for stretch in stretches))
-        darts = data.get("darts", [])
-        if darts != []:
-            self.fail(None, f"darts are not supported in scheme version {VERSION} (leave 'darts' out or empty)")
+        darts = self.darts(data.get("darts", []), {p.name: p for p in pieces})
         return Scheme(name=self.name, description=about, pieces=pieces, seams=seams, classes=classes,
-                      version=VERSION, path=self.path)
+                      darts=darts, version=VERSION, path=self.path)
+
+    def darts(self, darts, pieces):
+        if not isinstance(darts, list):
+            self.fail(None, "'darts' must be a list of darts")
+        found, seen = [], set()
+        for i, spec in enumerate(darts):
+            element = f"dart {spec.get('name', i) if isinstance(spec, dict) else i}"
+            if not isinstance(spec, dict):
+                self.fail(element, "a dart is a JSON object with 'name', 'piece', 'edge' and 'apex'")
+            self.keys(element, spec, _DART_KEYS)
+            for key in ("name", "piece", "edge", "apex"):
+                if key not in spec:
+                    self.fail(element, f"no {key!r}")
+            name = spec["name"]
+            if not isinstance(name, str) or not name.strip() or name in seen or name in LANDMARKS or "." in name:
+                self.fail(element, "'name' must be a new name, not a landmark, without '.'")
+            seen.add(name)
+            piece = pieces.get(spec["piece"])
+            if piece is None:
+                self.fail(element, f"'piece' {spec['piece']!r} is not a piece of the scheme")
+            edge = spec["edge"]
+            if (not isinstance(edge, list) or len(edge) != 2
+                    or stretch_name(*map(str, edge)) not in piece.stretch_names):
+                self.fail(element, f"'edge' must be two neighbouring corners of piece {piece.name} "
+                          f"({'-'.join(piece.boundary)}), got {json.dumps(edge)}")
+            if piece.fold_stretch == stretch_name(*edge):
+                self.fail(element, "a dart cannot start on the fold")
+            if stretch_name(*edge) in {d.edge_name for d in found if d.piece == piece.name}:
+                self.fail(element, f"one dart per stretch: {stretch_name(*edge)} has one")
+            self.landmark(element, spec["apex"], "apex")
+            mouth = spec.get("mouth")
+            if mouth is not None and (type(mouth) not in (int, float) or not 0.0 < mouth < 1.0):
+                self.fail(element, f"'mouth' must be a fraction of the edge between 0 and 1, got {json.dumps(mouth)}")
+            short = spec.get("short_mm", 0.0)
+            if type(short) not in (int, float) or not 0.0 <= short < 1e4:
+                self.fail(element, f"'short_mm' must be a length in mm, 0 or more, got {json.dumps(short)}")
+            found.append(Dart(name=name, piece=piece.name, edge=(str(edge[0]), str(edge[1])), apex=spec["apex"],
+                              mouth=None if mouth is None else float(mouth), short_mm=float(short)))
+        return tuple(found)
 
     def piece(self, name, spec):
         element = f"piece {name}"

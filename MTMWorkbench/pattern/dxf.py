@@ -36,12 +36,13 @@ AAMA_LAYERS = {
     "fold": "6",
     "grain": "7",
     "internal": "8",
+    "drill": "13",
     "sew": "14",
     "annotation": "15",
 }
 
 #: ACI colours only so the layers are told apart on screen; readers go by layer name.
-LAYER_COLOURS = {"1": 7, "4": 1, "6": 6, "7": 3, "8": 8, "14": 5, "15": 2}
+LAYER_COLOURS = {"1": 7, "4": 1, "6": 6, "7": 3, "8": 8, "13": 4, "14": 5, "15": 2}
 
 #: How far a notch cuts into the piece from the cut line, mm (AAMA draws a notch as a line
 #: starting on the boundary and pointing inwards; 5 mm stays inside a 1 cm allowance).
@@ -200,6 +201,8 @@ def _add_piece_block(doc, piece, pattern):
     for notch in piece.notches:
         start, end = _points(notch_segment(piece, notch), base)
         block.add_line(start, end, dxfattribs={"layer": AAMA_LAYERS["notch"]})
+    for hole in np.asarray(piece.drill_holes, dtype=float).reshape(-1, 2):
+        block.add_point(tuple(hole - base), dxfattribs={"layer": AAMA_LAYERS["drill"]})
     anchor = label_anchor(piece) - base
     keyed = piece_text(piece, pattern)
     _add_text_lines(block, keyed, anchor, AAMA_LAYERS["piece_text"])

@@ -41,6 +41,7 @@ FURNITURE_BOTTOM_MM = 10.0
 PLACEMENT_STEP_MM = 5.0  # grid on which a free spot for a test square is searched
 PIECE_CLEARANCE_MM = 3.0
 FAR_EDGE_GAP_MM = 15.0  # pattern to the right and bottom paper edges, when there is spare paper
+DRILL_RADIUS_MM = 1.5  # a drill hole's circle, where a dart's stitching ends
 NOTCH_DEPTH_MM = 5.0  # notch cut into the piece when there is no seam allowance to cross
 
 
@@ -184,6 +185,8 @@ def draw_pattern(ax, pattern, font_size=8.0, line_width=0.8):
             point, direction = np.asarray(notch.point, float), np.asarray(notch.direction, float)
             depth = piece.seam_allowance if piece.seam_allowance > 0 else -NOTCH_DEPTH_MM
             ax.plot(*np.array([point, point + depth * direction]).T, color="black", lw=line_width, zorder=3)
+        for hole in np.asarray(piece.drill_holes, dtype=float).reshape(-1, 2):
+            ax.add_patch(Circle(hole, DRILL_RADIUS_MM, fill=False, color="black", lw=0.6 * line_width, zorder=3))
         for name, point in piece.landmarks.items():
             x, y = np.asarray(point, dtype=float)
             ax.plot([x], [y], marker="+", color="0.3", ms=0.6 * font_size, mew=0.4 * line_width, zorder=3)

@@ -287,6 +287,19 @@ def _clip_at_fold(where, net_polygon, grown, fold_points):
     return unary_union([grown.intersection(half_plane), net_polygon, *pockets])
 
 
+def with_darts_closed(net_polygon, landmarks, darts):
+    """The net polygon with each dart's open wedge (mouth, apex, twin) filled: the cut line
+    runs straight across a dart's mouth, as the allowance is cut before the dart is sewn."""
+    wedges = [Polygon([landmarks[m1], landmarks[apex], landmarks[m2]]) for m1, apex, m2 in darts]
+    wedges = [w.buffer(0) for w in wedges if w.area > 0]
+    if not wedges:
+        return net_polygon
+    filled = unary_union([net_polygon, *wedges])
+    if filled.geom_type != "Polygon":
+        return net_polygon
+    return orient(Polygon(filled.exterior), 1.0)
+
+
 def _fold_name(fold):
     if fold is None or isinstance(fold, str):
         return fold
@@ -295,7 +308,7 @@ def _fold_name(fold):
 
 def pattern_piece(name, uv, triangles, boundary_paths, corners, vertices_3d=None,
                   grain_3d=(0, 0, 1), internal_lines=None, notch_points=(), fold=None,
-                  cut_count=2, seam_allowance=SEAM_ALLOWANCE_MM, label=()):
+                  cut_count=2, seam_allowance=SEAM_ALLOWANCE_MM, label=(), darts=()):
     """Build the pattern piece of a flattened mesh piece.
 
     Parameters
@@ -337,6 +350,9 @@ def pattern_piece(name, uv, triangles, boundary_paths, corners, vertices_3d=None
         (bevelled where sharper than the mitre limit ``MITRE_LIMIT``), except along the fold.
     label : sequence of str
         Text lines of the piece's label.
+    darts : sequence of (str, str, str)
+        Each dart's corners (mouth, apex, twin; :attr:`MTMWorkbench.core.schemes.Dart.corners`):
+        the net line runs round the open dart, the cut line straight across its mouth.
 
     Returns
     -------
@@ -434,10 +450,11 @@ def pattern_piece(name, uv, triangles, boundary_paths, corners, vertices_3d=None
     if fold is not None and fold not in stretches:
         raise GeometryError(where, f"the fold {fold} is not a stretch of the piece "
                             f"({', '.join(names)})")
-    cut = cut_line(where, net_polygon, float(seam_allowance),
+    cut = cut_line(where, with_darts_closed(net_polygon, landmarks, darts), float(seam_allowance),
                    None if fold is None else stretches[fold])
     return PatternPiece(
         name=name, net=net, cut=cut,
         seam_allowance=float(seam_allowance), stretches=stretches, internal_lines=lines,
         landmarks=landmarks, grain=_grain_line(net_polygon, direction), notches=notches,
-        fold=fold, cut_count=int(cut_count), label=list(label))
+        fold=fold, cut_count=int(cut_count), label=list(label),
+        drill_holes=np.array([landmarks[apex] for _, apex, _ in darts]).reshape(-1, 2))

@@ -183,6 +183,14 @@ def _validated(report, where):
         row["ease_target_mm"] = _number(entry.get("ease_target_mm", 0.0), where,
                                         f"levels {row['name']!r}.ease_target_mm")
     out["ease"] = {str(name): _number(mm, where, f"ease.{name}") for name, mm in (report.get("ease") or {}).items()}
+    out["darts"] = []
+    for i, entry in enumerate(_list(report.get("darts", []), where, "darts")):
+        row = _entry(entry, where, "darts", i, ("piece", "name", "apex"),
+                     ("intake_mm", "leg_a_mm", "leg_b_mm"))
+        row["opening_deg"] = _signed_number(entry.get("opening_deg"), where, f"darts[{i}].opening_deg")
+        if row["piece"] not in piece_names:
+            raise MTMError(where, f"dart {row['name']!r} names {row['piece']!r}, not a piece of the report")
+        out["darts"].append(row)
     out["truing"] = []
     for i, entry in enumerate(_list(report.get("truing", []), where, "truing")):
         row = _entry(entry, where, "truing", i, ("piece", "at", "line"), ())
@@ -216,7 +224,7 @@ def _signed_number(value, where, label):
 
 
 def make_report(scan, scheme, pieces, curves, seams, bounds=None, levels=(), junctions=(), grain=(), ease=None,
-                truing=()):
+                truing=(), darts=()):
     """Build and validate the report of one scheme.
 
     Parameters
@@ -249,6 +257,10 @@ def make_report(scan, scheme, pieces, curves, seams, bounds=None, levels=(), jun
     truing : sequence of dict, optional
         Per free line turned where a seam ends (:mod:`MTMWorkbench.pattern.truing`):
         ``piece``, ``at``, ``line``, ``turned_deg``, ``length_change_mm``.
+    darts : sequence of dict, optional
+        Per dart of the scheme: ``piece``, ``name``, ``apex``, ``opening_deg``, ``intake_mm``
+        (the mouth's width), ``leg_a_mm``, ``leg_b_mm``; a dart left out has ``dropped``
+        (why) and zeros.
 
     Returns
     -------
@@ -264,7 +276,8 @@ def make_report(scan, scheme, pieces, curves, seams, bounds=None, levels=(), jun
     """
     report = {"scan": scan, "scheme": scheme, "pieces": list(pieces), "curves": list(curves),
               "seams": list(seams), "bounds": bounds, "levels": list(levels), "junctions": list(junctions),
-              "grain": list(grain), "ease": dict(ease or {}), "truing": list(truing), "units": "mm",
+              "grain": list(grain), "ease": dict(ease or {}), "truing": list(truing), "darts": list(darts),
+              "units": "mm",
               "created_by": f"MTM Workbench {__version__}"}
     return _validated(report, "report")
 
@@ -482,6 +495,14 @@ def _fit_markdown(report):
             for row in report.get("junctions", [])]
     if rows:
         lines += _table(["Seam end", "Pieces", "Angle as sewn, deg", ""], rows, 2) + [""]
+    rows = [[row["piece"], row["name"], row["apex"], f"{row['intake_mm']:.1f}", f"{row['opening_deg']:.1f}",
+             f"{row['leg_a_mm']:.1f}", f"{row['leg_b_mm']:.1f}", row.get("dropped", "")]
+            for row in report.get("darts", [])]
+    if rows:
+        lines += ["Darts: the intake is what the flattening opened at the mouth; both legs are sewn together. A dart "
+                  "left out would not open (the body has no excess there).", ""]
+        lines += _table(["Piece", "Dart", "Towards", "Intake, mm", "Opening, deg", "Leg a, mm", "Leg b, mm",
+                         "Left out"], rows, 3) + [""]
     rows = [[row["piece"], row["at"], row["line"], _signed(row["turned_deg"], 1), _signed(row["length_change_mm"], 1)]
             for row in report.get("truing", [])]
     if rows:

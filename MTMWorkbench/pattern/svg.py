@@ -23,6 +23,9 @@ SVG_NAMESPACE = "http://www.w3.org/2000/svg"
 #: Blank border around the pattern, mm.
 MARGIN = 10.0
 
+#: A drill hole's mark: a circle this big, mm.
+DRILL_RADIUS_MM = 1.5
+
 #: Line styles (stroke widths and dashes in mm).
 STYLES = {
     "cut": {"stroke": "black", "stroke-width": "0.5"},
@@ -95,6 +98,11 @@ def _piece_group(root, piece, page, xml_id):
         _line(group, "notch", page, notch_segment(piece, notch))
     for line in piece.internal_lines.values():
         _line(group, "internal", page, line)
+    for hole in np.asarray(piece.drill_holes, dtype=float).reshape(-1, 2):
+        cx, cy = page(hole[None, :])[0]
+        ET.SubElement(group, "circle", {"class": "drill", "cx": _number(cx), "cy": _number(cy),
+                                        "r": _number(DRILL_RADIUS_MM), "fill": "none", "stroke": "black",
+                                        "stroke-width": "0.3"})
     x, y = page(label_anchor(piece)[None, :])[0]
     for row, text in enumerate(_label_lines(piece)):
         element = ET.SubElement(group, "text", {"class": "label", "x": _number(x),

@@ -21,6 +21,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 from shapely.geometry import Point, Polygon
 
+from MTMWorkbench.core.schemes import dart_corner
 from MTMWorkbench.pattern.fit import outline_angle
 from MTMWorkbench.pattern.piece import NOTCH_TOLERANCE, cut_line, outward_normal
 from MTMWorkbench.pattern.types import Notch
@@ -75,13 +76,14 @@ def turned(points, turn_deg):
 
 
 def _free_line(piece, corner, fixed):
-    """The one stretch at ``corner`` that is not in ``fixed`` (seams, folds), or None."""
+    """The one stretch at ``corner`` that is not in ``fixed`` (seams, folds) nor part of a
+    dart (a dart's legs, its edge's two parts), or None."""
     at = piece.landmarks.get(corner)
     if at is None:
         return None
     touching = [name for name, pts in piece.stretches.items()
                 if min(np.linalg.norm(pts[0] - at), np.linalg.norm(pts[-1] - at)) < 1e-6]
-    free = [name for name in touching if name not in fixed]
+    free = [name for name in touching if name not in fixed and not any(map(dart_corner, name.split("-")))]
     return free[0] if len(touching) == 2 and len(free) == 1 else None
 
 

@@ -60,6 +60,8 @@ class PatternPiece:
         How many to cut (1 on the fold, else 2 for a pair).
     label : list of str
         Text lines: piece name, scheme, body, size data.
+    drill_holes : ndarray, shape (k, 2)
+        Where a dart's stitching ends (its apex as cut), marked by a drill hole.
     """
 
     name: str
@@ -74,6 +76,7 @@ class PatternPiece:
     fold: str = None
     cut_count: int = 2
     label: List[str] = field(default_factory=list)
+    drill_holes: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
 
     def transformed(self, rotation, offset):
         """A copy moved by ``p -> rotation @ p + offset`` (rotation (2, 2), offset (2,))."""
@@ -91,7 +94,8 @@ class PatternPiece:
             grain=move(self.grain),
             notches=[Notch(move(n.point), np.asarray(n.direction, dtype=float) @ rotation.T, n.name)
                      for n in self.notches],
-            fold=self.fold, cut_count=self.cut_count, label=list(self.label))
+            fold=self.fold, cut_count=self.cut_count, label=list(self.label),
+            drill_holes=move(np.asarray(self.drill_holes, dtype=float).reshape(-1, 2)))
 
     def bounds(self):
         """(xmin, ymin, xmax, ymax) of the cut line, mm."""

@@ -166,6 +166,13 @@ def dart_opening(mesh, uv, dart):
     # the boundary runs mouth -> apex -> twin with the piece on its left: the twin's leg
     # lies counter-clockwise of the mouth's when the dart is open, clockwise when it overlaps
     angle = float(np.degrees(np.arctan2(a[0] * b[1] - a[1] * b[0], a @ b)))
+    # a dart open at its mouth may still close over itself nearer the apex: legs that
+    # cross anywhere but at the apex are an overlap too
+    from shapely.geometry import LineString
+
+    side_a, side_b = uv[leg_a if leg_a[-1] == tip else leg_a[::-1]], uv[leg_b if leg_b[0] == tip else leg_b[::-1]]
+    if len(side_a) > 2 and len(side_b) > 2 and LineString(side_a[:-1]).intersects(LineString(side_b[1:])):
+        angle = min(angle, -0.0)
     return angle, float(np.linalg.norm(uv[mouth] - uv[twin]))
 
 

@@ -179,6 +179,12 @@ def pdf_pages(tmp_path, pattern, name="out.pdf", **options):
     return tiles, [(mediabox, *parse_content(stream)) for mediabox, stream, _ in read_pages(path.read_bytes())]
 
 
+def tile_pages(tiles, pages):
+    """The pages that hold the tiles (after the test squares' own page, when there is one)."""
+    assert len(pages) in (len(tiles), len(tiles) + 1)
+    return pages[len(pages) - len(tiles):]
+
+
 # ---------------------------------------------------------------- PDF: scale, pages, labels
 
 @pytest.mark.parametrize("paper, mediabox", [("A4", A4_PT), ("Letter", LETTER_PT)])
@@ -205,11 +211,12 @@ def test_media_box_and_test_squares_are_true_size(tmp_path, paper, mediabox):
     ("A4", 2, 3), ("Letter", 3, 2)])
 def test_pages_are_the_tiles_needed_each_labelled(tmp_path, paper, rows, columns):
     tiles, pages = pdf_pages(tmp_path, pattern_of(rectangle_piece(360, 500)), paper=paper)
-    assert len(pages) == len(tiles) == rows * columns
+    assert len(tiles) == rows * columns
     expected = [f"R{r} C{c}" for r in range(1, rows + 1) for c in range(1, columns + 1)]
-    for index, (label, (_, _, _, texts)) in enumerate(zip(expected, pages), start=1):
+    first = len(pages) - len(tiles) + 1  # after the test squares' own page, if they needed one
+    for index, (label, (_, _, _, texts)) in enumerate(zip(expected, tile_pages(tiles, pages)), start=first):
         assert label in texts
-        assert f"page {index} of {rows * columns}" in texts
+        assert f"page {index} of {len(pages)}" in texts
         others = {f"R{r} C{c}" for r in range(1, 4) for c in range(1, 4)} - {label}
         assert not others & set(texts)
 
@@ -224,7 +231,7 @@ def test_rectangle_maps_back_to_its_size_across_tiles(tmp_path):
     assert [(t.x0, t.y0) for t in tiles] == origins
     margin = 10.0
     net_x = []
-    for (_, paths, clips, _), (x0, y0) in zip(pages, origins):
+    for (_, paths, clips, _), (x0, y0) in zip(tile_pages(tiles, pages), origins):
         # Everything is clipped to the printable area, the same rectangle on every page.
         assert {tuple(round(v, 3) for v in c) for c in clips} == {
             (round(margin * PT_PER_MM, 3),) * 2 + (round(190 * PT_PER_MM, 3), round(277 * PT_PER_MM, 3))}
@@ -260,7 +267,7 @@ def test_rectangle_maps_back_to_its_size_across_tiles(tmp_path):
 def test_registration_marks_of_neighbours_fall_on_the_same_pattern_points(tmp_path):
     tiles, pages = pdf_pages(tmp_path, pattern_of(rectangle_piece(300, 200)))
     crosses = []
-    for (_, paths, _, _), tile in zip(pages, tiles):
+    for (_, paths, _, _), tile in zip(tile_pages(tiles, pages), tiles):
         # A cross is a horizontal and a vertical 10 mm stroke through the same point.
         strokes = [np.array(s["points"]) / PT_PER_MM - 10 + (tile.x0, tile.y0)
                    for p in paths for s in p["subpaths"] if len(s["points"]) == 2]
@@ -306,6 +313,23 @@ def test_test_squares_keep_clear_of_pieces_when_there_is_room(tmp_path, pieces):
         assert not squares[-1].intersects(cut)
         assert box(*tile.region()).contains(squares[-1])
     assert not squares[0].intersects(squares[1])
+
+
+# pieces filling 3 x 2 tiles to within a few mm: the first tile has no free corner
+@pytest.mark.parametrize("paper, width, height", [("A4", 545, 540), ("Letter", 555, 506)])
+def test_a_full_first_page_puts_the_test_squares_on_a_page_of_their_own(tmp_path, paper, width, height):
+    tiles, pages = pdf_pages(tmp_path, pattern_of(rectangle_piece(width, height, allowance=0)), paper=paper)
+    assert len(pages) == len(tiles) + 1
+    mediabox, paths, _, texts = pages[0]
+    assert len(squares_with_side(paths, 100 * PT_PER_MM)) == 1 and len(squares_with_side(paths, 288.0)) == 1
+    assert any("10 cm x 10 cm" in t for t in texts) and f"page 1 of {len(pages)}" in texts
+    # nothing of the pattern on it: its only ink (past the white page) is the two squares
+    assert not any(t.startswith("R1 C1") for t in texts)
+    assert len([b for b in axis_aligned_boxes(paths) if b[2] < mediabox[2] - 1.0]) == 2
+    assert sum(len(p["subpaths"]) for p in paths) == 3
+    for index, (_, tile_paths, _, tile_texts) in enumerate(pages[1:], start=2):
+        assert not squares_with_side(tile_paths, 100 * PT_PER_MM, tolerance=3.0)
+        assert f"page {index} of {len(pages)}" in tile_texts
 
 
 def test_failed_write_leaves_the_old_file(tmp_path):

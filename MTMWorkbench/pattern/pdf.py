@@ -8,8 +8,9 @@ the tile's extent in mm, so 1 mm of pattern is 1 mm on paper. Neighbouring tiles
 corners therefore fall on the same pattern point on every page that shows them: lay the
 crosses of two pages on top of each other (or trim along the dotted line) and tape.
 
-The first page also carries a 10 cm x 10 cm and a 4 in x 4 in test square, placed where no
-piece is if there is room, so the user checks the printer's scale before cutting.
+The first page also carries a 10 cm x 10 cm and a 4 in x 4 in test square, so the user
+checks the printer's scale before cutting: on the first tile where no piece is, if it has
+the room, else on a page of their own before the tiles. A square never covers a piece.
 """
 
 import io
@@ -255,24 +256,40 @@ def _least_covered_spot(side, pieces, placed, area):
 
 
 def _test_square_spots(tile, pattern):
-    """Lower left corners (mm) of the test squares on ``tile``, in :data:`TEST_SQUARES_MM` order.
-
-    Each goes where it covers the least of the pieces (none if there is room), the larger
-    first since it is the harder to fit; if the second cannot then avoid the first, both are
-    stacked at the top left.
-    """
+    """Lower left corners (mm) of the test squares on ``tile``, in :data:`TEST_SQUARES_MM`
+    order, each clear of every piece (the larger placed first, it is the harder to fit);
+    None when the tile has no room for both."""
     area = _test_square_area(tile)
     pieces = unary_union([Polygon(p.cut).buffer(PIECE_CLEARANCE_MM) for p in pattern.pieces])
     placed, spots = Polygon(), {}
     for index in sorted(range(len(TEST_SQUARES_MM)), key=lambda i: -TEST_SQUARES_MM[i][0]):
         side = TEST_SQUARES_MM[index][0]
         spot = _least_covered_spot(side, pieces, placed, area)
-        if spot is None:
-            spots = _stacked_spots(area)
-            break
+        if spot is None or pieces.intersects(box(spot[0], spot[1], spot[0] + side, spot[1] + side)):
+            return None
         spots[index] = spot
         placed = placed.union(box(spot[0], spot[1], spot[0] + side, spot[1] + side).buffer(PIECE_CLEARANCE_MM))
     return [spots[index] for index in range(len(TEST_SQUARES_MM))]
+
+
+def _scale_page(paper_mm, margin_mm, page, pages, title):
+    """A page of its own for the test squares (the first tile had no room clear of the pieces)."""
+    paper_width, paper_height = paper_mm
+    width, height = paper_width - 2 * margin_mm, paper_height - 2 * margin_mm
+    figure = Figure(figsize=(paper_width / MM_PER_INCH, paper_height / MM_PER_INCH))
+    ax = figure.add_axes([margin_mm / paper_width, margin_mm / paper_height, width / paper_width,
+                          height / paper_height])
+    ax.set_axis_off()
+    area = _test_square_area(Tile(0, 0, 0.0, 0.0, width, height, 0.0))
+    spots = [(sx, sy) for sx, sy in _stacked_spots(area).values()]
+    _draw_test_squares(ax, spots)
+    ax.text(area[2], area[3], "Scale check:\nmeasure both squares,\nthen print the\npattern pages\nat the same scale",
+            ha="right", va="top", fontsize=10, zorder=6)
+    ax.text(area[0], 2, f"page {page} of {pages}", ha="left", va="bottom", fontsize=8, zorder=6)
+    ax.text(area[2], 2, title, ha="right", va="bottom", fontsize=7, zorder=6)
+    ax.set_xlim(0, width)
+    ax.set_ylim(0, height)
+    return figure
 
 
 def _draw_test_squares(ax, spots):
@@ -337,7 +354,9 @@ def write_tiled_pdf(pattern, path, paper="A4", margin_mm=10.0, overlap_mm=10.0, 
     Returns
     -------
     list of Tile
-        The pages in order (row by row from the top); see :func:`tile_grid`.
+        The pattern's pages in order (row by row from the top); see :func:`tile_grid`.
+        When the first has no room for the test squares clear of the pieces, the PDF has
+        one page more, before them, holding only the squares.
 
     Raises
     ------
@@ -358,13 +377,17 @@ def write_tiled_pdf(pattern, path, paper="A4", margin_mm=10.0, overlap_mm=10.0, 
     buffer = io.BytesIO()
     metadata = {"Title": pattern_title(pattern), "Creator": "MTM Workbench", "CreationDate": None}
     # Inside the context only: the caller's rcParams stay as they were.
+    spots = _test_square_spots(tiles[0], pattern)
+    pages = len(tiles) + (spots is None)
     with matplotlib.rc_context({"pdf.compression": 6 if compress else 0}):
         with PdfPages(buffer, metadata=metadata) as pdf:
-            for page, tile in enumerate(tiles, start=1):
+            if spots is None:
+                pdf.savefig(_scale_page(paper_mm, margin_mm, 1, pages, title))
+            for page, tile in enumerate(tiles, start=pages - len(tiles) + 1):
                 figure, ax = _page_figure(pattern, tile, paper_mm, margin_mm)
-                _draw_furniture(ax, tile, page, len(tiles), title)
+                _draw_furniture(ax, tile, page, pages, title)
                 if page == 1:
-                    _draw_test_squares(ax, _test_square_spots(tile, pattern))
+                    _draw_test_squares(ax, spots)
                 pdf.savefig(figure)
     write_bytes(path, buffer.getvalue())
     return tiles

@@ -342,8 +342,8 @@ def test_svg_cut_and_net_areas(svg_text, name):
     assert -shoelace(path_points(paths["cut"])) == pytest.approx(cut_area, rel=1e-6)
     assert -shoelace(path_points(paths["net"])) == pytest.approx(net_area, rel=1e-6)
     assert "stroke-dasharray" not in paths["cut"].attrib and paths["net"].get("stroke-dasharray")
-    texts = [t.text for t in group.iter(f"{SVG}text")]
-    assert texts[0] == name
+    labels = [t.text for t in group.iter(f"{SVG}text") if t.get("class") == "label"]
+    assert labels[0] == name
 
 
 def test_svg_grain_notches_internal_lines(svg_text, pattern):
@@ -353,7 +353,13 @@ def test_svg_grain_notches_internal_lines(svg_text, pattern):
     for piece in pattern.pieces:
         paths = [e for e in groups[piece.name].iter(f"{SVG}path")]
         (grain,) = [e for e in paths if e.get("class") == "grain"]
-        assert re.fullmatch(r"url\(#(.+)\)", grain.get("marker-end")).group(1) in marker_ids
+        heads = [re.fullmatch(r"url\(#(.+)\)", grain.get(end)).group(1) for end in ("marker-start", "marker-end")]
+        assert set(heads) <= marker_ids and heads[0] != heads[1]  # a head at each end, as in the PDF
+        texts = {t.get("class"): [] for t in groups[piece.name].iter(f"{SVG}text")}
+        for t in groups[piece.name].iter(f"{SVG}text"):
+            texts[t.get("class")].append(t.text)
+        assert sorted(texts.get("landmark-name", [])) == sorted(piece.landmarks)  # every landmark named
+        assert texts.get("fold-text", []) == (["place on fold"] if piece.fold else [])
         length = np.linalg.norm(np.diff(path_points(grain), axis=0))
         assert length == pytest.approx(np.linalg.norm(piece.grain[1] - piece.grain[0]), rel=1e-6)
         notches = [path_points(e) for e in paths if e.get("class") == "notch"]

@@ -331,7 +331,12 @@ def test_scheme_a_has_its_darts_opened_drawn_and_drilled(run_all):
     doc = ezdxf.readfile(out / "A" / "pattern.dxf")
     holes = [e for piece in ("front", "back") for e in doc.blocks.get(piece) if e.dxf.layer == "13"]
     assert len(holes) == len(cut) and all(e.dxftype() == "POINT" for e in holes)
-    assert (out / "A" / "pattern.svg").read_text().count('class="drill"') == len(cut)
+    svg = ET.parse(out / "A" / "pattern.svg").getroot()
+    texts = [(t.get("class"), t.text) for t in svg.iter("{http://www.w3.org/2000/svg}text")]
+    assert sum(1 for t in svg.iter("{http://www.w3.org/2000/svg}circle") if t.get("class") == "drill") == len(cut)
+    # the SVG carries what the PDF does: the fold, every landmark's name
+    assert texts.count(("fold-text", "place on fold")) == 2
+    assert {"SNP", "SP", "SXP", "SWP", "FNP", "BNP", "bust.apex"} <= {n for c, n in texts if c == "landmark-name"}
     # with its darts, scheme A's half pattern holds the bust and the waist with their ease
     for level in report["levels"]:
         if level["name"] in ("bust", "waist"):

@@ -31,7 +31,8 @@ STYLES = {
     "cut": {"stroke": "black", "stroke-width": "0.5"},
     "net": {"stroke": "black", "stroke-width": "0.3", "stroke-dasharray": "3 1.5"},
     "fold": {"stroke": "black", "stroke-width": "0.3", "stroke-dasharray": "6 1.5 1 1.5"},
-    "grain": {"stroke": "black", "stroke-width": "0.3", "marker-end": "url(#grain-arrow)"},
+    "grain": {"stroke": "black", "stroke-width": "0.3", "marker-start": "url(#grain-arrow-start)",
+              "marker-end": "url(#grain-arrow)"},
     "notch": {"stroke": "black", "stroke-width": "0.3"},
     "internal": {"stroke": "gray", "stroke-width": "0.15"},
 }
@@ -90,7 +91,17 @@ def _piece_group(root, piece, page, xml_id):
     _line(group, "cut", page, piece.cut, closed=True)
     _line(group, "net", page, piece.net, closed=True)
     if piece.fold and piece.fold in piece.stretches:
-        _line(group, "fold", page, piece.stretches[piece.fold])
+        fold = np.asarray(piece.stretches[piece.fold], dtype=float)
+        _line(group, "fold", page, fold)
+        (x0, y0), (x1, y1) = page(fold[[0, -1]])
+        angle = float(np.degrees(np.arctan2(y1 - y0, x1 - x0)))
+        angle = angle - 180.0 if angle > 90.0 else angle + 180.0 if angle < -90.0 else angle  # upright
+        mx, my = page(fold[len(fold) // 2][None, :])[0]
+        element = ET.SubElement(group, "text", {"class": "fold-text", "x": _number(mx), "y": _number(my - 1.0),
+                                                "font-size": _number(0.8 * TEXT_HEIGHT), "font-family": "sans-serif",
+                                                "text-anchor": "middle",
+                                                "transform": f"rotate({_number(angle)} {_number(mx)} {_number(my)})"})
+        element.text = "place on fold"
     grain = np.asarray(piece.grain, dtype=float)
     if np.linalg.norm(grain[1] - grain[0]) > 0:
         _line(group, "grain", page, grain)
@@ -103,6 +114,15 @@ def _piece_group(root, piece, page, xml_id):
         ET.SubElement(group, "circle", {"class": "drill", "cx": _number(cx), "cy": _number(cy),
                                         "r": _number(DRILL_RADIUS_MM), "fill": "none", "stroke": "black",
                                         "stroke-width": "0.3"})
+    for name, point in piece.landmarks.items():
+        lx, ly = page(np.asarray(point, dtype=float)[None, :])[0]
+        ET.SubElement(group, "path", {"class": "landmark", "d": f"M {_number(lx - 1)} {_number(ly)} h 2 "
+                                      f"M {_number(lx)} {_number(ly - 1)} v 2", "stroke": "gray",
+                                      "stroke-width": "0.2", "fill": "none"})
+        element = ET.SubElement(group, "text", {"class": "landmark-name", "x": _number(lx + 1.2),
+                                                "y": _number(ly - 1.2), "font-size": _number(0.5 * TEXT_HEIGHT),
+                                                "font-family": "sans-serif", "fill": "gray"})
+        element.text = name
     x, y = page(label_anchor(piece)[None, :])[0]
     for row, text in enumerate(_label_lines(piece)):
         element = ET.SubElement(group, "text", {"class": "label", "x": _number(x),
@@ -127,10 +147,15 @@ def pattern_svg(pattern, where="SVG"):
             "viewBox": f"0 0 {_number(width)} {_number(height)}"}
     root = ET.Element("svg", {"xmlns": SVG_NAMESPACE, "version": "1.1", **size})
     ET.SubElement(root, "title").text = " ".join(p for p in (pattern.body, pattern.scheme) if p) or "pattern"
-    marker = ET.SubElement(ET.SubElement(root, "defs"), "marker", {
-        "id": "grain-arrow", "viewBox": "0 0 10 10", "refX": "10", "refY": "5", "markerUnits": "userSpaceOnUse",
-        "markerWidth": "6", "markerHeight": "6", "orient": "auto"})
-    ET.SubElement(marker, "path", {"d": "M 0 0 L 10 5 L 0 10 Z", "fill": "black"})
+    defs = ET.SubElement(root, "defs")
+    # a head at each end, as the PDF draws it (orient="auto-start-reverse" would do with
+    # one marker, but not every reader knows it)
+    for marker_id, ref, head in (("grain-arrow", "10", "M 0 0 L 10 5 L 0 10 Z"),
+                                 ("grain-arrow-start", "0", "M 10 0 L 0 5 L 10 10 Z")):
+        marker = ET.SubElement(defs, "marker", {
+            "id": marker_id, "viewBox": "0 0 10 10", "refX": ref, "refY": "5", "markerUnits": "userSpaceOnUse",
+            "markerWidth": "6", "markerHeight": "6", "orient": "auto"})
+        ET.SubElement(marker, "path", {"d": head, "fill": "black"})
     page, used_ids = _PageMap(xmin, ymax), set()
     for piece in pattern.pieces:
         _piece_group(root, piece, page, _xml_id(piece.name, used_ids))

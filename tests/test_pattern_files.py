@@ -139,7 +139,7 @@ def test_dxf_header_version_and_layers(dxf_doc):
     assert dxf_doc.header["$INSUNITS"] == 4
     assert dxf_doc.header["$MEASUREMENT"] == 1
     layer_names = {layer.dxf.name for layer in dxf_doc.layers}
-    assert {"1", "4", "6", "7", "8", "14", "15"} <= layer_names
+    assert {"1", "2", "3", "4", "6", "7", "8", "14", "15"} <= layer_names
     assert AAMA_LAYERS["cut"] == "1" and AAMA_LAYERS["sew"] == "14" and AAMA_LAYERS["grain"] == "7"
     assert AAMA_LAYERS["notch"] == "4" and AAMA_LAYERS["internal"] == "8" and AAMA_LAYERS["annotation"] == "15"
 
@@ -183,13 +183,14 @@ def test_dxf_notches_run_from_the_cut_line_inwards(dxf_doc, name):
 def test_dxf_fold_and_internal_lines(dxf_doc, pattern):
     front = next(p for p in pattern.pieces if p.name == "front")
     _, world = inserted(dxf_doc, "front")
-    (fold,) = entities_on(world, "6", "POLYLINE")
+    (fold,) = entities_on(world, "6", "LINE")  # the mirror line: two points
     (internal,) = entities_on(world, "8", "POLYLINE")
-    assert not fold.is_closed and not internal.is_closed
-    np.testing.assert_allclose(polyline_points(fold), front.stretches["CF"], rtol=0, atol=1e-9)
+    assert not internal.is_closed
+    np.testing.assert_allclose([xy(fold.dxf.start), xy(fold.dxf.end)], front.stretches["CF"][[0, -1]], rtol=0,
+                               atol=1e-9)
     np.testing.assert_allclose(polyline_points(internal), front.internal_lines["bust"], rtol=0, atol=1e-9)
     _, others = inserted(dxf_doc, "sleeve")
-    assert not entities_on(others, "6", "POLYLINE") and not entities_on(others, "8", "POLYLINE")
+    assert not entities_on(others, "6", "LINE") and not entities_on(others, "8", "POLYLINE")
 
 
 @pytest.mark.parametrize("name", sorted(EXPECTED))
@@ -197,7 +198,8 @@ def test_dxf_piece_text_and_annotations(dxf_doc, pattern, name):
     piece = next(p for p in pattern.pieces if p.name == name)
     block = dxf_doc.blocks.get(name)
     keyed = [t.dxf.text for t in entities_on(block, "1", "TEXT")]
-    assert keyed == [f"Piece Name: {name}", "Size: f01", f"Quantity: {piece.cut_count}"]
+    assert keyed == [f"Piece Name: {name}", "Size: f01", f"Quantity: {piece.cut_count}", "Category: BODICE",
+                     "Material: SHELL"]
     assert [t.dxf.text for t in entities_on(block, "15", "TEXT")] == piece.label
     # The text starts inside the net line (also for the L-shape), in world coordinates.
     _, world = inserted(dxf_doc, name)
@@ -207,10 +209,31 @@ def test_dxf_piece_text_and_annotations(dxf_doc, pattern, name):
 
 def test_dxf_style_text(dxf_doc):
     style = [t.dxf.text for t in entities_on(dxf_doc.modelspace(), "1", "TEXT")]
-    assert style[0] == "Style Name: f01 bodice"
-    assert re.fullmatch(r"Creation Date: \d{4}-\d{2}-\d{2}", style[1])
-    assert style[2].startswith("Author: MTM Workbench")
-    assert style[3:] == ["Sample Size: f01", "Units: METRIC"]
+    assert style[:3] == ["ANSI/AAMA VERSION: 1.0.0", "Product: f01 bodice", "Style Name: f01 bodice"]
+    assert re.fullmatch(r"Creation Date: \d{4}-\d{2}-\d{2}", style[3])
+    assert re.fullmatch(r"Creation Time: \d{2}:\d{2}:\d{2}", style[4])
+    assert style[5].startswith("Author: MTM Workbench")
+    assert style[6:] == ["Sample Size: f01", "Grade Rule Table: none (made to measure)", "Units: METRIC"]
+
+
+def test_dxf_extents_hold_the_whole_drawing(dxf_doc, pattern):
+    low, high = np.array(dxf_doc.header["$EXTMIN"])[:2], np.array(dxf_doc.header["$EXTMAX"])[:2]
+    xmin, ymin, xmax, ymax = pattern.bounds()
+    assert low == pytest.approx([xmin, ymin]) and high[0] >= xmax and high[1] > ymax
+    for e in dxf_doc.modelspace().query("TEXT"):
+        assert low[0] - 1e-9 <= e.dxf.insert[0] <= high[0] and low[1] <= e.dxf.insert[1] <= high[1]
+
+
+@pytest.mark.parametrize("name", sorted(EXPECTED))
+def test_dxf_cut_line_has_turn_points_at_its_corners_and_curve_points_between(dxf_doc, pattern, name):
+    piece = next(p for p in pattern.pieces if p.name == name)
+    _, world = inserted(dxf_doc, name)
+    turns = np.array([xy(e.dxf.location) for e in entities_on(world, "2", "POINT")])
+    curves = np.array([xy(e.dxf.location) for e in entities_on(world, "3", "POINT")]).reshape(-1, 2)
+    assert len(turns) + len(curves) == len(piece.cut)  # every vertex of the cut line, once
+    # these pieces are polygons: every vertex is a corner (the run's pieces have curves too)
+    assert len(curves) == 0 and sorted(map(tuple, np.round(turns, 9))) == sorted(
+        map(tuple, np.round(piece.cut, 9)))
 
 
 def test_dxf_write_failure_leaves_the_old_file(tmp_path, monkeypatch):

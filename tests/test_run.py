@@ -89,6 +89,9 @@ def test_dxf_blocks_hold_the_pieces(run_all, scheme):
         assert net_area == pytest.approx(piece["area_net_mm2"], rel=1e-6)
         assert net_area == pytest.approx(piece["area_pattern_mm2"], rel=0.03)
         assert shoelace([v.dxf.location for v in cut[0].vertices]) > net_area
+        turns = [e for e in block if e.dxftype() == "POINT" and e.dxf.layer == "2"]
+        curves = [e for e in block if e.dxftype() == "POINT" and e.dxf.layer == "3"]
+        assert 3 <= len(turns) < len(curves) and len(turns) + len(curves) == len(cut[0].vertices)
 
 
 def test_svg_is_one_to_one_in_mm(run_all):

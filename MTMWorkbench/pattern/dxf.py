@@ -16,6 +16,7 @@ shared with :mod:`MTMWorkbench.pattern.svg` so both files draw the same notches 
 """
 
 import datetime
+import re
 
 import ezdxf
 import numpy as np
@@ -30,6 +31,8 @@ from MTMWorkbench.errors import GeometryError
 #: standard and Seamly2D's AAMA export do; free label lines are annotation text (15).
 AAMA_LAYERS = {
     "cut": "1",
+    "turn": "2",
+    "curve": "3",
     "piece_text": "1",
     "style_text": "1",
     "notch": "4",
@@ -42,7 +45,11 @@ AAMA_LAYERS = {
 }
 
 #: ACI colours only so the layers are told apart on screen; readers go by layer name.
-LAYER_COLOURS = {"1": 7, "4": 1, "6": 6, "7": 3, "8": 8, "13": 4, "14": 5, "15": 2}
+LAYER_COLOURS = {"1": 7, "2": 7, "3": 7, "4": 1, "6": 6, "7": 3, "8": 8, "13": 4, "14": 5, "15": 2}
+
+#: A cut-line vertex where the line turns by more than this is a turn point (layer 2);
+#: the others are curve points (layer 3), degrees.
+TURN_POINT_DEG = 20.0
 
 #: How far a notch cuts into the piece from the cut line, mm (AAMA draws a notch as a line
 #: starting on the boundary and pointing inwards; 5 mm stays inside a 1 cm allowance).
@@ -154,24 +161,44 @@ def default_style_name(pattern):
     return " ".join(p for p in parts if p) or "MTM pattern"
 
 
+def size_id(body):
+    """A short size name for a made-to-measure body: its name's first word (``f01`` of
+    ``f01_avg_young_female_scan_points``), at most 16 characters; cutting systems show
+    Size in narrow columns."""
+    word = re.split(r"[\s_.-]+", str(body or "").strip())[0]
+    return word[:16] or "MTM"
+
+
 def piece_text(piece, pattern):
-    """The keyed AAMA piece text lines (``Piece Name:``, ``Size:``, ``Quantity:``)."""
-    lines = [f"Piece Name: {piece.name}"]
-    if pattern.body:
-        lines.append(f"Size: {pattern.body}")  # made to measure: the size is the body
-    lines.append(f"Quantity: {int(piece.cut_count)}")
-    return lines
+    """The keyed AAMA piece text lines (``Piece Name:``, ``Size:``, ``Quantity:``,
+    ``Category:``, ``Material:``)."""
+    return [f"Piece Name: {piece.name}", f"Size: {size_id(pattern.body)}",  # made to measure: the body
+            f"Quantity: {int(piece.cut_count)}", "Category: BODICE", "Material: SHELL"]
 
 
 def style_text(pattern, style_name):
-    """The keyed AAMA style text lines, written once in ENTITIES."""
-    lines = [f"Style Name: {style_name}",
-             f"Creation Date: {datetime.date.today().isoformat()}",
-             f"Author: MTM Workbench {__version__}"]
-    if pattern.body:
-        lines.append(f"Sample Size: {pattern.body}")
-    lines.append("Units: METRIC")
+    """The keyed AAMA style text lines, written once in ENTITIES (the file's header text)."""
+    now = datetime.datetime.now()
+    lines = ["ANSI/AAMA VERSION: 1.0.0",
+             f"Product: {style_name}",
+             f"Style Name: {style_name}",
+             f"Creation Date: {now.date().isoformat()}",
+             f"Creation Time: {now.strftime('%H:%M:%S')}",
+             f"Author: MTM Workbench {__version__}",
+             f"Sample Size: {size_id(pattern.body)}",
+             "Grade Rule Table: none (made to measure)",
+             "Units: METRIC"]
     return lines
+
+
+def turn_and_curve_points(cut):
+    """The cut line's vertices split into turn points (corners) and curve points, (k, 2) each."""
+    cut = np.asarray(cut, dtype=float)
+    ahead = np.roll(cut, -1, axis=0) - cut
+    behind = cut - np.roll(cut, 1, axis=0)
+    turn = np.degrees(np.abs(np.arctan2(_cross(behind, ahead), np.einsum("ij,ij->i", behind, ahead))))
+    corner = turn > TURN_POINT_DEG
+    return cut[corner], cut[~corner]
 
 
 def _points(points, base):
@@ -194,8 +221,14 @@ def _add_piece_block(doc, piece, pattern):
     if np.linalg.norm(grain[1] - grain[0]) > 0:
         start, end = _points(grain, base)
         block.add_line(start, end, dxfattribs={"layer": AAMA_LAYERS["grain"]})
+    turns, curves = turn_and_curve_points(piece.cut)
+    for points, layer in ((turns, AAMA_LAYERS["turn"]), (curves, AAMA_LAYERS["curve"])):
+        for point in _points(points, base):
+            block.add_point(point, dxfattribs={"layer": layer})
     if piece.fold and piece.fold in piece.stretches:
-        block.add_polyline2d(_points(piece.stretches[piece.fold], base), dxfattribs={"layer": AAMA_LAYERS["fold"]})
+        # the mirror line: the fold's two corners (the fold of the fabric is straight)
+        start, end = _points(np.asarray(piece.stretches[piece.fold], dtype=float)[[0, -1]], base)
+        block.add_line(start, end, dxfattribs={"layer": AAMA_LAYERS["fold"]})
     for line in piece.internal_lines.values():
         block.add_polyline2d(_points(line, base), dxfattribs={"layer": AAMA_LAYERS["internal"]})
     for notch in piece.notches:
@@ -252,5 +285,13 @@ def write_dxf(pattern, path, style_name=None):
     xmin, _, _, ymax = pattern.bounds()
     style_start = (xmin, ymax + 1.6 * TEXT_HEIGHT * len(style_lines))
     _add_text_lines(model, style_lines, style_start, AAMA_LAYERS["style_text"])
+    # the extents: readers that scale to fit (Inkscape) use them
+    xmax, ymin = pattern.bounds()[2], pattern.bounds()[1]
+    text_right = xmin + 0.7 * TEXT_HEIGHT * max(len(line) for line in style_lines)
+    extmin = (float(xmin), float(ymin), 0.0)
+    extmax = (float(max(xmax, text_right)), float(style_start[1] + TEXT_HEIGHT), 0.0)
+    doc.header["$EXTMIN"], doc.header["$EXTMAX"] = extmin, extmax
+    # ezdxf writes the header's extents from the modelspace layout's on saving
+    model.dxf_layout.dxf.extmin, model.dxf_layout.dxf.extmax = extmin, extmax
     with atomic_write(path, "wt", encoding=doc.output_encoding, errors="dxfreplace") as stream:
         doc.write(stream)

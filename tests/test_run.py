@@ -2,6 +2,7 @@
 
 import json
 import os
+import re
 import subprocess
 import textwrap
 import xml.etree.ElementTree as ET
@@ -116,6 +117,11 @@ def test_step_files_read_back_with_the_same_areas(run_all):
     assert sum(p["area_surface_mm2"] for p in report["pieces"]) > 1.02 * body
     torso = Part.read(str(out / "C" / "torso.step"))
     assert torso.Area > body
+    # each piece a product a STEP reader lists by name, under one named after the scan and scheme
+    products = re.findall(r"PRODUCT\('([^']*)'", (out / "C" / "pieces.step").read_text())
+    assert set(products) == {p["name"] for p in report["pieces"]} | {"f01_avg_young_female_scan_points scheme C"}
+    assert "f01_avg_young_female_scan_points half torso" in (out / "C" / "torso.step").read_text()
+    assert all(oct(f.stat().st_mode & 0o777) == oct(0o666 & ~_umask()) for f in (out / "C").glob("*.step"))
     # STEP files are written like the others: the usual permissions, not mkstemp's 0600
     modes = {name: os.stat(out / "C" / name).st_mode & 0o777 for name in ("torso.step", "pieces.step", "pattern.dxf")}
     assert len(set(modes.values())) == 1, modes
@@ -172,6 +178,12 @@ def test_a_model_saved_before_the_proxy_renames_still_opens(run_all, tmp_path):
         assert "Invalid" not in line.State and abs(line.Length.Value - length) < 1e-6 and length > 50
     finally:
         FreeCAD.closeDocument(doc.Name)
+
+
+def _umask():
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
 
 
 SCRIPT = textwrap.dedent(

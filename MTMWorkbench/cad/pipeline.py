@@ -502,8 +502,10 @@ def _write_files(folder, pattern, report, results, pieces, surface_obj, diagnosi
     write_svg(pattern, path("pattern.svg"))
     write_tiled_pdf(pattern, path("pattern-A4.pdf"), paper="A4")
     write_tiled_pdf(pattern, path("pattern-Letter.pdf"), paper="Letter")
-    export_step([surface_obj.Shape], path("torso.step"))
-    export_step([p["face"] for p in pieces.values()], path("pieces.step"))
+    body = pattern.body or "torso"
+    export_step([surface_obj.Shape], path("torso.step"), names=[f"{body} half torso"], product=body)
+    export_step([p["face"] for p in pieces.values()], path("pieces.step"), names=list(pieces),
+                product=f"{body} scheme {report['scheme']}")
     write_layout_png(pattern, path("layout.png"))
     strain = []
     for name, r in results.items():

@@ -197,14 +197,40 @@ def make_torso_surface(doc, sections_obj, side="right", name="TorsoSurface"):
     return obj
 
 
-def export_step(shapes, path):
-    """Write shapes as one STEP compound, atomically (no half-written file on failure), with
-    the usual file permissions."""
+def export_step(shapes, path, names=None, product=None):
+    """Write shapes as one STEP file, atomically (no half-written file on failure), with the
+    usual file permissions.
+
+    With ``names`` (one per shape) each shape is its own named product under one assembly
+    named ``product``, so a STEP reader lists the pieces by name; without, one compound.
+    """
     import Part
 
     from MTMWorkbench.core.atomic import atomic_path
 
-    compound = Part.makeCompound(list(shapes))
-    with atomic_path(path) as tmp:
-        compound.exportStep(tmp)
+    shapes = list(shapes)
+    if names is None:
+        compound = Part.makeCompound(shapes)
+        with atomic_path(path) as tmp:
+            compound.exportStep(tmp)
+        return path
+    import FreeCAD
+    import Import
+
+    if len(names) != len(shapes):
+        raise ValueError("export_step: one name per shape")
+    doc = FreeCAD.newDocument("MTMStep", hidden=True)
+    try:
+        assembly = doc.addObject("App::Part", "Pieces")
+        assembly.Label = product or "pieces"
+        for shape, name in zip(shapes, names):
+            obj = doc.addObject("Part::Feature", "Piece")
+            obj.Label = name
+            obj.Shape = shape
+            assembly.addObject(obj)
+        doc.recompute()
+        with atomic_path(path) as tmp:
+            Import.export([assembly], tmp)
+    finally:
+        FreeCAD.closeDocument(doc.Name)
     return path

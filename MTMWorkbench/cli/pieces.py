@@ -37,7 +37,7 @@ def run(args):
     model, scheme, pieces = scheme_pieces(args.scan, args.scheme, args.landmarks, **scan_overrides(args))
     os.makedirs(args.out, exist_ok=True)
     step = os.path.join(args.out, "pieces.step")
-    export_step([p["face"] for p in pieces.values()], step)
+    export_step([p["face"] for p in pieces.values()], step, names=list(pieces))
     report = {
         "scheme": scheme.name,
         "step": step,

@@ -191,14 +191,31 @@ def flatten_scheme(model, scheme, h=MESH_SIZE_MM, structure_stiffness=STRUCTURE_
     pieces = pieces or build_pieces(model, scheme)
     scheme = as_scheme(scheme)
     darts = list(scheme.darts)
-    result = _mesh_and_flatten(model, pieces, darts, h, structure_stiffness, ease)
-    shut = [d for d in darts if result[d.piece].darts[d.name][0] < MIN_DART_OPENING_DEG]
-    if shut:
-        kept = [d for d in darts if d not in shut]
-        result = _mesh_and_flatten(model, pieces, kept, h, structure_stiffness, ease)
-        for dart in shut:
-            result[dart.piece].dropped[dart.name] = "it would not open: the surface has no excess there"
+    dropped = {}
+    while True:  # each try that fails leaves out at least one dart, so this ends
+        result = _mesh_and_flatten(model, pieces, darts, h, structure_stiffness, ease)
+        shut = {d.name: "it would not open: the surface has no excess there" for d in darts
+                if result[d.piece].darts[d.name][0] < MIN_DART_OPENING_DEG}
+        for name, r in result.items():
+            if r.darts and not _simple_outline(r):
+                shut.update({d.name: "the piece's outline would cross itself with it" for d in darts
+                             if d.piece == name and d.name not in shut})
+        if not shut:
+            break
+        dropped.update(shut)
+        darts = [d for d in darts if d.name not in shut]
+    for dart in scheme.darts:
+        if dart.name in dropped:
+            result[dart.piece].dropped[dart.name] = dropped[dart.name]
     return result
+
+
+def _simple_outline(result):
+    """Is a flattened piece's outer boundary a simple polygon (no crossing, no touching)?"""
+    from shapely.geometry import Polygon
+
+    loop = np.asarray(result.mesh.boundary_loops[0])
+    return Polygon(result.flat.uv[loop]).is_valid
 
 
 def _mesh_and_flatten(model, pieces, darts, h, structure_stiffness, ease):

@@ -93,6 +93,15 @@ def test_dxf_blocks_hold_the_pieces(run_all, scheme):
         turns = [e for e in block if e.dxftype() == "POINT" and e.dxf.layer == "2"]
         curves = [e for e in block if e.dxftype() == "POINT" and e.dxf.layer == "3"]
         assert 3 <= len(turns) < len(curves) and len(turns) + len(curves) == len(cut[0].vertices)
+        # the piece's text lies inside its sew line, each line's full estimated width
+        from shapely.geometry import Polygon as ShapelyPolygon
+
+        from MTMWorkbench.pattern.dxf import text_block_box
+
+        sew = ShapelyPolygon([tuple(v.dxf.location)[:2] for v in net[0].vertices])
+        for text in (e for e in block if e.dxftype() == "TEXT"):
+            line = text_block_box(tuple(text.dxf.insert)[:2], [text.dxf.text], text.dxf.height, text.dxf.rotation)
+            assert sew.contains(line), (piece["name"], text.dxf.text)
 
 
 def test_svg_is_one_to_one_in_mm(run_all):

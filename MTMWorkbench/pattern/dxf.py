@@ -155,6 +155,63 @@ def label_anchor(piece):
     return np.array([point.x, point.y])
 
 
+#: Width of a text line per character, in text heights (a generous sans-serif average).
+CHAR_WIDTH = 0.7
+#: The text block keeps this clear of the piece's outline, mm.
+TEXT_CLEARANCE_MM = 2.0
+
+
+#: Text is made smaller, down to this height, to fit a narrow piece, mm.
+MIN_TEXT_HEIGHT = 2.0
+
+
+def text_block_box(anchor, lines, height, rotation):
+    """The rectangle (shapely) a left-aligned block of ``lines`` covers from its first line's
+    baseline start ``anchor``, the lines reading at ``rotation`` degrees (counter-clockwise)
+    and stacking to their right-hand side."""
+    from shapely.geometry import Polygon as Rectangle
+
+    length = CHAR_WIDTH * height * max(len(line) for line in lines)
+    spread = 1.6 * height * (len(lines) - 1)
+    corners = np.array([[0.0, height], [length, height], [length, -spread], [0.0, -spread]])
+    turn = np.radians(rotation)
+    c, s = np.cos(turn), np.sin(turn)
+    return Rectangle(np.asarray(anchor, dtype=float) + corners @ np.array([[c, s], [-s, c]]))
+
+
+def text_block_anchor(piece, lines, height=TEXT_HEIGHT, step=4.0):
+    """Where, how tall and which way a left-aligned block of ``lines`` fits inside the net
+    line clear of the outline: (first line's baseline start (2,), text height, rotation
+    in degrees). Of the places on a ``step`` grid, the one deepest inside, at the
+    largest height from ``height`` down to :data:`MIN_TEXT_HEIGHT` that fits, horizontal
+    first (a narrow piece reads along its length); :func:`label_anchor` when none does."""
+    net = Polygon(np.asarray(piece.net, dtype=float)).buffer(-TEXT_CLEARANCE_MM)
+    if net.is_empty:
+        return label_anchor(piece), height, 0
+    xmin, ymin, xmax, ymax = net.bounds
+    # horizontal first, then along the piece's length (its smallest bounding rectangle's long side)
+    frame = np.asarray(net.minimum_rotated_rectangle.exterior.coords)[:3]
+    sides = np.diff(frame, axis=0)
+    longest = sides[int(np.argmax(np.linalg.norm(sides, axis=1)))]
+    along = float(np.degrees(np.arctan2(longest[1], longest[0]))) % 180.0
+    rotations = [0.0] + [r for r in (along if along <= 90.0 else along - 180.0, 90.0) if abs(r) > 1.0]
+    size = height
+    while size >= MIN_TEXT_HEIGHT - 1e-9:
+        for rotation in rotations:
+            best, best_room = None, -1.0
+            for y in np.arange(ymin, ymax, step):
+                for x in np.arange(xmin, xmax, step):
+                    block = text_block_box((x, y), lines, size, rotation)
+                    if net.contains(block):
+                        room = net.exterior.distance(block)
+                        if room > best_room:
+                            best, best_room = np.array([x, y]), room
+            if best is not None:
+                return best, size, rotation
+        size -= 0.5
+    return label_anchor(piece), height, 0
+
+
 def default_style_name(pattern):
     """``"<body> scheme <scheme>"``, or what of it is known."""
     parts = [pattern.body, f"scheme {pattern.scheme}" if pattern.scheme else ""]
@@ -205,10 +262,18 @@ def _points(points, base):
     return [(float(x), float(y)) for x, y in np.asarray(points, dtype=float) - base]
 
 
-def _add_text_lines(layout, lines, first, layer):
+def _line_step(height, rotation):
+    """From one text line's baseline start to the next one's (to the lines' right side)."""
+    turn = np.radians(rotation)
+    return 1.6 * height * np.array([np.sin(turn), -np.cos(turn)])
+
+
+def _add_text_lines(layout, lines, first, layer, height=TEXT_HEIGHT, rotation=0):
+    step = _line_step(height, rotation)
     for row, line in enumerate(lines):
-        position = (float(first[0]), float(first[1] - 1.6 * TEXT_HEIGHT * row))
-        layout.add_text(line, dxfattribs={"layer": layer, "height": TEXT_HEIGHT, "insert": position})
+        x, y = np.asarray(first, dtype=float) + row * step
+        layout.add_text(line, dxfattribs={"layer": layer, "height": float(height), "insert": (float(x), float(y)),
+                                          "rotation": float(rotation)})
 
 
 def _add_piece_block(doc, piece, pattern):
@@ -236,11 +301,12 @@ def _add_piece_block(doc, piece, pattern):
         block.add_line(start, end, dxfattribs={"layer": AAMA_LAYERS["notch"]})
     for hole in np.asarray(piece.drill_holes, dtype=float).reshape(-1, 2):
         block.add_point(tuple(hole - base), dxfattribs={"layer": AAMA_LAYERS["drill"]})
-    anchor = label_anchor(piece) - base
     keyed = piece_text(piece, pattern)
-    _add_text_lines(block, keyed, anchor, AAMA_LAYERS["piece_text"])
-    annotation_start = anchor - (0.0, 1.6 * TEXT_HEIGHT * len(keyed))
-    _add_text_lines(block, piece.label, annotation_start, AAMA_LAYERS["annotation"])
+    anchor, height, rotation = text_block_anchor(piece, keyed + list(piece.label))
+    anchor = anchor - base
+    _add_text_lines(block, keyed, anchor, AAMA_LAYERS["piece_text"], height, rotation)
+    _add_text_lines(block, piece.label, anchor + len(keyed) * _line_step(height, rotation), AAMA_LAYERS["annotation"],
+                    height, rotation)
     return base
 
 

@@ -214,6 +214,31 @@ def test_csv_one_table_with_errors(tmp_path):
     assert rows[-1]["needs_easing"] == "no"
 
 
+def test_csv_carries_the_fit_and_the_darts(tmp_path):
+    report = fit_report()
+    report = make_report("f01", "A", report["pieces"], report["curves"], [], bounds=BOUNDS["A"],
+                         levels=report["levels"], junctions=report["junctions"], grain=report["grain"],
+                         darts=[{"piece": "front", "name": "bust", "apex": "BP", "opening_deg": 30.0, "intake_mm": 80.0,
+                                 "leg_a_mm": 120.0, "leg_b_mm": 120.1}])
+    path = tmp_path / "report.csv"
+    write_report_csv(report, path)
+    with open(path, newline="", encoding="utf-8") as handle:
+        rows = list(csv.DictReader(handle))
+    by_table = {}
+    for row in rows:
+        by_table.setdefault(row["table"], []).append(row)
+    bust = by_table["level"][0]
+    assert (bust["name"], bust["flagged"]) == ("bust", "yes")
+    assert float(bust["level_error_pct"]) == pytest.approx(100 * (405.3 - 430.0) / 430.0)
+    snp = by_table["junction"][0]
+    got = (snp["name"], snp["a"], snp["b"], float(snp["angle_deg"]), snp["flagged"])
+    assert got == ("SNP", "front", "back", 236.0, "yes")
+    assert [(g["piece"], g["name"], g["flagged"]) for g in by_table["grain"]] == [
+        ("front", "side", "yes"), ("back", "side", "no"), ("front", "shoulder", "no")]
+    (dart,) = by_table["dart"]
+    assert (dart["name"], float(dart["intake_mm"]), dart["dropped"]) == ("bust", 80.0, "")
+
+
 def test_comparison_has_one_column_per_scheme(tmp_path):
     reports = [paper_report(s) for s in SCHEMES]
     path = tmp_path / "comparison.md"

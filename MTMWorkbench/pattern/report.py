@@ -71,7 +71,9 @@ CSV_COLUMNS = ("scan", "scheme", "table", "name", "piece", "a", "b",
                "mesh_error_mm2", "mesh_error_pct", "pattern_error_mm2", "pattern_error_pct",
                "within_area_bound", "triangles", "strain_rms_pct", "strain_max_pct",
                "length_3d_mm", "length_2d_mm", "length_error_mm", "length_error_pct", "within_line_bound",
-               "length_a_mm", "length_b_mm", "difference_mm", "needs_easing")
+               "length_a_mm", "length_b_mm", "difference_mm", "needs_easing",
+               "z_mm", "ease_mm", "ease_target_mm", "level_error_pct", "angle_deg", "flagged",
+               "intake_mm", "opening_deg", "leg_a_mm", "leg_b_mm", "dropped")
 
 
 # --------------------------------------------------------------------------- validation
@@ -596,16 +598,32 @@ def _csv_value(value):
 
 
 def report_csv_rows(report):
-    """The CSV rows as dicts over :data:`CSV_COLUMNS`: pieces, then curves, then seams."""
+    """The CSV rows as dicts over :data:`CSV_COLUMNS`: pieces, curves and seams, then the
+    fit (levels, junctions, grain) and the darts."""
     report = _validated(report, "report")
     d = _derive(report)
     base = {"scan": report["scan"], "scheme": report["scheme"]}
     rows = [{**row, **base, "table": table} for table in ("piece", "curve", "seam") for row in d[table + "s"]]
+    flagged = {(table, what) for table, what, _ in fit_flags(report)}
+    for row in report.get("levels", []):
+        rows.append({**row, **base, "table": "level", "level_error_pct": level_error_pct(row),
+                     "flagged": ("levels", row["name"]) in flagged})
+    for row in report.get("junctions", []):
+        pieces = list(row["pieces"]) + [""]
+        rows.append({**base, "table": "junction", "name": row["at"], "a": pieces[0], "b": pieces[1],
+                     "angle_deg": row["angle_deg"],
+                     "flagged": ("junctions", f"{row['at']} {'+'.join(row['pieces'])}") in flagged})
+    for row in report.get("grain", []):
+        rows.append({**base, "table": "grain", "name": row["seam"], "piece": row["piece"],
+                     "angle_deg": row["angle_deg"], "flagged": ("grain", f"{row['piece']} {row['seam']}") in flagged})
+    for row in report.get("darts", []):
+        rows.append({**row, **base, "table": "dart"})
     return [{key: _csv_value(row.get(key)) for key in CSV_COLUMNS} for row in rows]
 
 
 def write_report_csv(report, path):
-    """Write one CSV table: a ``table`` column (piece / curve / seam) and every error computed."""
+    """Write one CSV table: a ``table`` column (piece, curve, seam, level, junction, grain,
+    dart) and every error computed."""
     rows = report_csv_rows(report)
     with atomic_write(path, "w", encoding="utf-8", newline="") as handle:
         writer = csv.DictWriter(handle, fieldnames=CSV_COLUMNS)

@@ -40,8 +40,10 @@ def test_scheme_b_triangulated_and_flattened_in_the_gui(tmp_path):
         assert flat["flips"] == 0 and flat["negative"] == 0 and flat["positive"] == meshes[flat["source"]]["triangles"]
         assert flat["z_range"] == [0.0, 0.0]
         assert flat["signed_area"] == pytest.approx(flat["area_2d"], rel=1e-6)
-        # the pattern's area against the exact surface area of the piece, not only the mesh's
-        assert abs(flat["area_2d"] / pieces[piece] - 1.0) * 100.0 <= AREA_BOUND_PCT, (label, flat["area_2d"])
+        # the pattern's area against the surface it flattened: the piece stood off the body by the
+        # Pattern pieces' default ease (docs/ease.md), so larger than the piece's own surface
+        assert abs(flat["area_2d"] / flat["area_3d"] - 1.0) * 100.0 <= AREA_BOUND_PCT, (label, flat["area_2d"])
+        assert 1.01 < flat["area_3d"] / pieces[piece] < 1.2, (label, flat["area_3d"], pieces[piece])
         assert abs(flat["area_error_pct"]) <= AREA_BOUND_PCT
         assert flat["coloring"] and flat["colors"] == flat["points"] > 0
 

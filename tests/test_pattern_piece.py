@@ -395,8 +395,10 @@ def test_fold_piece_goes_into_the_dxf_with_a_closed_cut_line(tmp_path):
     assert lines[AAMA_LAYERS["cut"]].is_closed and len(cut) == len(placed.cut)
     # The block is in the piece's frame: same polygon, moved.
     assert signed_area(cut) == pytest.approx(signed_area(placed.cut), rel=1e-12)
-    fold = np.array([tuple(v.dxf.location)[:2] for v in lines[AAMA_LAYERS["fold"]].vertices])
-    np.testing.assert_allclose(fold - cut[0], placed.stretches["A-D"] - placed.cut[0], atol=1e-9)
+    # the fold is the mirror line through its two corners
+    (fold,) = [e for e in block if e.dxftype() == "LINE" and e.dxf.layer == AAMA_LAYERS["fold"]]
+    ends = np.array([tuple(fold.dxf.start)[:2], tuple(fold.dxf.end)[:2]])
+    np.testing.assert_allclose(ends - cut[0], placed.stretches["A-D"][[0, -1]] - placed.cut[0], atol=1e-9)
 
 
 # -------------------------------------------------------------------------- errors

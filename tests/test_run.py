@@ -291,23 +291,29 @@ def test_fold_lines_are_straight_and_on_the_grain(run_all, scheme):
     import ezdxf
 
     out, _ = run_all
+    # the flattened fold stretch, every point (the SVG draws it as it is)
+    svg = ET.parse(out / scheme / "pattern.svg").getroot()
+    paths = [p for p in svg.iter("{http://www.w3.org/2000/svg}path") if p.get("class") == "fold"]
+    for path in paths:
+        numbers = [float(v) for v in re.findall(r"-?\d+(?:\.\d+)?(?:e-?\d+)?", path.get("d"))]
+        points = np.array(numbers).reshape(-1, 2)
+        chord = (points[-1] - points[0]) / np.linalg.norm(points[-1] - points[0])
+        off = np.abs(np.cross(chord, points - points[0]))
+        assert off.max() < 1e-5, f"the fold bows {off.max():.4f} mm"
+    # the DXF's mirror line: two points, on the straight grain, which the layout stands upright
     doc = ezdxf.readfile(out / scheme / "pattern.dxf")
     folds = 0
     for block in doc.blocks:
-        fold = [e for e in block if e.dxf.layer == "6" and e.dxftype() == "POLYLINE"]
+        fold = [e for e in block if e.dxf.layer == "6" and e.dxftype() == "LINE"]
         grain = [e for e in block if e.dxf.layer == "7" and e.dxftype() == "LINE"]
         if not fold:
             continue
         folds += 1
-        points = np.array([v.dxf.location for v in fold[0].vertices])[:, :2]
-        chord = (points[-1] - points[0]) / np.linalg.norm(points[-1] - points[0])
-        off = np.abs(np.cross(chord, points - points[0]))
-        assert off.max() < 1e-6, f"{block.name}: the fold bows {off.max():.3f} mm"
-        # the fold is on the straight grain, and the layout stands the grain upright
-        assert abs(chord[0]) < 1e-9
+        d = np.array(fold[0].dxf.end)[:2] - np.array(fold[0].dxf.start)[:2]
+        assert abs(d[0]) < 1e-9 * np.linalg.norm(d)
         g = np.array(grain[0].dxf.end)[:2] - np.array(grain[0].dxf.start)[:2]
         assert abs(g[0]) < 1e-9 * np.linalg.norm(g)
-    assert folds == (1 if scheme == "C" else 2)
+    assert folds == len(paths) == (1 if scheme == "C" else 2)
 
 
 @pytest.mark.parametrize("scheme", SCHEMES)

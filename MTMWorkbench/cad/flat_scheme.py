@@ -197,7 +197,8 @@ def flatten_scheme(model, scheme, h=MESH_SIZE_MM, structure_stiffness=STRUCTURE_
         shut = {d.name: "it would not open: the surface has no excess there" for d in darts
                 if result[d.piece].darts[d.name][0] < MIN_DART_OPENING_DEG}
         for name, r in result.items():
-            if r.darts and not _simple_outline(r):
+            # a dart that will not open may be what crosses the outline: judge the rest without it
+            if r.darts and not any(d.piece == name for d in darts if d.name in shut) and not _simple_outline(r):
                 shut.update({d.name: "the piece's outline would cross itself with it" for d in darts
                              if d.piece == name and d.name not in shut})
         if not shut:

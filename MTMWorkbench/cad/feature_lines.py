@@ -289,7 +289,35 @@ def feature_line(geometry, rule, points):
         return _sagittal_edge(geometry, a, b, rule.get("via", "front"))
     origin, normal = build_plane(rule["plane"], points, geometry, what)
     curves = geometry.plane_curves(origin, normal, what)
-    return _arc_edge(_choose_arc(curves, a, b, rule.get("via"), points, what))
+    try:
+        return _arc_edge(_choose_arc(curves, a, b, rule.get("via"), points, what))
+    except GeometryError:
+        if rule["plane"].get("type") != "normal":
+            raise
+    # A normal section can split where the surface curves away between the two landmarks
+    # (a shoulder tip standing above the slope towards the neck): the plane's curve from
+    # the middle then closes before it reaches one end, and a loop of its own holds the
+    # other. Planes through both landmarks that contain the surface's normal averaged
+    # along the chord, or at either end, are tried next, in that order.
+    for normal in _normal_section_fallbacks(geometry, a, b):
+        try:
+            curves = geometry.plane_curves(a, normal, what)
+            return _arc_edge(_choose_arc(curves, a, b, rule.get("via"), points, what))
+        except GeometryError:
+            continue
+    raise GeometryError(what, "the plane's intersection with the surface misses its landmarks")
+
+
+def _normal_section_fallbacks(geometry, a, b):
+    """Unit normals of the planes through a and b tried when the normal section at the
+    middle of the chord does not join them (see `feature_line`)."""
+    chord = b - a
+    along = [geometry.normal(geometry.project(a + t * chord)[0]) for t in np.linspace(0.0, 1.0, 5)]
+    for direction in (np.mean(along, axis=0), along[0], along[-1]):
+        normal = np.cross(chord, direction)
+        length = np.linalg.norm(normal)
+        if length > 1e-9:
+            yield normal / length
 
 
 def _point_along(shape, fraction):

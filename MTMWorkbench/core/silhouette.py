@@ -49,7 +49,7 @@ class CoronalImage:
         row = np.floor((points[:, 2] - z0) / cell).astype(np.int64)
         image = np.zeros((row.max() + margin + 1, col.max() + margin + 1), dtype=bool)
         image[row, col] = True
-        closed = ndimage.binary_closing(image, structure=np.ones((3, 3), dtype=bool))
+        closed = ndimage.binary_closing(image, structure=ndimage.generate_binary_structure(2, 1))
         return cls(occupied=image | closed, cell=float(cell), x0=x0, z0=z0)
 
     def row_of(self, z):

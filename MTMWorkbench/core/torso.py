@@ -242,6 +242,20 @@ def _smooth(values, width):
 def find_shoulder_and_neck(slicer, side, armpit, stature, step=2.0):
     """Shoulder point and side neck point of one side, and the neck's narrowest level.
 
+    The outline is read on a grid of levels ``step`` apart, whose corners move by a whole
+    step as the grid shifts: each is found on grids shifted by the :data:`PHASES` of a
+    step (from a fixed origin, not from the armpit) and the median taken, so the points
+    do not hinge on where the grid falls.
+    """
+    found = [_shoulder_and_neck_on_grid(slicer, side, armpit, stature, step, phase) for phase in PHASES]
+    sp = np.median([f[0] for f in found], axis=0)
+    snp = np.median([f[1] for f in found], axis=0)
+    return sp, snp, float(np.median([f[2] for f in found]))
+
+
+def _shoulder_and_neck_on_grid(slicer, side, armpit, stature, step, phase):
+    """`find_shoulder_and_neck` on the levels ``(k + phase) * step``, k whole, above the armpit.
+
     The coronal upper outline is traced as the lateral extent w(z) of each slab above the
     armpit, the wider of the two sides' (in the A-pose the arm's top edge, then the
     shoulder, then the neck). Its slope angle is about 45-60 degrees on the arm, 15-30 on
@@ -249,7 +263,8 @@ def find_shoulder_and_neck(slicer, side, armpit, stature, step=2.0):
     of the two neighbouring ones.
     """
     sign = SIDES[side]
-    heights = np.arange(armpit[2] + 10.0, 0.95 * stature, step)
+    start = (np.ceil((armpit[2] + 10.0) / step - phase) + phase) * step
+    heights = np.arange(start, 0.95 * stature, step)
     # Both sides' outlines, the wider at each level: a hole in the scan narrows one side's
     # outline, never widens it (stray points are gone), and the torso is symmetrised.
     extent = np.full(len(heights), np.nan)

@@ -41,3 +41,8 @@ SCHEME = "A"
 #: block gives 10 cm); waist, hip, across back, armhole depth and neck are the usual small
 #: allowances of a block that is to be fitted, not worn loose (docs/ease.md).
 EASE_MM = {"bust": 80.0, "waist": 30.0, "hip": 50.0, "across_back": 10.0, "armhole_depth": 20.0, "neck": 10.0}
+
+#: DXF version of ``pattern.dxf``: R12 (AC1009), what ASTM D6673's readers, Seamly2D and most
+#: cutting-room software read; ``--dxf-version R2000`` for FreeCAD 0.20's importer, which
+#: reads no block geometry from an R12 file (docs/dxf.md).
+DXF_VERSION = "R12"

@@ -1,4 +1,5 @@
-"""Pattern files: the AAMA-style DXF read back by ezdxf and FreeCAD, and the 1:1 SVG.
+"""Pattern files: the AAMA-style DXF (R12 and R2000) read back by ezdxf, FreeCAD, LibreCAD and
+Inkscape's DXF input, and the 1:1 SVG.
 
 The pieces are drawn by hand with areas and lengths known in closed form: a rectangle on
 the fold, an L-shape with a mitred 10 mm allowance (laid out rotated by 30 degrees) and a
@@ -8,6 +9,9 @@ triangle with no allowance.
 import math
 import os
 import re
+import shutil
+import subprocess
+import sys
 import xml.etree.ElementTree as ET
 
 import ezdxf
@@ -17,7 +21,7 @@ from shapely.geometry import Point, Polygon
 
 from conftest import freecad_available
 from MTMWorkbench.errors import GeometryError
-from MTMWorkbench.pattern.dxf import AAMA_LAYERS, NOTCH_DEPTH, write_dxf
+from MTMWorkbench.pattern.dxf import AAMA_LAYERS, DXF_VERSIONS, NOTCH_DEPTH, write_dxf
 from MTMWorkbench.pattern.svg import write_svg
 from MTMWorkbench.pattern.types import Notch, Pattern, PatternPiece
 
@@ -102,10 +106,17 @@ def pattern():
     return make_pattern()
 
 
+@pytest.fixture(scope="module", params=sorted(DXF_VERSIONS))
+def dxf_path(pattern, tmp_path_factory, request):
+    path = tmp_path_factory.mktemp(f"dxf-{request.param}") / "pattern.dxf"
+    write_dxf(pattern, path, style_name="f01 bodice", version=request.param)
+    return path
+
+
 @pytest.fixture(scope="module")
-def dxf_path(pattern, tmp_path_factory):
-    path = tmp_path_factory.mktemp("dxf") / "pattern.dxf"
-    write_dxf(pattern, path, style_name="f01 bodice")
+def dxf_r2000_path(pattern, tmp_path_factory):
+    path = tmp_path_factory.mktemp("dxf-r2000") / "pattern.dxf"
+    write_dxf(pattern, path, style_name="f01 bodice", version="R2000")
     return path
 
 
@@ -135,9 +146,10 @@ def inserted(doc, name):
 
 def test_dxf_header_version_and_layers(dxf_doc):
     assert dxf_doc.audit().has_errors is False
-    assert dxf_doc.dxfversion == "AC1015"
-    assert dxf_doc.header["$INSUNITS"] == 4
-    assert dxf_doc.header["$MEASUREMENT"] == 1
+    assert dxf_doc.dxfversion in DXF_VERSIONS.values()
+    if dxf_doc.dxfversion != DXF_VERSIONS["R12"]:  # R12 has no unit variables
+        assert dxf_doc.header["$INSUNITS"] == 4
+        assert dxf_doc.header["$MEASUREMENT"] == 1
     layer_names = {layer.dxf.name for layer in dxf_doc.layers}
     assert {"1", "2", "3", "4", "6", "7", "8", "14", "15"} <= layer_names
     assert AAMA_LAYERS["cut"] == "1" and AAMA_LAYERS["sew"] == "14" and AAMA_LAYERS["grain"] == "7"
@@ -282,8 +294,9 @@ def test_dxf_refuses_a_name_a_block_cannot_have(tmp_path):
 
 @pytest.mark.freecad
 @pytest.mark.skipif(not freecad_available(), reason="FreeCAD not importable")
-def test_freecad_imports_cut_and_sew_lines(dxf_path, pattern):
-    """FreeCAD 0.20's own DXF importer (Import.readDXF, headless) reads each inserted block."""
+def test_freecad_imports_cut_and_sew_lines(dxf_r2000_path, pattern):
+    """FreeCAD 0.20's own DXF importer (Import.readDXF, headless) reads each inserted block of
+    an R2000 file (of an R12 file it reads no block geometry: docs/dxf.md)."""
     from MTMWorkbench.cad.freecad_env import ensure_freecad
 
     FreeCAD = ensure_freecad()
@@ -293,7 +306,7 @@ def test_freecad_imports_cut_and_sew_lines(dxf_path, pattern):
     doc = FreeCAD.newDocument("pattern_dxf_import")
     try:
         FreeCAD.setActiveDocument(doc.Name)
-        Import.readDXF(str(dxf_path))
+        Import.readDXF(str(dxf_r2000_path))
         doc.recompute()
         edges = [edge for obj in doc.Objects if hasattr(obj, "Shape") for edge in obj.Shape.Edges]
         loops = [Part.Wire(group) for group in Part.sortEdges(edges)]
@@ -392,3 +405,105 @@ def test_svg_grain_notches_internal_lines(svg_text, pattern):
         assert len(internal) == len(piece.internal_lines)
         if internal:
             assert float(internal[0].get("stroke-width")) < float(grain.get("stroke-width"))
+
+
+# --- DXF: size, customer, version; other readers --------------------------------------------
+
+def test_size_and_customer_name_the_pattern():
+    assert make_pattern().size_name == "f01"  # the body's short id
+    with_customer = Pattern(make_pattern().pieces, scheme="B", body="f01", customer="A. Smith")
+    assert with_customer.size_name == "A. Smith"  # made to measure: the size is the customer
+    assert Pattern(make_pattern().pieces, body="f01", size="38", customer="A. Smith").size_name == "38"
+
+
+@pytest.mark.parametrize("version", sorted(DXF_VERSIONS))
+def test_dxf_size_and_customer_texts(tmp_path, version):
+    pattern = Pattern(make_pattern().pieces, scheme="B", body="f01", size="38", customer="A. Smith")
+    path = tmp_path / "pattern.dxf"
+    write_dxf(pattern, path, version=version)
+    doc = ezdxf.readfile(path)
+    assert doc.dxfversion == DXF_VERSIONS[version]
+    style = [t.dxf.text for t in entities_on(doc.modelspace(), "1", "TEXT")]
+    assert "Customer: A. Smith" in style and "Sample Size: 38" in style
+    for name in EXPECTED:
+        assert "Size: 38" in [t.dxf.text for t in entities_on(doc.blocks.get(name), "1", "TEXT")]
+
+
+def test_dxf_refuses_an_unknown_version(tmp_path):
+    with pytest.raises(GeometryError, match="R14"):
+        write_dxf(make_pattern(), tmp_path / "pattern.dxf", version="R14")
+    assert not (tmp_path / "pattern.dxf").exists()
+
+
+def _on_ink(ink, points, px_per_mm, page_height_mm, reach=2):
+    """Fraction of ``points`` (mm, y up) with ink within ``reach`` pixels."""
+    rows = np.round((page_height_mm - points[:, 1]) * px_per_mm).astype(int)
+    cols = np.round(points[:, 0] * px_per_mm).astype(int)
+    hits = [ink[max(r - reach, 0): r + reach + 1, max(c - reach, 0): c + reach + 1].any() for r, c in zip(rows, cols)]
+    return float(np.mean(hits))
+
+
+def _along(polygon, step=2.0):
+    """Points every ``step`` mm along a closed polygon's edges, (k, 2)."""
+    points = []
+    for a, b in zip(polygon, np.roll(polygon, -1, axis=0)):
+        count = max(1, int(np.linalg.norm(b - a) / step))
+        points.extend(a + (b - a) * t for t in np.arange(count) / count)
+    return np.array(points)
+
+
+@pytest.mark.skipif(shutil.which("librecad") is None or shutil.which("pdftoppm") is None,
+                    reason="needs Debian's librecad and poppler-utils (make deps)")
+@pytest.mark.parametrize("version", sorted(DXF_VERSIONS))
+def test_librecad_prints_every_piece_at_one_to_one(tmp_path, pattern, version):
+    """LibreCAD's ``dxf2pdf`` at scale 1 on A3 sheets (its default paper): each piece's cut and
+    sew lines come out where the layout put them, to the pixel (0.2 mm)."""
+    write_dxf(pattern, tmp_path / "pattern.dxf", version=version)
+    sheet_w, sheet_h = 420.0, 297.0  # A3 landscape, mm
+    xmin, ymin, xmax, ymax = pattern.bounds()
+    assert xmin > 0 and ymin > 0 and ymax < sheet_h  # the sheets below tile from the origin
+    columns = int(math.ceil(xmax / sheet_w))
+    env = dict(os.environ, QT_QPA_PLATFORM="offscreen", XDG_RUNTIME_DIR=str(tmp_path))
+    subprocess.run(["librecad", "dxf2pdf", "-s", "1", "-z", f"{columns}x1", "-f", "0,0,0,0", "pattern.dxf"],
+                   cwd=tmp_path, env=env, check=True, capture_output=True, timeout=120)
+    px_per_mm = 5
+    subprocess.run(["pdftoppm", "-r", str(round(25.4 * px_per_mm, 3)), "-png", "pattern.pdf", "page"],
+                   cwd=tmp_path, check=True, capture_output=True, timeout=120)
+    import matplotlib.image
+
+    pages = [matplotlib.image.imread(tmp_path / f"page-{i + 1}.png") for i in range(columns)]
+    assert all(abs(page.shape[0] - sheet_h * px_per_mm) <= 1 for page in pages)
+    ink = np.hstack([page[..., :3].min(axis=2) < 0.7 for page in pages])  # any colour on white
+    for piece in pattern.pieces:
+        for line in (piece.cut, piece.net):
+            assert _on_ink(ink, _along(np.asarray(line, dtype=float)), px_per_mm, sheet_h) > 0.97, piece.name
+    # and nothing drawn where there is no piece: a line shifted by 5 mm finds (almost) no ink
+    shifted = _along(np.asarray(pattern.pieces[0].cut, dtype=float)) + [0.0, 5.0]
+    assert _on_ink(ink, shifted, px_per_mm, sheet_h, reach=1) < 0.5
+
+
+INKSCAPE_DXF_INPUT = "/usr/share/inkscape/extensions/dxf_input.py"
+
+
+@pytest.mark.skipif(not os.path.isfile(INKSCAPE_DXF_INPUT), reason="needs Debian's inkscape (make deps)")
+@pytest.mark.parametrize("version", sorted(DXF_VERSIONS))
+def test_inkscape_dxf_input_auto_scales_from_the_extents(tmp_path, pattern, version):
+    """Inkscape's DXF input in its "automatic scaling to A4" mode fits the drawing by $EXTMIN /
+    $EXTMAX: the scale and origin it reports are the extents', and each piece keeps its size."""
+    write_dxf(pattern, tmp_path / "pattern.dxf", version=version)
+    doc = ezdxf.readfile(tmp_path / "pattern.dxf")
+    low, high = np.array(doc.header["$EXTMIN"])[:2], np.array(doc.header["$EXTMAX"])[:2]
+    done = subprocess.run([sys.executable, INKSCAPE_DXF_INPUT, "--scalemethod=auto", str(tmp_path / "pattern.dxf")],
+                          cwd=os.path.dirname(INKSCAPE_DXF_INPUT), check=True, capture_output=True, timeout=120)
+    root = ET.fromstring(done.stdout)
+    desc = root.find(f"{SVG}desc").text
+    scale, x0, y0 = map(float, re.search(r"scale = ([\d.e+-]+), origin = \(([\d.e+-]+), ([\d.e+-]+)\)", desc).groups())
+    assert scale == pytest.approx(210.0 / (high[0] - low[0]), rel=1e-5)  # A4's width, mm
+    assert (x0, y0) == pytest.approx(tuple(low), abs=1e-5)
+    px = 96.0 / 25.4 * scale  # SVG px per drawing mm
+    symbols = {s.get("id"): s for s in root.iter(f"{SVG}symbol")}
+    for piece in pattern.pieces:
+        cut = path_points(next(iter(symbols[piece.name].iter(f"{SVG}path"))))
+        width, height = np.ptp(cut, axis=0)
+        xmin, ymin, xmax, ymax = piece.bounds()
+        assert (width, height) == pytest.approx((px * (xmax - xmin), px * (ymax - ymin)), rel=1e-5), piece.name

@@ -79,6 +79,7 @@ def test_dxf_blocks_hold_the_pieces(run_all, scheme):
     report = json.loads((out / scheme / "report.json").read_text())
     doc = ezdxf.readfile(out / scheme / "pattern.dxf")
     assert not doc.audit().has_errors
+    assert doc.dxfversion == "AC1009"  # R12 by default
     for piece in report["pieces"]:
         block = doc.blocks.get(piece["name"])
         assert block is not None, piece["name"]
@@ -199,7 +200,8 @@ SCRIPT = textwrap.dedent(
     """
     import json
     from MTMWorkbench.cad.pipeline import run_pipeline
-    result = run_pipeline({scan!r}, {out!r}, schemes="A", seam_allowance=0)
+    result = run_pipeline({scan!r}, {out!r}, schemes="A", seam_allowance=0, size=" 38 ", customer="A. Smith",
+                          dxf_version="R2000")
     with open({summary!r}, "w") as f:
         json.dump({{name: r.files for name, r in result.schemes.items()}}, f)
     """
@@ -218,9 +220,15 @@ def test_one_function_call_from_a_freecadcmd_script(tmp_path):
     # seam allowance 0: the cut line is the net line
     import ezdxf
 
-    block = ezdxf.readfile(out / "A" / "pattern.dxf").blocks.get("front")
+    doc = ezdxf.readfile(out / "A" / "pattern.dxf")
+    block = doc.blocks.get("front")
     lines = {e.dxf.layer: shoelace([v.dxf.location for v in e.vertices]) for e in block if e.dxftype() == "POLYLINE"}
     assert lines["1"] == pytest.approx(lines["14"], rel=1e-9)
+    # the size and customer given reach the files, in the version asked for
+    assert doc.dxfversion == "AC1015" and doc.header["$INSUNITS"] == 4
+    assert "Size: 38" in [e.dxf.text for e in block if e.dxftype() == "TEXT"]
+    assert "Customer: A. Smith" in [e.dxf.text for e in doc.modelspace().query("TEXT")]
+    assert "for A. Smith" in (out / "A" / "pattern.svg").read_text()
 
 
 @pytest.mark.parametrize("args, message", [

@@ -23,7 +23,7 @@ from MTMWorkbench.cad.pieces import build_pieces
 from MTMWorkbench.cad.torso_model import TorsoModel, document_torso_model
 from MTMWorkbench.core.schemes import as_scheme, load_scheme, stretch_name
 from MTMWorkbench.core.tape import BELOW_ARMPIT_MM as TAPE_BELOW_ARMPIT_MM
-from MTMWorkbench.defaults import EASE_MM, MESH_SIZE_MM, SCHEMES, SEAM_ALLOWANCE_MM
+from MTMWorkbench.defaults import DXF_VERSION, EASE_MM, MESH_SIZE_MM, SCHEMES, SEAM_ALLOWANCE_MM
 from MTMWorkbench.errors import MTMError
 from MTMWorkbench.pattern.layout import layout
 from MTMWorkbench.pattern.piece import pattern_piece
@@ -81,6 +81,9 @@ class SchemeJob:
     h: float
     diagnosis: bytes
     ease: Dict[str, float] = field(default_factory=dict)
+    size: str = ""
+    customer: str = ""
+    dxf_version: str = DXF_VERSION
 
 
 @dataclass
@@ -124,7 +127,8 @@ def scheme_names(choice):
 
 
 def run_pipeline(scan, out, schemes=SCHEMES, landmarks_file=None, seam_allowance=SEAM_ALLOWANCE_MM,
-                 h=MESH_SIZE_MM, progress=None, unit=None, up=None, front=None, parallel=None, ease=None):
+                 h=MESH_SIZE_MM, progress=None, unit=None, up=None, front=None, parallel=None, ease=None,
+                 size=None, customer=None, dxf_version=DXF_VERSION):
     """Scan -> pattern files and report for each scheme (FreeCAD App only; no GUI needed).
 
     Parameters
@@ -152,6 +156,11 @@ def run_pipeline(scan, out, schemes=SCHEMES, landmarks_file=None, seam_allowance
     ease : dict name -> mm, optional
         Wearing ease (:mod:`MTMWorkbench.core.ease`; default
         :data:`MTMWorkbench.defaults.EASE_MM`, a close-fitting bodice block; ``{}`` none).
+    size, customer : str, optional
+        The size the pattern files name (AAMA ``Size:``) and whom the pattern is for;
+        without either the size is the body's short id (`Pattern.size_name`).
+    dxf_version : str
+        ``"R12"`` (default, :data:`MTMWorkbench.defaults.DXF_VERSION`) or ``"R2000"``.
 
     Returns
     -------
@@ -166,11 +175,14 @@ def run_pipeline(scan, out, schemes=SCHEMES, landmarks_file=None, seam_allowance
     import FreeCAD
 
     from MTMWorkbench.cad.import_scan import add_torso_model, import_scan
+    from MTMWorkbench.pattern.dxf import DXF_VERSIONS
     from MTMWorkbench.pattern.report import comparison_markdown, write_comparison_md
 
     if not seam_allowance >= 0:
         raise MTMError("--seam-allowance", f"must be 0 or more mm, got {seam_allowance}")
     ease = dict(EASE_MM if ease is None else ease)
+    if dxf_version not in DXF_VERSIONS:
+        raise MTMError("--dxf-version", f"{dxf_version!r} is not one of {', '.join(DXF_VERSIONS)}")
     names = scheme_names(schemes)
     scheme_data = [load_scheme(name) for name in names]  # unknown schemes fail before any work
     stages = _Stages(progress)
@@ -190,7 +202,8 @@ def run_pipeline(scan, out, schemes=SCHEMES, landmarks_file=None, seam_allowance
             raise MTMError(out, f"cannot make the output folder: {exc.strerror or exc}") from None
         jobs = [SchemeJob(doc=doc, model=model, scheme=scheme, surface_obj=surface_obj, landmarks_obj=landmarks_obj,
                           out=out, body_name=body_name, scan=scan, seam_allowance=seam_allowance, h=h,
-                          diagnosis=diagnosis, ease=ease)
+                          diagnosis=diagnosis, ease=ease, size=(size or "").strip(),
+                          customer=(customer or "").strip(), dxf_version=dxf_version)
                 for scheme in scheme_data]
         runs = _run_schemes(jobs, stages, parallel)
         stages.start("compare", "comparing the schemes")
@@ -284,13 +297,14 @@ def _run_scheme(job, stages):
                    for piece_name in pieces]
     flat_pieces, truings = true_pattern(flat_pieces, scheme)
     pattern = layout(flat_pieces, gap=30.0, scheme=name, body=body_name)
+    pattern.size, pattern.customer = job.size, job.customer
     report = scheme_report(scan, scheme, pieces, results, flat_pieces, body_levels(model.body), ease=job.ease,
                            truings=truings)
     final = os.path.join(out, _folder_name(name))
     staging = tempfile.mkdtemp(prefix=f".{_folder_name(name)}-", dir=out)
     try:
         stages.start(f"{name}: files", f"scheme {name}: DXF, SVG, PDF, STEP, strain maps, report")
-        files = _write_files(staging, pattern, report, results, pieces, surface_obj, diagnosis)
+        files = _write_files(staging, pattern, report, results, pieces, surface_obj, diagnosis, job.dxf_version)
         stages.start(f"{name}: model", f"scheme {name}: the FreeCAD model (sketches, report sheet)")
         files.append(_save_model(doc, staging, landmarks_obj, scheme, pieces, results, pattern, report, job.ease))
         _replace_folder(staging, final)
@@ -487,7 +501,7 @@ def body_levels(body):
 
 # --- files -----------------------------------------------------------------------------------
 
-def _write_files(folder, pattern, report, results, pieces, surface_obj, diagnosis):
+def _write_files(folder, pattern, report, results, pieces, surface_obj, diagnosis, dxf_version=DXF_VERSION):
     from MTMWorkbench.cad.torso_surface import export_step
     from MTMWorkbench.pattern.dxf import write_dxf
     from MTMWorkbench.pattern.pdf import write_bytes, write_tiled_pdf
@@ -498,7 +512,7 @@ def _write_files(folder, pattern, report, results, pieces, surface_obj, diagnosi
     def path(name):
         return os.path.join(folder, name)
 
-    write_dxf(pattern, path("pattern.dxf"))
+    write_dxf(pattern, path("pattern.dxf"), version=dxf_version)
     write_svg(pattern, path("pattern.svg"))
     write_tiled_pdf(pattern, path("pattern-A4.pdf"), paper="A4")
     write_tiled_pdf(pattern, path("pattern-Letter.pdf"), paper="Letter")

@@ -6,7 +6,7 @@ import time
 
 from MTMWorkbench.cli._options import add_scan_arguments, scan_overrides
 from MTMWorkbench.core.ease import EASE_NAMES, parse_ease
-from MTMWorkbench.defaults import EASE_MM, MESH_SIZE_MM, SCHEMES, SEAM_ALLOWANCE_MM
+from MTMWorkbench.defaults import DXF_VERSION, EASE_MM, MESH_SIZE_MM, SCHEMES, SEAM_ALLOWANCE_MM
 from MTMWorkbench.errors import MTMError
 
 HELP = "the whole run: pattern files (DXF, SVG, tiled PDF, STEP, FCStd) and the error report per scheme"
@@ -28,6 +28,13 @@ def add_arguments(parser):
                              f"{', '.join(f'{k}={v:g}' for k, v in EASE_MM.items())}); none: the body's own surface")
     parser.add_argument("--h", type=float, default=MESH_SIZE_MM, metavar="MM",
                         help=f"target mesh edge length, mm (default {MESH_SIZE_MM:g})")
+    parser.add_argument("--size", help="the size the pattern files name (AAMA Size:); default the customer, "
+                                       "else the scan's short id (f01 of f01_..._scan_points.wrl)")
+    parser.add_argument("--customer", help="whom the pattern is made for: on the files' header text, and their "
+                                           "size when --size is not given")
+    parser.add_argument("--dxf-version", choices=("R12", "R2000"), default=DXF_VERSION,
+                        help=f"pattern.dxf's version (default {DXF_VERSION}, what cutting-room software reads; "
+                             "R2000 for FreeCAD's importer)")
 
 
 def run(args):
@@ -50,6 +57,7 @@ def run(args):
 
     result = run_pipeline(args.scan, args.out, schemes=args.scheme, landmarks_file=args.landmarks,
                           seam_allowance=args.seam_allowance, h=args.h, progress=progress, ease=ease,
+                          size=args.size, customer=args.customer, dxf_version=args.dxf_version,
                           **scan_overrides(args))
     summary = {"out": args.out, "seconds": {k: round(v, 2) for k, v in result.seconds.items()},
                "schemes": {name: {"folder": r.folder, "files": r.files,

@@ -16,7 +16,6 @@ shared with :mod:`MTMWorkbench.pattern.svg` so both files draw the same notches 
 """
 
 import datetime
-import re
 
 import ezdxf
 import numpy as np
@@ -25,6 +24,7 @@ from shapely.geometry import Polygon
 
 from MTMWorkbench import __version__
 from MTMWorkbench.core.atomic import atomic_write
+from MTMWorkbench.defaults import DXF_VERSION
 from MTMWorkbench.errors import GeometryError
 
 #: Role -> AAMA layer name. Keyed piece text goes on layer 1 with the cut line, as the
@@ -58,9 +58,10 @@ NOTCH_DEPTH = 5.0
 #: Text height, mm.
 TEXT_HEIGHT = 5.0
 
-#: DXF R2000 (AC1015): ezdxf writes R12 or R2000+, not the R13 the standard names, and
-#: R12 has no $INSUNITS / $MEASUREMENT (ezdxf drops them; checked with ezdxf 0.18.1).
-DXF_VERSION = "R2000"
+#: The versions ``write_dxf`` writes and their ``$ACADVER``. The standard names R13, which
+#: ezdxf cannot write; R12 carries no ``$INSUNITS`` / ``$MEASUREMENT`` (the header text's
+#: ``Units: METRIC`` says it, as AAMA files do).
+DXF_VERSIONS = {"R12": "AC1009", "R2000": "AC1015"}
 
 
 def _finite(where, what, points, shape_tail):
@@ -218,18 +219,10 @@ def default_style_name(pattern):
     return " ".join(p for p in parts if p) or "MTM pattern"
 
 
-def size_id(body):
-    """A short size name for a made-to-measure body: its name's first word (``f01`` of
-    ``f01_avg_young_female_scan_points``), at most 16 characters; cutting systems show
-    Size in narrow columns."""
-    word = re.split(r"[\s_.-]+", str(body or "").strip())[0]
-    return word[:16] or "MTM"
-
-
 def piece_text(piece, pattern):
     """The keyed AAMA piece text lines (``Piece Name:``, ``Size:``, ``Quantity:``,
     ``Category:``, ``Material:``)."""
-    return [f"Piece Name: {piece.name}", f"Size: {size_id(pattern.body)}",  # made to measure: the body
+    return [f"Piece Name: {piece.name}", f"Size: {pattern.size_name}",
             f"Quantity: {int(piece.cut_count)}", "Category: BODICE", "Material: SHELL"]
 
 
@@ -242,9 +235,11 @@ def style_text(pattern, style_name):
              f"Creation Date: {now.date().isoformat()}",
              f"Creation Time: {now.strftime('%H:%M:%S')}",
              f"Author: MTM Workbench {__version__}",
-             f"Sample Size: {size_id(pattern.body)}",
+             f"Sample Size: {pattern.size_name}",
              "Grade Rule Table: none (made to measure)",
              "Units: METRIC"]
+    if pattern.customer:
+        lines.insert(lines.index(f"Sample Size: {pattern.size_name}"), f"Customer: {pattern.customer}")
     return lines
 
 
@@ -310,14 +305,13 @@ def _add_piece_block(doc, piece, pattern):
     return base
 
 
-def write_dxf(pattern, path, style_name=None):
+def write_dxf(pattern, path, style_name=None, version=DXF_VERSION):
     """Write the laid-out pattern as an AAMA / ASTM D6673-style DXF, atomically.
 
-    DXF version: R2000 (AC1015) with classic POLYLINE entities (not LWPOLYLINE). The
-    standard names R13, which ezdxf cannot write; of what it can write, R12 is the
-    most conservative but cannot carry ``$INSUNITS``/``$MEASUREMENT`` (ezdxf drops them)
-    and FreeCAD 0.20's DXF importer read no block geometry from an ezdxf R12 file, while
-    R2000 POLYLINE reads in ezdxf, FreeCAD and the AAMA readers that only know POLYLINE.
+    Lines are classic POLYLINE entities (not LWPOLYLINE) in either version, which every
+    AAMA reader knows. R12 (AC1009, the default) is what cutting-room software and
+    Seamly2D read; R2000 (AC1015) adds ``$INSUNITS`` and is what FreeCAD 0.20's importer
+    needs (it reads no block geometry from R12).
 
     Parameters
     ----------
@@ -327,19 +321,24 @@ def write_dxf(pattern, path, style_name=None):
         The .dxf file; replaced only once the whole file is written.
     style_name : str, optional
         The ``Style Name:`` text; default ``"<body> scheme <scheme>"``.
+    version : str
+        ``"R12"`` or ``"R2000"`` (:data:`DXF_VERSIONS`).
 
     Raises
     ------
     GeometryError
-        No pieces, clashing or invalid piece names, NaN coordinates.
+        No pieces, clashing or invalid piece names, NaN coordinates, an unknown version.
     """
+    if version not in DXF_VERSIONS:
+        raise GeometryError(path, f"DXF version {version!r} is not one of {', '.join(DXF_VERSIONS)}")
     validate_pattern(pattern, path)
     for piece in pattern.pieces:
         if not is_valid_block_name(piece.name) or piece.name.startswith("*"):
             raise GeometryError(path, f"piece name {piece.name!r} cannot be a DXF block name")
-    doc = ezdxf.new(DXF_VERSION)
-    doc.units = ezdxf.units.MM  # $INSUNITS = 4
-    doc.header["$MEASUREMENT"] = 1  # metric
+    doc = ezdxf.new(version)
+    if version != "R12":
+        doc.units = ezdxf.units.MM  # $INSUNITS = 4
+        doc.header["$MEASUREMENT"] = 1  # metric
     for layer in dict.fromkeys(AAMA_LAYERS.values()):
         doc.layers.add(layer, color=LAYER_COLOURS.get(layer, 7))
     model = doc.modelspace()

@@ -311,7 +311,8 @@ def _page_figure(pattern, tile, paper_mm, margin_mm):
     x0, y0, x1, y1 = tile.x0, tile.y0, tile.x0 + tile.width, tile.y0 + tile.height
     visible = [p for p in pattern.pieces
                if not (p.bounds()[0] > x1 or p.bounds()[2] < x0 or p.bounds()[1] > y1 or p.bounds()[3] < y0)]
-    draw_pattern(ax, Pattern(pieces=visible, scheme=pattern.scheme, body=pattern.body))
+    draw_pattern(ax, Pattern(pieces=visible, scheme=pattern.scheme, body=pattern.body, size=pattern.size,
+                             customer=pattern.customer))
     # Limits last and explicit: autoscaling must not move them, they are what makes it 1:1.
     ax.set_xlim(tile.x0, tile.x0 + tile.width)
     ax.set_ylim(tile.y0, tile.y0 + tile.height)
@@ -319,9 +320,8 @@ def _page_figure(pattern, tile, paper_mm, margin_mm):
 
 
 def pattern_title(pattern):
-    """One line naming the pattern: scheme and body, when known."""
-    parts = [f"scheme {pattern.scheme}" if pattern.scheme else "", pattern.body]
-    return " - ".join(p for p in parts if p) or "pattern"
+    """One line naming the pattern (`Pattern.title`)."""
+    return pattern.title()
 
 
 def write_bytes(path, data):

@@ -146,7 +146,7 @@ def pattern_svg(pattern, where="SVG"):
     size = {"width": f"{_number(width)}mm", "height": f"{_number(height)}mm",
             "viewBox": f"0 0 {_number(width)} {_number(height)}"}
     root = ET.Element("svg", {"xmlns": SVG_NAMESPACE, "version": "1.1", **size})
-    ET.SubElement(root, "title").text = " ".join(p for p in (pattern.body, pattern.scheme) if p) or "pattern"
+    ET.SubElement(root, "title").text = pattern.title()
     defs = ET.SubElement(root, "defs")
     # a head at each end, as the PDF draws it (orient="auto-start-reverse" would do with
     # one marker, but not every reader knows it)

@@ -1,5 +1,6 @@
 """The pattern: pattern pieces laid out in the plane (mm), ready for the file writers."""
 
+import re
 from dataclasses import dataclass, field
 from typing import Dict, List, Tuple
 
@@ -112,11 +113,34 @@ class Pattern:
     scheme : str
     body : str
         Name of the scan the pattern was made from.
+    size : str
+        The size the files name (AAMA ``Size:``); empty: `size_name`'s default.
+    customer : str
+        Whom the pattern is made for (shown on the files where given).
     """
 
     pieces: List[PatternPiece]
     scheme: str = ""
     body: str = ""
+    size: str = ""
+    customer: str = ""
+
+    def title(self):
+        """One line naming the pattern: scheme, body, and the size and customer where given."""
+        parts = [f"scheme {self.scheme}" if self.scheme else "", self.body,
+                 f"size {self.size}" if self.size else "", f"for {self.customer}" if self.customer else ""]
+        return " - ".join(p for p in parts if p) or "pattern"
+
+    @property
+    def size_name(self):
+        """The size the files name: the one given, else the customer (a made-to-measure
+        pattern's size is its customer), else the body's short id: its name's first word
+        (``f01`` of ``f01_avg_young_female_scan_points``), at most 16 characters, since
+        cutting systems show Size in narrow columns."""
+        if self.size or self.customer:
+            return (self.size or self.customer).strip()
+        word = re.split(r"[\s_.-]+", str(self.body or "").strip())[0]
+        return word[:16] or "MTM"
 
     def bounds(self) -> Tuple[float, float, float, float]:
         """(xmin, ymin, xmax, ymax) over every piece's cut line, mm."""

@@ -19,8 +19,18 @@ MESH_SIZE_MM = 10.0
 #: area.
 MESH_MAX_AREA_ERROR = 2e-4
 
-#: Seam allowance round every pattern piece, mm (none along a fold).
+#: Seam allowance of a stretch that has no seam class, and of every stretch where one
+#: allowance is asked for, mm (none along a fold).
 SEAM_ALLOWANCE_MM = 10.0
+
+#: Seam allowance by seam class (``core/schemes.SEAM_CLASSES``), mm: what pattern makers
+#: add to a bodice block: narrow where the seam is curved and gets clipped or faced (neck,
+#: armhole), wider on the straight seams that are let out in a fitting (side, shoulder,
+#: panel), a hem's turn-up at the waist edge; the centre's is for a centre seam (a centre
+#: on the fold has none). A scheme file's ``seam_allowance`` and ``run --seam-allowance
+#: NAME=MM`` change it.
+SEAM_ALLOWANCE_BY_CLASS_MM = {"neck": 6.0, "armhole": 6.0, "shoulder": 12.0, "side": 15.0, "panel": 12.0,
+                              "hem": 20.0, "centre": 15.0}
 
 #: Relative stiffness of the structure lines (the feature lines inside and along a piece)
 #: against the mesh's other edges when flattening a scheme: they keep their 3D lengths.

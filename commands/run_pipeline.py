@@ -22,7 +22,7 @@ import commands.common as common
 from commands.common import Progress
 from commands.import_scan import SCAN_FILTER
 from MTMWorkbench.cad.view_providers import icon
-from MTMWorkbench.defaults import SCHEMES, SEAM_ALLOWANCE_MM
+from MTMWorkbench.defaults import SCHEMES
 
 TITLE = "Run the whole pipeline"
 #: Stages ``run_pipeline`` reports per scheme (pieces, mesh+flatten, pattern, files, model);
@@ -32,7 +32,10 @@ SCHEME_CHOICES = ("A", "B", "C", "all")
 
 #: What the dialog shows first (the active document's Scan points file comes before
 #: "scan"); it keeps the last accepted values.
-defaults = {"scan": None, "schemes": "all", "out": None, "seam_allowance": 10.0}
+defaults = {"scan": None, "schemes": "all", "out": None, "seam_allowance": None}
+#: The seam allowance box's lowest value, shown as "by seam class" (None: each stretch by
+#: its class, MTMWorkbench.defaults.SEAM_ALLOWANCE_BY_CLASS_MM).
+BY_CLASS = -1.0
 #: The open dialog, for macros and tests.
 active_dialog = None
 #: The last run's :class:`~MTMWorkbench.cad.pipeline.PipelineRun` (None if it failed).
@@ -80,7 +83,7 @@ def open_model(path):
     return doc
 
 
-def run_pipeline_command(scan, out, schemes=SCHEMES, seam_allowance=SEAM_ALLOWANCE_MM):
+def run_pipeline_command(scan, out, schemes=SCHEMES, seam_allowance=None):
     """What the command does once the four values are known.
 
     Runs :func:`MTMWorkbench.cad.pipeline.run_pipeline` with FreeCAD's progress bar (one
@@ -96,8 +99,8 @@ def run_pipeline_command(scan, out, schemes=SCHEMES, seam_allowance=SEAM_ALLOWAN
         Output folder; gets ``<scheme>/`` per scheme and ``report.md``.
     schemes : str
         ``"A"``, ``"B"``, ``"C"``, ``"all"`` or a comma list.
-    seam_allowance : float
-        mm around the net line.
+    seam_allowance : float, optional
+        mm around the net line everywhere; None: by seam class.
 
     Returns
     -------
@@ -161,10 +164,14 @@ class RunPipelineDialog:
         self.out = QtGui.QLineEdit(defaults["out"] if same_scan else default_out_folder(scan) if scan else "")
         layout.addRow("Output folder:", self._with_browse(self.out, self.browse_out))
         self.seam_allowance = QtGui.QDoubleSpinBox()
-        self.seam_allowance.setRange(0.0, 100.0)
+        self.seam_allowance.setRange(BY_CLASS, 100.0)
         self.seam_allowance.setDecimals(1)
         self.seam_allowance.setSuffix(" mm")
-        self.seam_allowance.setValue(float(defaults["seam_allowance"]))
+        self.seam_allowance.setSpecialValueText("by seam class")  # shown at BY_CLASS
+        self.seam_allowance.setToolTip("One allowance for every seam, or (the lowest value) each seam by its "
+                                       "class: neck and armhole 6 mm, side 15, shoulder and panels 12, waist 20")
+        self.seam_allowance.setValue(BY_CLASS if defaults["seam_allowance"] is None else
+                                     float(defaults["seam_allowance"]))
         layout.addRow("Seam allowance:", self.seam_allowance)
         self.problem = QtGui.QLabel("")
         self.problem.setStyleSheet("color: #b00020")
@@ -208,7 +215,8 @@ class RunPipelineDialog:
     def values(self):
         """The arguments of :func:`run_pipeline_command`."""
         return {"scan": self.scan.text().strip(), "out": self.out.text().strip(),
-                "schemes": self.schemes.currentText(), "seam_allowance": self.seam_allowance.value()}
+                "schemes": self.schemes.currentText(),
+                "seam_allowance": None if self.seam_allowance.value() <= BY_CLASS else self.seam_allowance.value()}
 
     def check_and_accept(self):
         """Accept only a scan that exists and an output folder; say what is wrong in the dialog."""

@@ -35,7 +35,7 @@ def test_run_pipeline_command_writes_scheme_a_and_opens_its_model(tmp_path):
     assert dialog["visible"] and dialog["modal"] and not dialog["command_active"]
     assert dialog["values"]["scan"] == str(SAMPLE)
     assert dialog["values"]["out"] == str(tmp_path / "MTM" / "f01_avg_young_female_scan_points")  # HOME is tmp_path
-    assert dialog["values"]["schemes"] == "all" and dialog["values"]["seam_allowance"] == 10.0
+    assert dialog["values"]["schemes"] == "all" and dialog["values"]["seam_allowance"] is None  # by class
     assert state["empty_scan"]["visible"] and "scan file" in state["empty_scan"]["problem"]
 
     # The run with the dialog's values.

@@ -202,6 +202,10 @@ BROKEN = [
     ("two darts, one name", _set(["darts", 1, "name"], "bust"), "'name' must be a new name"),
     ("dart to nowhere", _set(["darts", 0, "apex"], "XYZ"), "dart bust: unknown apex XYZ"),
     ("dart cut short by a negative", _set(["darts", 0, "short_mm"], -5), "dart bust: 'short_mm' must be a length"),
+    ("allowance not a table", _set(["seam_allowance"], 10), "'seam_allowance' must map seam classes to millimetres"),
+    ("allowance of no class", _set(["seam_allowance"], {"nek": 6}), "seam_allowance: unknown seam class 'nek'"),
+    ("negative allowance", _set(["seam_allowance"], {"neck": -6}), "seam_allowance: neck: -6 is not a length in mm"),
+    ("allowance as text", _set(["seam_allowance"], {"neck": "6"}), "seam_allowance: neck: \"6\" is not a length"),
 ]
 
 
@@ -264,3 +268,21 @@ def test_a_scheme_may_use_the_lines_and_landmarks_of_its_rules():
     with pytest.raises(SchemeError, match="unknown landmark P9"):
         as_scheme(data)
     assert "P9" in as_scheme(data, rules).piece("front").boundary
+
+
+def test_allowances_by_class_from_the_defaults_the_file_and_the_run():
+    from MTMWorkbench.defaults import SEAM_ALLOWANCE_BY_CLASS_MM, SEAM_ALLOWANCE_MM
+
+    scheme = as_scheme(_break(_set(["seam_allowance"], {"side": 18})))
+    assert dict(scheme.seam_allowance) == {"side": 18.0}
+    assert scheme.to_dict()["seam_allowance"] == {"side": 18.0}  # round trip
+    table = scheme.allowance_table()
+    assert table == {**SEAM_ALLOWANCE_BY_CLASS_MM, "side": 18.0}
+    assert scheme.allowance_table({"neck": 4.0})["neck"] == 4.0 and scheme.allowance_table(7.0)["side"] == 7.0
+    front = load_scheme("A").piece("front")
+    stretches = [stretch_name(a, b) for a, b in cycle_stretches(front.boundary)]
+    own = scheme.stretch_allowances("front", stretches + ["bust.m2-SWP", "SXP-X"])
+    assert own["FNP-SNP"] == SEAM_ALLOWANCE_BY_CLASS_MM["neck"] and own["SWP-SXP"] == 18.0
+    assert own["bust.m2-SWP"] == 18.0  # a stretch the side dart splits off keeps the side's class
+    assert own["SXP-X"] == SEAM_ALLOWANCE_MM  # no class
+    assert scheme.stretch_allowances("front", ["SXP-X", "SWP-SXP"], given=8.0) == {"SXP-X": 8.0, "SWP-SXP": 8.0}

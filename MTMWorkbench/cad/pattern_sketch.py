@@ -186,8 +186,10 @@ def _add_properties(sketch, piece, scheme, body, source, layout):
     add("App::PropertyInteger", "CutCount", group, "How many to cut (1 on the fold, 2 for a pair)",
         int(piece.cut_count))
     add("App::PropertyString", "Fold", group, "Net-line stretch laid on the fold, if any", piece.fold or "")
-    add("App::PropertyLength", "SeamAllowance", group, "Cut line = net line offset outwards by this",
-        float(piece.seam_allowance))
+    add("App::PropertyLength", "SeamAllowance", group, "Cut line = net line offset outwards by this (where "
+        "SeamAllowances does not name the stretch)", float(piece.seam_allowance))
+    add("App::PropertyStringList", "SeamAllowances", group, "Each stretch's own seam allowance, 'stretch=mm' "
+        "(by its seam class; none on the fold)", [f"{k}={v:g}" for k, v in sorted(piece.allowances.items())])
     add("App::PropertyStringList", "LabelText", group, "The piece's label lines", [str(t) for t in piece.label])
     add("App::PropertyIntegerList", "NetRange", group,
         "Geometry indices [start, stop) of the net (sew) line segments", list(layout["net"]))

@@ -21,7 +21,7 @@ import numpy as np
 from MTMWorkbench.cad.flat_scheme import METHOD_BOUNDS_PCT, flatten_scheme
 from MTMWorkbench.cad.pieces import build_pieces
 from MTMWorkbench.cad.torso_model import TorsoModel, document_torso_model
-from MTMWorkbench.core.schemes import as_scheme, load_scheme, stretch_name
+from MTMWorkbench.core.schemes import as_scheme, cycle_stretches, load_scheme, stretch_name
 from MTMWorkbench.core.tape import BELOW_ARMPIT_MM as TAPE_BELOW_ARMPIT_MM
 from MTMWorkbench.defaults import DXF_VERSION, EASE_MM, MESH_SIZE_MM, SCHEMES, SEAM_ALLOWANCE_MM
 from MTMWorkbench.errors import MTMError
@@ -77,7 +77,7 @@ class SchemeJob:
     out: str
     body_name: str
     scan: str
-    seam_allowance: float
+    seam_allowance: object  # None (by seam class), mm everywhere, or class -> mm
     h: float
     diagnosis: bytes
     ease: Dict[str, float] = field(default_factory=dict)
@@ -126,7 +126,7 @@ def scheme_names(choice):
     return list(choice)
 
 
-def run_pipeline(scan, out, schemes=SCHEMES, landmarks_file=None, seam_allowance=SEAM_ALLOWANCE_MM,
+def run_pipeline(scan, out, schemes=SCHEMES, landmarks_file=None, seam_allowance=None,
                  h=MESH_SIZE_MM, progress=None, unit=None, up=None, front=None, parallel=None, ease=None,
                  size=None, customer=None, dxf_version=DXF_VERSION):
     """Scan -> pattern files and report for each scheme (FreeCAD App only; no GUI needed).
@@ -143,8 +143,10 @@ def run_pipeline(scan, out, schemes=SCHEMES, landmarks_file=None, seam_allowance
     landmarks_file : str, optional
         JSON landmarks (mm, the scan's axes) overriding the detected ones: its CROTCH,
         SXP, SP and SNP give the body's levels, all of them the surface landmarks.
-    seam_allowance : float
-        mm around the net line; 0 gives the net prototype.
+    seam_allowance : float or dict, optional
+        mm around the net line: one number for every stretch (0 gives the net prototype),
+        or seam class -> mm over the scheme's and :data:`MTMWorkbench.defaults.
+        SEAM_ALLOWANCE_BY_CLASS_MM` (the default: each stretch by its class).
     h : float
         Target mesh edge length, mm.
     progress : callable(stage, text), optional
@@ -178,8 +180,10 @@ def run_pipeline(scan, out, schemes=SCHEMES, landmarks_file=None, seam_allowance
     from MTMWorkbench.pattern.dxf import DXF_VERSIONS
     from MTMWorkbench.pattern.report import comparison_markdown, write_comparison_md
 
-    if not seam_allowance >= 0:
-        raise MTMError("--seam-allowance", f"must be 0 or more mm, got {seam_allowance}")
+    for value in (seam_allowance.values() if isinstance(seam_allowance, dict) else
+                  [] if seam_allowance is None else [seam_allowance]):
+        if not value >= 0:
+            raise MTMError("--seam-allowance", f"must be 0 or more mm, got {value}")
     ease = dict(EASE_MM if ease is None else ease)
     if dxf_version not in DXF_VERSIONS:
         raise MTMError("--dxf-version", f"{dxf_version!r} is not one of {', '.join(DXF_VERSIONS)}")
@@ -292,7 +296,7 @@ def _run_scheme(job, stages):
     pieces = build_pieces(model, scheme)
     stages.start(f"{name}: mesh+flatten", f"scheme {name}: meshing and flattening {len(pieces)} pieces")
     results = flatten_scheme(model, scheme, h=h, pieces=pieces, ease=job.ease)
-    stages.start(f"{name}: pattern", f"scheme {name}: pattern pieces, seam allowance {seam_allowance:g} mm")
+    stages.start(f"{name}: pattern", f"scheme {name}: pattern pieces, seam allowance {_allowance_text(seam_allowance)}")
     flat_pieces = [_pattern_piece(piece_name, results[piece_name], scheme, model, body_name, seam_allowance)
                    for piece_name in pieces]
     flat_pieces, truings = true_pattern(flat_pieces, scheme)
@@ -372,6 +376,18 @@ def _on_mesh(mesh, flat):
     return on_mesh
 
 
+def _uniform(seam_allowance):
+    """The one allowance asked for, or the allowance of a stretch of no class."""
+    return float(seam_allowance) if isinstance(seam_allowance, (int, float)) else SEAM_ALLOWANCE_MM
+
+
+def _allowance_text(seam_allowance):
+    if isinstance(seam_allowance, (int, float)):
+        return f"{seam_allowance:g} mm"
+    given = ", ".join(f"{k} {v:g}" for k, v in (seam_allowance or {}).items())
+    return "by seam class" + (f" ({given} mm)" if given else "")
+
+
 def _pattern_piece(piece_name, result, scheme, model, body_name, seam_allowance):
     piece, mesh, flat = result.piece, result.mesh, result.flat
     spec = scheme.piece(piece_name)
@@ -385,11 +401,20 @@ def _pattern_piece(piece_name, result, scheme, model, body_name, seam_allowance)
         if inside:
             marks[name] = model.landmarks[name]
     label = [piece_name, f"scheme {scheme.name}", body_name]
+    stretches = [stretch_name(a, b) for a, b in cycle_stretches(corners)]
+    allowances = scheme.stretch_allowances(piece_name, stretches, given=seam_allowance)
+    seams = {name for seam in scheme.seams_of(piece_name) for name in seam.side(piece_name).stretches}
+    for dart in darts:  # the two parts of a seam a dart opens are seams too
+        if stretch_name(*dart.edge) in seams:
+            seams.update(n for n in stretches if set(n.split("-")) & {dart.corners[0], dart.corners[2]}
+                         and not any(c == dart.corners[1] for c in n.split("-")))
     result = pattern_piece(piece_name, flat.uv, flat.triangles, mesh.boundary_nodes, corners,
                            vertices_3d=mesh.vertices, grain_3d=spec.grain,
                            internal_lines=_internal_lines(on_mesh, model, set(piece["lines"])), notch_points=marks,
                            fold=spec.fold, cut_count=spec.cut,
-                           seam_allowance=seam_allowance, label=label, darts=[d.corners for d in darts])
+                           seam_allowance=_uniform(seam_allowance), label=label, darts=[d.corners for d in darts],
+                           allowances=allowances, seams=seams,
+                           double_notches=piece_name.startswith("back"))  # by convention
     if result.fold:
         _grain_along_fold(result)
     return result

@@ -6,7 +6,8 @@ import time
 
 from MTMWorkbench.cli._options import add_scan_arguments, scan_overrides
 from MTMWorkbench.core.ease import EASE_NAMES, parse_ease
-from MTMWorkbench.defaults import DXF_VERSION, EASE_MM, MESH_SIZE_MM, SCHEMES, SEAM_ALLOWANCE_MM
+from MTMWorkbench.core.schemes import SEAM_CLASSES
+from MTMWorkbench.defaults import DXF_VERSION, EASE_MM, MESH_SIZE_MM, SCHEMES, SEAM_ALLOWANCE_BY_CLASS_MM
 from MTMWorkbench.errors import MTMError
 
 HELP = "the whole run: pattern files (DXF, SVG, tiled PDF, STEP, FCStd) and the error report per scheme"
@@ -19,9 +20,10 @@ def add_arguments(parser):
     parser.add_argument("--out", "-o", required=True, help="output folder; DIR/<scheme>/ per scheme, DIR/report.md")
     parser.add_argument("--landmarks", metavar="FILE",
                         help="JSON landmarks (mm, scan axes) overriding the detected ones")
-    parser.add_argument("--seam-allowance", type=float, default=SEAM_ALLOWANCE_MM, metavar="MM",
-                        help=f"seam allowance around the net line, mm (default {SEAM_ALLOWANCE_MM:g}; 0: the net "
-                             "prototype)")
+    parser.add_argument("--seam-allowance", action="append", metavar="MM|CLASS=MM",
+                        help="seam allowance, mm: one number for every seam (0: the net prototype), or per seam "
+                             f"class, repeatable ({', '.join(SEAM_CLASSES)}); default by class: "
+                             f"{', '.join(f'{k} {v:g}' for k, v in SEAM_ALLOWANCE_BY_CLASS_MM.items())}")
     parser.add_argument("--ease", action="append", metavar="NAME=MM",
                         help=f"wearing ease on the whole body's measure, repeatable: {', '.join(EASE_NAMES)} "
                              f"(default a close-fitting bodice block: "
@@ -37,6 +39,32 @@ def add_arguments(parser):
                              "R2000 for FreeCAD's importer)")
 
 
+def parse_seam_allowance(values):
+    """``--seam-allowance`` values -> None (by class), one number, or class -> mm.
+
+    A number sets every class; ``CLASS=MM`` one class (after any number)."""
+    if not values:
+        return None
+    everywhere, by_class = None, {}
+    for value in values:
+        name, _, mm = value.rpartition("=")
+        try:
+            number = float(mm)
+        except ValueError:
+            raise MTMError("--seam-allowance", f"{value!r} is not MM or CLASS=MM") from None
+        if not number >= 0 or number == float("inf"):
+            raise MTMError("--seam-allowance", f"must be 0 or more mm, got {value!r}")
+        if not name:
+            everywhere = number
+        elif name.strip() in SEAM_CLASSES:
+            by_class[name.strip()] = number
+        else:
+            raise MTMError("--seam-allowance", f"unknown seam class {name!r} (known: {', '.join(SEAM_CLASSES)})")
+    if not by_class:
+        return everywhere
+    return {**({c: everywhere for c in SEAM_CLASSES} if everywhere is not None else {}), **by_class}
+
+
 def run(args):
     try:
         from MTMWorkbench.cad.freecad_env import ensure_freecad
@@ -49,6 +77,7 @@ def run(args):
     if not args.h > 0:
         raise MTMError("--h", f"the target edge length must be positive, not {args.h}")
     ease = parse_ease(args.ease, EASE_MM)
+    seam_allowance = parse_seam_allowance(args.seam_allowance)
     started = time.perf_counter()
 
     def progress(stage, text):
@@ -56,7 +85,7 @@ def run(args):
         print(f"[{time.perf_counter() - started:5.1f} s] {text}", file=sys.stderr, flush=True)
 
     result = run_pipeline(args.scan, args.out, schemes=args.scheme, landmarks_file=args.landmarks,
-                          seam_allowance=args.seam_allowance, h=args.h, progress=progress, ease=ease,
+                          seam_allowance=seam_allowance, h=args.h, progress=progress, ease=ease,
                           size=args.size, customer=args.customer, dxf_version=args.dxf_version,
                           **scan_overrides(args))
     summary = {"out": args.out, "seconds": {k: round(v, 2) for k, v in result.seconds.items()},

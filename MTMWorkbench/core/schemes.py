@@ -38,7 +38,7 @@ VERSION = 1
 #: side panels).
 SEAM_CLASSES = ("centre", "neck", "shoulder", "armhole", "side", "hem", "panel")
 
-_TOP_KEYS = ("version", "name", "about", "pieces", "seams", "classes", "darts")
+_TOP_KEYS = ("version", "name", "about", "pieces", "seams", "classes", "darts", "seam_allowance")
 _PIECE_KEYS = ("boundary", "lines", "grain", "fold", "cut")
 _SEAM_KEYS = ("name", "a", "b", "from", "to")
 DEFAULT_GRAIN = (0.0, 0.0, 1.0)
@@ -223,6 +223,9 @@ class Scheme:
         no piece has, e.g. in a scheme derived from another; see :meth:`stretch_class`).
     darts : tuple of Dart
         In the file's order.
+    seam_allowance : tuple of (class, mm)
+        The file's own seam allowance per seam class, over
+        :data:`MTMWorkbench.defaults.SEAM_ALLOWANCE_BY_CLASS_MM` (see :meth:`allowance_table`).
     version : int
         The file format's version (:data:`VERSION`).
     path : str or None
@@ -235,6 +238,7 @@ class Scheme:
     seams: Tuple[Seam, ...] = ()
     classes: Tuple[Tuple[str, Tuple[str, ...]], ...] = ()
     darts: Tuple = ()
+    seam_allowance: Tuple[Tuple[str, float], ...] = ()
     version: int = VERSION
     path: Optional[str] = None
 
@@ -277,6 +281,38 @@ class Scheme:
         """The darts cut into this piece, in the scheme's order."""
         return tuple(d for d in self.darts if d.piece == piece_name)
 
+    def allowance_table(self, given=None):
+        """Seam class -> allowance, mm: the defaults, then the scheme file's, then ``given``
+        (a class -> mm dict, or one number for every class)."""
+        from MTMWorkbench.defaults import SEAM_ALLOWANCE_BY_CLASS_MM
+
+        if given is not None and not isinstance(given, dict):
+            return {c: float(given) for c in SEAM_CLASSES}
+        return {**SEAM_ALLOWANCE_BY_CLASS_MM, **dict(self.seam_allowance), **(given or {})}
+
+    def stretch_allowances(self, piece_name, stretches, given=None):
+        """Stretch name -> allowance, mm, for the stretches of one piece: by each stretch's
+        class (a stretch a dart splits takes the class of the stretch the dart sits on);
+        a stretch of no class gets ``given`` where it is one number, else
+        :data:`MTMWorkbench.defaults.SEAM_ALLOWANCE_MM`."""
+        from MTMWorkbench.defaults import SEAM_ALLOWANCE_MM
+
+        table = self.allowance_table(given)
+        unclassed = float(given) if given is not None and not isinstance(given, dict) else SEAM_ALLOWANCE_MM
+        split = {}
+        for dart in self.darts_of(piece_name):
+            m1, _, m2 = dart.corners
+            for corner in (m1, m2):
+                split[corner] = stretch_name(*dart.edge)
+        result = {}
+        for name in stretches:
+            seam_class = self.stretch_class(name)
+            if seam_class is None:
+                ends = [split.get(corner) for corner in name.split("-")]
+                seam_class = next((self.stretch_class(e) for e in ends if e is not None), None)
+            result[name] = table.get(seam_class, unclassed)
+        return result
+
     def stretch_class(self, stretch):
         """The seam class (:data:`SEAM_CLASSES`) of a stretch name, or None if unclassed."""
         for seam_class, stretches in self.classes:
@@ -303,6 +339,8 @@ class Scheme:
         data["seams"] = [{"name": s.name, "a": s.a, "b": s.b, "from": s.start, "to": s.end} for s in self.seams]
         if self.classes:
             data["classes"] = {c: list(stretches) for c, stretches in self.classes}
+        if self.seam_allowance:
+            data["seam_allowance"] = dict(self.seam_allowance)
         if self.darts:
             data["darts"] = [dict({"name": d.name, "piece": d.piece, "edge": list(d.edge), "apex": d.apex},
                                   **({"mouth": d.mouth} if d.mouth is not None else {}),
@@ -474,8 +512,19 @@ class _Checker:
         seams = self.seams(data.get("seams", []), {p.name: p for p in pieces}, dict(
             (stretch, seam_class) for seam_class, stretches in classes for stretch in stretches))
         darts = self.darts(data.get("darts", []), {p.name: p for p in pieces})
+        allowance = self.seam_allowance(data.get("seam_allowance", {}))
         return Scheme(name=self.name, description=about, pieces=pieces, seams=seams, classes=classes,
-                      darts=darts, version=VERSION, path=self.path)
+                      darts=darts, seam_allowance=allowance, version=VERSION, path=self.path)
+
+    def seam_allowance(self, table):
+        if not isinstance(table, dict):
+            self.fail(None, "'seam_allowance' must map seam classes to millimetres ({\"neck\": 6})")
+        for seam_class, mm in table.items():
+            if seam_class not in SEAM_CLASSES:
+                self.fail("seam_allowance", f"unknown seam class {seam_class!r} (known: {_listed(SEAM_CLASSES)})")
+            if isinstance(mm, bool) or not isinstance(mm, (int, float)) or not (mm >= 0 and mm < 1e3):
+                self.fail("seam_allowance", f"{seam_class}: {json.dumps(mm)} is not a length in mm (0 or more)")
+        return tuple((c, float(mm)) for c, mm in table.items())
 
     def darts(self, darts, pieces):
         if not isinstance(darts, list):

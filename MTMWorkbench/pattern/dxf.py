@@ -26,6 +26,7 @@ from MTMWorkbench import __version__
 from MTMWorkbench.core.atomic import atomic_write
 from MTMWorkbench.defaults import DXF_VERSION
 from MTMWorkbench.errors import GeometryError
+from MTMWorkbench.pattern.notches import NOTCH_DEPTH, cross as _cross, notch_segment  # noqa: F401 (shared)
 
 #: Role -> AAMA layer name. Keyed piece text goes on layer 1 with the cut line, as the
 #: standard and Seamly2D's AAMA export do; free label lines are annotation text (15).
@@ -50,10 +51,6 @@ LAYER_COLOURS = {"1": 7, "2": 7, "3": 7, "4": 1, "6": 6, "7": 3, "8": 8, "13": 4
 #: A cut-line vertex where the line turns by more than this is a turn point (layer 2);
 #: the others are curve points (layer 3), degrees.
 TURN_POINT_DEG = 20.0
-
-#: How far a notch cuts into the piece from the cut line, mm (AAMA draws a notch as a line
-#: starting on the boundary and pointing inwards; 5 mm stays inside a 1 cm allowance).
-NOTCH_DEPTH = 5.0
 
 #: Text height, mm.
 TEXT_HEIGHT = 5.0
@@ -105,46 +102,6 @@ def validate_pattern(pattern, where):
             _finite(where, f"{label} notch {notch.name!r}", [notch.point, notch.direction], (2,))
             if np.linalg.norm(notch.direction) == 0:
                 raise GeometryError(where, f"{label} notch {notch.name!r} has no direction")
-
-
-def _cross(a, b):
-    return a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
-
-
-def notch_segment(piece, notch, depth=NOTCH_DEPTH):
-    """The notch as a line from the cut line inwards, towards the net-line point.
-
-    The ray from ``notch.point`` along ``notch.direction`` leaves the cut polygon at the
-    notch's start (the point itself when the allowance is 0); the line runs ``depth``
-    back along the ray, so its extension passes through the net-line point.
-
-    Parameters
-    ----------
-    piece : PatternPiece
-    notch : Notch
-    depth : float
-        mm.
-
-    Returns
-    -------
-    ndarray, shape (2, 2)
-        Start (on the cut line) and end (inside the piece), mm.
-    """
-    origin = np.asarray(notch.point, dtype=float)
-    direction = np.asarray(notch.direction, dtype=float)
-    direction = direction / np.linalg.norm(direction)
-    corners = np.asarray(piece.cut, dtype=float)
-    edges = np.roll(corners, -1, axis=0) - corners
-    to_corner = corners - origin
-    with np.errstate(divide="ignore", invalid="ignore"):
-        denominator = _cross(direction, edges)
-        along_ray = _cross(to_corner, edges) / denominator
-        along_edge = _cross(to_corner, direction) / denominator
-    scale = max(1.0, float(np.abs(corners).max()))
-    hits = (np.abs(denominator) > 1e-12) & (along_edge >= -1e-12) & (along_edge <= 1 + 1e-12) \
-        & (along_ray >= -1e-9 * scale)
-    start = origin + max(0.0, float(along_ray[hits].min())) * direction if hits.any() else origin
-    return np.array([start, start - depth * direction])
 
 
 def label_anchor(piece):

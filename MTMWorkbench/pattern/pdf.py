@@ -28,6 +28,7 @@ from shapely.prepared import prep
 
 from MTMWorkbench.core.atomic import atomic_write
 from MTMWorkbench.errors import MTMError
+from MTMWorkbench.pattern.notches import notch_segment
 from MTMWorkbench.pattern.types import Pattern
 
 MM_PER_INCH = 25.4
@@ -183,9 +184,12 @@ def draw_pattern(ax, pattern, font_size=8.0, line_width=0.8):
             ax.add_patch(FancyArrowPatch(grain[0], grain[1], arrowstyle="<|-|>", mutation_scale=1.5 * font_size,
                                          lw=0.8 * line_width, color="black", shrinkA=0, shrinkB=0, zorder=3))
         for notch in piece.notches:
+            # across the allowance, from the seam line to the cut line (as far as the
+            # allowance reaches there), or a short stroke inwards where there is none
             point, direction = np.asarray(notch.point, float), np.asarray(notch.direction, float)
-            depth = piece.seam_allowance if piece.seam_allowance > 0 else -NOTCH_DEPTH_MM
-            ax.plot(*np.array([point, point + depth * direction]).T, color="black", lw=line_width, zorder=3)
+            start = notch_segment(piece, notch)[0]
+            end = start if np.linalg.norm(start - point) > 1e-6 else point - NOTCH_DEPTH_MM * direction
+            ax.plot(*np.array([point, end]).T, color="black", lw=line_width, zorder=3)
         for hole in np.asarray(piece.drill_holes, dtype=float).reshape(-1, 2):
             ax.add_patch(Circle(hole, DRILL_RADIUS_MM, fill=False, color="black", lw=0.6 * line_width, zorder=3))
         for name, point in piece.landmarks.items():

@@ -16,12 +16,11 @@ from shapely.ops import polygonize, unary_union
 from MTMWorkbench.core.schemes import cycle_stretches, stretch_name
 from MTMWorkbench.defaults import SEAM_ALLOWANCE_MM
 from MTMWorkbench.errors import GeometryError
+from MTMWorkbench.pattern.allowance import MITRE_LIMIT, edge_allowances, grow_by_edges
+from MTMWorkbench.pattern.notches import doubled
 from MTMWorkbench.pattern.types import Notch, PatternPiece
 from MTMWorkbench.core.triangles import triangle_areas
 
-#: Mitre limit of the seam-allowance corners (mitre length / allowance): a right angle is
-#: mitred in full (sqrt 2), corners sharper than about 60 degrees are bevelled.
-MITRE_LIMIT = 2.0
 #: The grain line spans this fraction of the piece's extent along the grain.
 GRAIN_FRACTION = 0.6
 #: A point mapped within this distance (mm) of the net line is on it: it becomes a notch.
@@ -220,17 +219,26 @@ def _notch_specs(notch_points):
     return specs
 
 
-def cut_line(where, net_polygon, seam_allowance, fold_points=None):
+def cut_line(where, net_polygon, seam_allowance, fold_points=None, edge_allowance=None):
     """The net polygon offset outwards by the allowance, (m, 2), counter-clockwise.
 
     With ``fold_points`` (the fold stretch (k, 2) along the counter-clockwise net) there is
     no allowance along the fold (see :func:`_clip_at_fold`) and the cut line starts at the
-    fold's first corner.
+    fold's first corner. ``edge_allowance`` (n,), mm per edge of the polygon's exterior,
+    gives each edge its own allowance (:mod:`MTMWorkbench.pattern.allowance`); without it,
+    or where it is the same everywhere, every edge gets ``seam_allowance``.
     """
-    if seam_allowance == 0:
+    if edge_allowance is not None:
+        edge_allowance = np.asarray(edge_allowance, dtype=float)
+        if np.ptp(edge_allowance) == 0:
+            seam_allowance, edge_allowance = float(edge_allowance[0]), None
+    if edge_allowance is not None:
+        grown = grow_by_edges(orient(net_polygon, 1.0), edge_allowance)
+    elif seam_allowance == 0:
         return np.asarray(net_polygon.exterior.coords)[:-1]
-    grown = net_polygon.buffer(seam_allowance, join_style=JOIN_STYLE.mitre,
-                               mitre_limit=MITRE_LIMIT)
+    else:
+        grown = net_polygon.buffer(seam_allowance, join_style=JOIN_STYLE.mitre,
+                                   mitre_limit=MITRE_LIMIT)
     if fold_points is not None:
         grown = _clip_at_fold(where, net_polygon, grown, fold_points)
     if grown.geom_type in ("MultiPolygon", "GeometryCollection"):
@@ -287,6 +295,47 @@ def _clip_at_fold(where, net_polygon, grown, fold_points):
     return unary_union([grown.intersection(half_plane), net_polygon, *pockets])
 
 
+def _square_to(stretches, corner, point, seams):
+    """Outward unit normals, square to the stretches a notch at ``corner`` marks (see
+    `pattern_piece`'s ``seams``); empty: bisect the corner."""
+    if seams is None:
+        return []
+    ends = []
+    for name, points in stretches.items():
+        points = np.asarray(points, dtype=float)
+        if np.array_equal(points[0], point):
+            ends.append((name, points[1] - points[0]))
+        elif np.array_equal(points[-1], point):
+            ends.append((name, points[-1] - points[-2]))
+    chosen = [e for e in ends if e[0] in seams]
+    if not chosen:
+        chosen = [e for e in ends if not any(c.endswith(".apex") for c in e[0].split("-"))]
+        chosen = chosen if len(chosen) == 1 else []
+    return [np.array([d[1], -d[0]]) / np.linalg.norm(d) for _, d in chosen if np.linalg.norm(d) > 0]
+
+
+def stretch_allowances(stretches, fold, seam_allowance, allowances=None):
+    """Stretch name -> allowance, mm: ``allowances``' value, else ``seam_allowance``; none on
+    the fold."""
+    for stretch, mm in (allowances or {}).items():
+        if not (np.isfinite(mm) and mm >= 0):
+            raise ValueError(f"the seam allowance of {stretch} must be >= 0 mm, got {mm!r}")
+    own = {n: float((allowances or {}).get(n, seam_allowance)) for n in stretches}
+    if fold is not None:
+        own[fold] = 0.0
+    return own
+
+
+def piece_cut_line(where, polygon, stretches, fold, allowances):
+    """`cut_line` of a piece's (dart-closed) net polygon with each stretch's own allowance."""
+    fold_points = None if fold is None else stretches[fold]
+    values = set(v for n, v in allowances.items() if n != fold)
+    if len(values) <= 1:
+        return cut_line(where, polygon, values.pop() if values else 0.0, fold_points)
+    net = np.asarray(orient(polygon, 1.0).exterior.coords)[:-1]
+    return cut_line(where, Polygon(net), 0.0, fold_points, edge_allowances(net, stretches, allowances))
+
+
 def with_darts_closed(net_polygon, landmarks, darts):
     """The net polygon with each dart's open wedge (mouth, apex, twin) filled: the cut line
     runs straight across a dart's mouth, as the allowance is cut before the dart is sewn."""
@@ -308,7 +357,8 @@ def _fold_name(fold):
 
 def pattern_piece(name, uv, triangles, boundary_paths, corners, vertices_3d=None,
                   grain_3d=(0, 0, 1), internal_lines=None, notch_points=(), fold=None,
-                  cut_count=2, seam_allowance=SEAM_ALLOWANCE_MM, label=(), darts=()):
+                  cut_count=2, seam_allowance=SEAM_ALLOWANCE_MM, label=(), darts=(), allowances=None,
+                  seams=None, double_notches=False):
     """Build the pattern piece of a flattened mesh piece.
 
     Parameters
@@ -348,11 +398,23 @@ def pattern_piece(name, uv, triangles, boundary_paths, corners, vertices_3d=None
     seam_allowance : float
         mm, >= 0. The cut line is the net line offset outwards by it with mitred corners
         (bevelled where sharper than the mitre limit ``MITRE_LIMIT``), except along the fold.
+        The allowance of the stretches ``allowances`` does not name.
     label : sequence of str
         Text lines of the piece's label.
     darts : sequence of (str, str, str)
         Each dart's corners (mouth, apex, twin; :attr:`MTMWorkbench.core.schemes.Dart.corners`):
         the net line runs round the open dart, the cut line straight across its mouth.
+    allowances : dict str -> float, optional
+        Stretch name -> its own seam allowance, mm (a pattern maker's 6 mm at the neck and
+        15 mm at the side; :mod:`MTMWorkbench.pattern.allowance`). Where two allowances
+        meet at a corner the cut line is mitred, or squared off where a mitre would run out.
+    seams : collection of str, optional
+        The stretches sewn to another piece. A notch at a corner is then made square to each
+        seam that ends there (from the end of that seam's allowance, not from a mitre's
+        point), or, with no seam there, to the one stretch there that is not a dart leg;
+        without ``seams`` it bisects the corner.
+    double_notches : bool
+        Every notch doubled (:func:`MTMWorkbench.pattern.notches.doubled`): a back piece.
 
     Returns
     -------
@@ -434,6 +496,10 @@ def pattern_piece(name, uv, triangles, boundary_paths, corners, vertices_3d=None
                 raise GeometryError(where, f"notch {mark or spec}: {spec} is not a corner "
                                     f"({', '.join(corners)})")
             point = landmarks[spec]
+            square = _square_to(stretches, spec, point, seams)
+            if square:
+                notches.extend(Notch(point.copy(), normal, mark) for normal in square)
+                continue
         else:
             point = to_plane(f"point {mark or '(unnamed)'}", spec)[0]
             on_net = net_polygon.exterior
@@ -446,14 +512,16 @@ def pattern_piece(name, uv, triangles, boundary_paths, corners, vertices_3d=None
                 landmarks[mark] = point
         notches.append(Notch(point.copy(), outward_normal(net, point, 1e-9 * scale), mark))
 
+    if double_notches:
+        notches = doubled(notches, net)
     fold = _fold_name(fold)
     if fold is not None and fold not in stretches:
         raise GeometryError(where, f"the fold {fold} is not a stretch of the piece "
                             f"({', '.join(names)})")
-    cut = cut_line(where, with_darts_closed(net_polygon, landmarks, darts), float(seam_allowance),
-                   None if fold is None else stretches[fold])
+    own = stretch_allowances(stretches, fold, seam_allowance, allowances)
+    cut = piece_cut_line(where, with_darts_closed(net_polygon, landmarks, darts), stretches, fold, own)
     return PatternPiece(
-        name=name, net=net, cut=cut,
+        name=name, net=net, cut=cut, allowances=own,
         seam_allowance=float(seam_allowance), stretches=stretches, internal_lines=lines,
         landmarks=landmarks, grain=_grain_line(net_polygon, direction), notches=notches,
         fold=fold, cut_count=int(cut_count), label=list(label),

@@ -23,7 +23,7 @@ from shapely.geometry import Point, Polygon
 
 from MTMWorkbench.core.schemes import dart_corner
 from MTMWorkbench.pattern.fit import outline_angle
-from MTMWorkbench.pattern.piece import NOTCH_TOLERANCE, cut_line, outward_normal
+from MTMWorkbench.pattern.piece import NOTCH_TOLERANCE, cut_line, outward_normal, piece_cut_line, with_darts_closed
 from MTMWorkbench.pattern.types import Notch
 
 #: The free line turns rigidly about the corner this far along it, mm (past the reach the
@@ -110,8 +110,14 @@ def _rebuilt(piece, changed):
         if polygon.exterior.distance(Point(point)) > NOTCH_TOLERANCE:
             point = np.array(polygon.exterior.interpolate(polygon.exterior.project(Point(point))).coords[0])
         notches.append(Notch(point, outward_normal(net, point, 1e-9 * scale), notch.name))
-    fold = stretches[piece.fold] if piece.fold else None
-    cut = cut_line(f"piece {piece.name}", polygon, piece.seam_allowance, fold)
+    # the cut line runs straight across a dart's mouth, as pattern_piece drew it
+    darts = [(m1, m1[:-3] + ".apex", m1[:-3] + ".m2") for m1 in landmarks if m1.endswith(".m1")]
+    closed = with_darts_closed(polygon, landmarks, [d for d in darts if all(c in landmarks for c in d)])
+    if piece.allowances:
+        cut = piece_cut_line(f"piece {piece.name}", closed, stretches, piece.fold, piece.allowances)
+    else:
+        cut = cut_line(f"piece {piece.name}", closed, piece.seam_allowance,
+                       stretches[piece.fold] if piece.fold else None)
     return replace(piece, net=net, cut=cut, stretches=stretches, landmarks=landmarks, notches=notches)
 
 

@@ -44,7 +44,10 @@ class PatternPiece:
         the allowance is 0), except along the ``fold``, where it runs on the fold itself.
         Closed, counter-clockwise, first point not repeated.
     seam_allowance : float
-        mm.
+        mm: the allowance of every stretch that ``allowances`` does not name.
+    allowances : dict str -> float
+        Stretch name -> its own allowance, mm (none on the fold); empty: ``seam_allowance``
+        everywhere.
     stretches : dict str -> ndarray, shape (k, 2)
         The net line split at the landmarks: boundary stretch name (``"SNP-SP"``, the two
         landmark names sorted) -> polyline along the net line.
@@ -78,6 +81,7 @@ class PatternPiece:
     cut_count: int = 2
     label: List[str] = field(default_factory=list)
     drill_holes: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
+    allowances: Dict[str, float] = field(default_factory=dict)
 
     def transformed(self, rotation, offset):
         """A copy moved by ``p -> rotation @ p + offset`` (rotation (2, 2), offset (2,))."""
@@ -96,7 +100,8 @@ class PatternPiece:
             notches=[Notch(move(n.point), np.asarray(n.direction, dtype=float) @ rotation.T, n.name)
                      for n in self.notches],
             fold=self.fold, cut_count=self.cut_count, label=list(self.label),
-            drill_holes=move(np.asarray(self.drill_holes, dtype=float).reshape(-1, 2)))
+            drill_holes=move(np.asarray(self.drill_holes, dtype=float).reshape(-1, 2)),
+            allowances=dict(self.allowances))
 
     def bounds(self):
         """(xmin, ymin, xmax, ymax) of the cut line, mm."""

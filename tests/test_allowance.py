@@ -1,0 +1,93 @@
+"""Seam allowance per stretch: cut lines known in closed form (mm)."""
+
+import numpy as np
+import pytest
+from shapely.geometry import Point, Polygon
+
+from MTMWorkbench.pattern.allowance import MITRE_LIMIT, edge_allowances, grow_by_edges
+from MTMWorkbench.pattern.piece import cut_line
+from tests.test_pattern_piece import FLAT_GRAIN, GRID_CORNERS, rectangle, rectangle_piece
+
+RECTANGLE = Polygon([(0, 0), (200, 0), (200, 100), (0, 100)])  # counter-clockwise
+
+
+def test_a_rectangle_grows_by_each_sides_own_allowance_with_mitred_corners():
+    bottom, right, top, left = 15.0, 6.0, 20.0, 12.0
+    grown = grow_by_edges(RECTANGLE, [bottom, right, top, left])
+    # unequal allowances at a right angle mitre into the grown rectangle's corner
+    assert grown.equals(Polygon([(-left, -bottom), (200 + right, -bottom), (200 + right, 100 + top),
+                                 (-left, 100 + top)]))
+
+
+def test_where_the_allowance_steps_on_a_straight_line_it_is_squared_off():
+    net = Polygon([(0, 0), (100, 0), (200, 0), (200, 100), (0, 100)])  # (100, 0) splits the bottom
+    grown = grow_by_edges(net, [6.0, 15.0, 0.0, 0.0, 0.0])
+    assert grown.area == pytest.approx(200 * 100 + 100 * 6 + 100 * 15, rel=1e-12)
+    assert grown.contains(Point(150, -14.9)) and not grown.contains(Point(50, -6.1))
+
+
+def test_a_sharp_corner_is_squared_off_within_the_mitre_limit():
+    net = Polygon([(0, 0), (200, 0), (0, 30)])  # about 8.5 degrees at (200, 0)
+    grown = grow_by_edges(net, [10.0, 10.0, 10.0])
+    tip = np.array([200.0, 0.0])
+    bisector = sum((tip - q) / np.linalg.norm(tip - q) for q in (np.zeros(2), np.array([0.0, 30.0])))
+    bisector /= np.linalg.norm(bisector)
+    reach = max((np.array(p) - tip) @ bisector for p in grown.exterior.coords)
+    assert reach == pytest.approx(MITRE_LIMIT * 10.0, rel=1e-9)  # the tip is cut square at the limit
+    # equal allowances: the same outline as shapely's mitred buffer with that mitre limit
+    uniform = net.buffer(10.0, join_style=2, mitre_limit=MITRE_LIMIT)
+    assert grown.symmetric_difference(uniform).area < 1e-6 * uniform.area
+
+
+def test_equal_allowances_give_the_uniform_cut_line():
+    uniform = cut_line("test", RECTANGLE, 10.0)
+    per_edge = cut_line("test", RECTANGLE, 0.0, edge_allowance=[10.0] * 4)
+    assert Polygon(per_edge).equals(Polygon(uniform))
+
+
+def test_each_edge_takes_the_allowance_of_the_stretch_nearest_it():
+    net = np.array([(0, 0), (100, 0), (200, 0), (200, 100), (0, 100)], float)
+    stretches = {"A-B": net[[0, 1]], "B-C": net[[1, 2, 3]], "C-D": net[[3, 4]], "A-D": net[[4, 0]]}
+    got = edge_allowances(net, stretches, {"A-B": 6.0, "B-C": 15.0, "C-D": 20.0, "A-D": 0.0})
+    assert got.tolist() == [6.0, 15.0, 15.0, 20.0, 0.0]
+
+
+def test_a_piece_gets_each_stretchs_own_allowance_and_none_on_the_fold():
+    allowances = {"A-B": 20.0, "B-C": 15.0, "C-D": 6.0}  # hem, side, neck; A-D on the fold
+    piece = rectangle_piece(fold="A-D", allowances=allowances, seam_allowance=10.0)
+    assert piece.allowances == {**allowances, "A-D": 0.0}
+    # the 100 x 50 net grows right by 15, down by 20, up by 6; the fold side stays on x = 0
+    np.testing.assert_allclose(piece.cut.min(axis=0), [0.0, -20.0], atol=1e-9)
+    np.testing.assert_allclose(piece.cut.max(axis=0), [115.0, 56.0], atol=1e-9)
+    assert Polygon(piece.cut).area == pytest.approx(115.0 * 76.0, rel=1e-12)
+    # a copy moved by the layout keeps them
+    assert piece.transformed(np.eye(2), (5.0, 5.0)).allowances == piece.allowances
+
+
+def test_a_stretch_the_allowances_do_not_name_gets_the_pieces_allowance():
+    piece = rectangle_piece(allowances={"A-B": 20.0}, seam_allowance=10.0)
+    np.testing.assert_allclose(piece.cut.min(axis=0), [-10.0, -20.0], atol=1e-9)
+    np.testing.assert_allclose(piece.cut.max(axis=0), [110.0, 60.0], atol=1e-9)
+
+
+def test_a_negative_allowance_is_refused():
+    uv, triangles, vertices, paths = rectangle()
+    from MTMWorkbench.pattern.piece import pattern_piece
+
+    with pytest.raises(ValueError, match="A-B"):
+        pattern_piece("rect", uv, triangles, paths, GRID_CORNERS, vertices_3d=vertices, grain_3d=FLAT_GRAIN,
+                      allowances={"A-B": -1.0})
+
+
+def test_the_command_lines_seam_allowance():
+    from MTMWorkbench.cli.run import parse_seam_allowance
+    from MTMWorkbench.core.schemes import SEAM_CLASSES
+    from MTMWorkbench.errors import MTMError
+
+    assert parse_seam_allowance(None) is None  # by class
+    assert parse_seam_allowance(["0"]) == 0.0  # the net prototype
+    assert parse_seam_allowance(["neck=5", "side=18"]) == {"neck": 5.0, "side": 18.0}
+    assert parse_seam_allowance(["8", "hem=30"]) == {**{c: 8.0 for c in SEAM_CLASSES}, "hem": 30.0}
+    for bad, message in ((["nek=6"], "unknown seam class 'nek'"), (["-5"], "0 or more"), (["neck=x"], "CLASS=MM")):
+        with pytest.raises(MTMError, match=message):
+            parse_seam_allowance(bad)

@@ -1,0 +1,43 @@
+"""Notches: square to the seam they mark, doubled on a back piece (mm, exact)."""
+
+import numpy as np
+import pytest
+
+from MTMWorkbench.pattern.notches import DOUBLE_NOTCH_GAP, NOTCH_DEPTH, notch_segment
+from tests.test_pattern_piece import rectangle_piece
+
+# The 100 x 50 rectangle of test_pattern_piece: A (0, 0), B (100, 0), C (100, 50), D (0, 50).
+
+
+def test_a_corner_notch_is_square_to_the_seam_from_the_end_of_its_allowance():
+    piece = rectangle_piece(notch_points=["B"], seams={"A-B"}, seam_allowance=10.0)
+    (notch,) = piece.notches
+    np.testing.assert_allclose(notch.direction, [0.0, -1.0], atol=1e-12)
+    # not from the mitre's point (110, -10): from where the seam's allowance edge ends
+    np.testing.assert_allclose(notch_segment(piece, notch), [(100.0, -10.0), (100.0, -10.0 + NOTCH_DEPTH)],
+                               atol=1e-9)
+
+
+def test_where_two_seams_end_at_a_corner_each_gets_its_notch():
+    piece = rectangle_piece(notch_points=["B"], seams={"A-B", "B-C"}, allowances={"A-B": 15.0, "B-C": 6.0})
+    segments = sorted(np.round(notch_segment(piece, n), 9).tolist() for n in piece.notches)
+    assert segments == [[[100.0, -15.0], [100.0, -15.0 + NOTCH_DEPTH]], [[106.0, 0.0], [106.0 - NOTCH_DEPTH, 0.0]]]
+
+
+def test_without_seams_a_corner_notch_bisects_the_corner():
+    piece = rectangle_piece(notch_points=["B"])
+    (notch,) = piece.notches
+    np.testing.assert_allclose(notch.direction, np.array([1.0, -1.0]) / np.sqrt(2.0), atol=1e-12)
+
+
+def test_a_back_pieces_notches_are_double():
+    single = rectangle_piece(notch_points=[("mid", np.array([50.0, 0.0, 0.0]))])
+    double = rectangle_piece(notch_points=[("mid", np.array([50.0, 0.0, 0.0]))], double_notches=True)
+    (one,) = single.notches
+    first, second = double.notches
+    assert first.name == second.name == "mid"
+    np.testing.assert_allclose([first.point, second.point], [(50.0 - DOUBLE_NOTCH_GAP / 2, 0.0),
+                                                             (50.0 + DOUBLE_NOTCH_GAP / 2, 0.0)], atol=1e-9)
+    for notch in (first, second):
+        np.testing.assert_allclose(notch.direction, one.direction, atol=1e-12)
+    assert np.linalg.norm(second.point - first.point) == pytest.approx(DOUBLE_NOTCH_GAP)

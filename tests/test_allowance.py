@@ -26,6 +26,25 @@ def test_where_the_allowance_steps_on_a_straight_line_it_is_squared_off():
     assert grown.contains(Point(150, -14.9)) and not grown.contains(Point(50, -6.1))
 
 
+def test_where_a_narrow_allowance_meets_a_wide_one_at_a_shallow_corner_it_steps_down_the_cap():
+    # a 40 degree turn at (100, 0): 12 mm along the bottom, 6 mm up the slope (an armhole
+    # meeting a panel seam). The 6 mm line crosses the 12 mm line behind the corner, so the
+    # gap is filled up to the 6 mm line and the 12 mm strip ends in a step, never at the net.
+    turn = np.radians(40.0)
+    corner, along = np.array([100.0, 0.0]), np.array([np.cos(turn), np.sin(turn)])
+    top = corner + 80 * along  # the net then turns square there and at (0, 0): no mitre at either
+    net = Polygon([(0, 0), tuple(corner), tuple(top), (0, top[1] + top[0] / np.tan(turn))])
+    grown = grow_by_edges(net, [12.0, 6.0, 0.0, 0.0])
+    assert grown.geom_type == "Polygon" and not grown.interiors
+    assert grown.exterior.distance(Point(corner)) == pytest.approx(6.0, rel=1e-9)
+    normal_out = np.array([along[1], -along[0]])
+    # the step: down the bottom strip's end cap (x = 100) from -12 to where the 6 mm line meets it
+    step = 6.0 / np.cos(turn)
+    assert grown.contains(Point(100.0 - 1e-6, -12.0 + 1e-6)) and grown.contains(Point(100.0 + 1e-6, -step + 1e-3))
+    assert not grown.contains(Point(*(corner + 6.0001 * normal_out)))
+    assert grown.area == pytest.approx(net.area + 100 * 12 + 80 * 6 + 0.5 * 6.0 * 6.0 * np.tan(turn), rel=1e-9)
+
+
 def test_a_sharp_corner_is_squared_off_within_the_mitre_limit():
     net = Polygon([(0, 0), (200, 0), (0, 30)])  # about 8.5 degrees at (200, 0)
     grown = grow_by_edges(net, [10.0, 10.0, 10.0])

@@ -5,7 +5,9 @@ SEAM_ALLOWANCE_BY_CLASS_MM`) and, where two seams meet at a corner, carries both
 edges on until they cross (a mitre), so that each seam's allowance folds back along its own
 line; where the crossing would run out too far (a sharp corner, or two allowances of
 different widths meeting where the net line runs on straight) the corner is squared off
-between the two edges' ends instead.
+between the two edges' ends instead; where the narrower edge crosses the wider strip's end
+before the corner (a 6 mm armhole meeting a 12 mm panel seam at a shallow corner), the cut
+line steps down that strip's end to the narrower edge.
 
 The grown region is the net polygon, one strip per net edge (the edge offset outwards by its
 allowance) and one corner patch per convex vertex, united by shapely; a reflex vertex needs
@@ -20,6 +22,8 @@ from shapely.ops import unary_union
 #: A mitre whose point lies farther from its corner than this many times the wider of the
 #: two allowances is squared off (the same limit as the uniform allowance's buffer).
 MITRE_LIMIT = 2.0
+#: A corner patch's point this close (a fraction of the patch's size) to a strip's end is that end.
+SNAP = 1e-9
 
 
 def edge_allowances(net, stretches, allowance_of):
@@ -54,30 +58,45 @@ def _normals(net):
     return normals / np.linalg.norm(normals, axis=1)[:, None], sides
 
 
-def _corner_patch(vertex, a_in, n_in, d_in, a_out, n_out, d_out):
-    """The polygon filling the gap at a convex corner between the strips of the edge
-    arriving (allowance a_in, outward normal n_in, direction d_in) and the edge leaving:
-    the two allowance edges carried on to where they cross (a mitre), or, where that lies
-    farther than :data:`MITRE_LIMIT` times the wider allowance from the corner, squared
-    off across the corner's bisector at that distance (as shapely's mitre limit does)."""
-    end_in, start_out = vertex + a_in * n_in, vertex + a_out * n_out
-    reach = MITRE_LIMIT * max(a_in, a_out)
-    # where the two offset lines cross: end_in + s d_in = start_out + t d_out
-    matrix = np.column_stack([d_in, -d_out])
-    if abs(np.linalg.det(matrix)) > 1e-12:
-        s, _ = np.linalg.solve(matrix, start_out - end_in)
-        mitre = end_in + s * d_in
-        if s >= 0 and np.linalg.norm(mitre - vertex) <= reach:
-            return Polygon([vertex, end_in, mitre, start_out])
+def _clip(points, normal, offset):
+    """The convex polygon ``points`` (k, 2) cut down to the half-plane ``p @ normal <= offset``."""
+    kept = []
+    for p, q in zip(points, np.roll(points, -1, axis=0)):
+        fp, fq = p @ normal - offset, q @ normal - offset
+        if fp <= 0:
+            kept.append(p)
+        if fp * fq < 0:
+            kept.append(p + fp / (fp - fq) * (q - p))
+    return np.array(kept).reshape(-1, 2)
+
+
+def _corner_patch(vertex, a_in, n_in, a_out, n_out, overlap):
+    """The polygon filling the gap at a convex corner between the strip of the edge arriving
+    (allowance a_in, outward normal n_in) and the strip of the edge leaving (a_out, n_out).
+
+    The gap is the wedge between the two strips' end caps (the rays from the corner along
+    n_in and n_out), cut by both allowance lines: where they cross inside it, a mitre; where
+    the narrower line meets the wider strip's end cap first, a step down the cap. A mitre
+    reaching farther than :data:`MITRE_LIMIT` times the wider allowance from the corner is
+    squared off across the corner's bisector at that distance (as shapely's mitre limit is).
+    The patch reaches ``overlap`` mm back over each strip, so that rounding cannot leave a
+    hairline between them where the step's point lies on a cap.
+    """
     bisector = n_in + n_out
-    bisector = bisector / np.linalg.norm(bisector)
-    ahead, behind = d_in @ bisector, -(d_out @ bisector)
-    if ahead <= 0 or behind <= 0:
-        return Polygon([vertex, end_in, start_out])
-    # each allowance edge carried on to the square cut at ``reach`` along the bisector
-    past_in = end_in + max(0.0, (reach - (end_in - vertex) @ bisector) / ahead) * d_in
-    past_out = start_out - max(0.0, (reach - (start_out - vertex) @ bisector) / behind) * d_out
-    return Polygon([vertex, end_in, past_in, past_out, start_out])
+    spread = np.linalg.norm(bisector)  # 2 cos(half the turn); 0 where the net turns right back
+    reach = MITRE_LIMIT * max(a_in, a_out)
+    if spread < 1e-9:
+        return Polygon([vertex, vertex + a_in * n_in, vertex + a_out * n_out])
+    bisector = bisector / spread
+    back_in, ahead_out = overlap * np.array([n_in[1], -n_in[0]]), overlap * np.array([-n_out[1], n_out[0]])
+    far = 2.0 * reach / spread + max(a_in, a_out)  # the wedge's points that matter lie closer
+    wedge = np.array([back_in, back_in + far * n_in, far * (n_in + n_out), ahead_out + far * n_out, ahead_out])
+    for normal, offset in ((n_in, a_in), (n_out, a_out), (bisector, reach)):
+        wedge = _clip(wedge, normal, offset)
+    # the strips' cap ends, exactly as the strips compute them: shared points then merge
+    ends = [vertex + a_in * n_in, vertex + a_out * n_out]
+    points = [next((e for e in ends if np.linalg.norm(vertex + w - e) <= SNAP * far), vertex + w) for w in wedge]
+    return Polygon(points) if len(points) >= 3 else Polygon()
 
 
 def grow_by_edges(net_polygon, allowances):
@@ -94,7 +113,6 @@ def grow_by_edges(net_polygon, allowances):
     allowances = np.asarray(allowances, dtype=float)
     normals, sides = _normals(net)
     lengths = np.linalg.norm(sides, axis=1)
-    directions = sides / lengths[:, None]
     parts = [net_polygon]
     for i, (p, a) in enumerate(zip(net, allowances)):
         if a > 0 and lengths[i] > 0:
@@ -107,8 +125,11 @@ def grow_by_edges(net_polygon, allowances):
             continue
         turn = sides[before, 0] * sides[i, 1] - sides[before, 1] * sides[i, 0]
         if turn > 0:  # convex (the net is counter-clockwise)
-            patch = _corner_patch(vertex, a_in, normals[before], directions[before], a_out, normals[i], directions[i])
+            patch = _corner_patch(vertex, a_in, normals[before], a_out, normals[i],
+                                      0.5 * min(lengths[before], lengths[i]))
             if patch.area > 0:
                 parts.append(patch)
         # straight on, the strips meet edge to edge (a step where the allowance changes)
-    return unary_union([part.buffer(0) for part in parts])
+    grown = unary_union([part.buffer(0) for part in parts])
+    # the strips and patches lie outside a net with no holes: a hole is rounding between them
+    return Polygon(grown.exterior) if grown.geom_type == "Polygon" else grown

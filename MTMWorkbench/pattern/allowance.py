@@ -125,8 +125,8 @@ def grow_by_edges(net_polygon, allowances):
             continue
         turn = sides[before, 0] * sides[i, 1] - sides[before, 1] * sides[i, 0]
         if turn > 0:  # convex (the net is counter-clockwise)
-            patch = _corner_patch(vertex, a_in, normals[before], a_out, normals[i],
-                                      0.5 * min(lengths[before], lengths[i]))
+            overlap = 0.5 * min(lengths[before], lengths[i])
+            patch = _corner_patch(vertex, a_in, normals[before], a_out, normals[i], overlap)
             if patch.area > 0:
                 parts.append(patch)
         # straight on, the strips meet edge to edge (a step where the allowance changes)

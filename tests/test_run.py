@@ -1,11 +1,14 @@
 """The whole run, as a user starts it: files of every scheme, read back by other tools."""
 
+import importlib.util
 import json
 import os
 import re
 import subprocess
+import sys
 import textwrap
 import xml.etree.ElementTree as ET
+import zipfile
 
 import numpy as np
 import pytest
@@ -137,12 +140,46 @@ def test_step_files_read_back_with_the_same_areas(run_all):
     assert len(set(modes.values())) == 1, modes
 
 
+GMSH_FACES = """
+import json, sys
+import gmsh
+gmsh.initialize(readConfigFiles=False)
+gmsh.option.setNumber("General.Terminal", 0)
+gmsh.model.occ.importShapes(sys.argv[1])
+gmsh.model.occ.synchronize()
+print(json.dumps([[gmsh.model.getEntityName(d, t), gmsh.model.occ.getMass(d, t)]
+                  for d, t in gmsh.model.getEntities(2)]))
+gmsh.finalize()
+"""
+
+
+def test_a_second_step_reader_shows_each_piece_by_name(run_all):
+    """gmsh's STEP import (OCC's XDE reader, as most CAD systems use) names each face after its
+    piece, under the product named after the scan and scheme, with the piece's area."""
+    if importlib.util.find_spec("gmsh") is None:
+        pytest.skip("gmsh is not installed (make deps installs python3-gmsh)")
+    out, _ = run_all
+    report = json.loads((out / "C" / "report.json").read_text())
+    # gmsh runs in a process of its own: its OCC and FreeCAD's must not share one.
+    done = subprocess.run([sys.executable, "-c", GMSH_FACES, str(out / "C" / "pieces.step")],
+                          capture_output=True, text=True, timeout=300, check=True)
+    entities = json.loads(done.stdout.strip().splitlines()[-1])
+    faces = {name.split("/")[-1]: area for name, area in entities}
+    assert {name.split("/")[1] for name, _ in entities} == {"f01_avg_young_female_scan_points scheme C"}
+    assert set(faces) == {p["name"] for p in report["pieces"]}
+    for piece in report["pieces"]:
+        assert faces[piece["name"]] == pytest.approx(piece["area_body_mm2"], rel=2e-3), piece["name"]
+
+
 def test_model_reopens_with_every_object(run_all):
     import FreeCAD
 
     out, _ = run_all
+    with zipfile.ZipFile(out / "B" / "model.FCStd") as archive:
+        saved = re.findall(r'<Object type="[^"]+" name="([^"]+)"', archive.read("Document.xml").decode())
     doc = FreeCAD.openDocument(str(out / "B" / "model.FCStd"))
     try:
+        assert [o.Name for o in doc.Objects] == saved  # opening adds nothing
         kinds = [o.TypeId for o in doc.Objects]
         assert kinds.count("Sketcher::SketchObject") == 4
         assert "Spreadsheet::Sheet" in kinds

@@ -8,13 +8,17 @@ Landmarks object it links, so moving a landmark moves every line through it.
 from MTMWorkbench.cad.feature_lines import feature_line, load_line_rules
 from MTMWorkbench.cad.landmark_objects import geometry_of, landmark_points
 from MTMWorkbench.cad.proxies import StatelessProxy, property_adder
-from MTMWorkbench.cad.view_providers import attach_icon
 from MTMWorkbench.core.schemes import LINES_FILE
 from MTMWorkbench.errors import MTMError
 
 
 class FeatureLine(StatelessProxy):
     """Proxy of a Part::FeaturePython "Feature line"."""
+
+    ICON = "FeatureLine.svg"
+
+    def view_style(self, obj):
+        return {"LineColor": (0.8, 0.2, 0.1), "LineWidth": 3.0}
 
     @staticmethod
     def setup_properties(obj):
@@ -50,7 +54,7 @@ def make_feature_lines(doc, landmarks_obj, names=None):
         obj.Label = rule["name"]
         obj.LineName = rule["name"]
         obj.Landmarks = landmarks_obj
-        attach_icon(obj, "FeatureLine.svg", LineColor=(0.8, 0.2, 0.1), LineWidth=3.0)
+        obj.Proxy.attach_view(obj)
         group.addObject(obj)
         objects.append(obj)
     return objects

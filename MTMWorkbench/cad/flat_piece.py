@@ -19,7 +19,7 @@ import json
 import numpy as np
 
 from MTMWorkbench.cad.piece_mesh import mesh_of
-from MTMWorkbench.cad.proxies import StatelessProxy, property_adder
+from MTMWorkbench.cad.proxies import StatelessProxy, property_adder, restoring
 from MTMWorkbench.cad.view_providers import IconViewProvider
 from MTMWorkbench.errors import GeometryError, MTMError
 
@@ -136,6 +136,18 @@ def strain_colors(strain_pct, range_pct):
 
 class FlatPiece(StatelessProxy):
     """Proxy of the Mesh::FeaturePython "Flat piece"."""
+
+    ICON = ICON
+
+    def attach_view(self, obj):
+        attach_view_provider(obj)
+
+    def onDocumentRestored(self, obj):
+        super().onDocumentRestored(obj)
+        view = getattr(obj, "ViewObject", None)
+        # A GUI-saved model restores Coloring before the mesh it colours: set it again.
+        if isinstance(getattr(view, "Proxy", None), FlatPieceViewProvider) and view.Coloring:
+            view.Coloring = True
 
     @staticmethod
     def setup_properties(obj):
@@ -263,7 +275,7 @@ class FlatPiece(StatelessProxy):
 
     def onChanged(self, obj, prop):
         # Properties are being added or restored until both lists exist.
-        ready = {"VertexStrain", "StrainColors"} <= set(obj.PropertiesList) and "Restoring" not in obj.State
+        ready = {"VertexStrain", "StrainColors"} <= set(obj.PropertiesList) and not restoring(obj)
         if prop == "StrainRange" and ready:
             self.recolor(obj)
 

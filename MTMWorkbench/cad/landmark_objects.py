@@ -11,7 +11,6 @@ import numpy as np
 
 from MTMWorkbench.cad.feature_lines import TorsoGeometry, load_line_rules, place_landmarks
 from MTMWorkbench.cad.proxies import StatelessProxy, property_adder
-from MTMWorkbench.cad.view_providers import attach_icon
 from MTMWorkbench.core.landmarks import LANDMARKS
 from MTMWorkbench.core.measurements import measure
 from MTMWorkbench.core.schemes import LINES_FILE
@@ -48,6 +47,11 @@ def parse_point(text, name):
 
 class Landmarks(StatelessProxy):
     """Proxy of the Part::FeaturePython "Landmarks"."""
+
+    ICON = "Landmarks.svg"
+
+    def view_style(self, obj):
+        return {"PointSize": 8.0, "PointColor": (0.85, 0.1, 0.1)}
 
     @staticmethod
     def setup_properties(obj):
@@ -108,7 +112,7 @@ def make_landmarks(doc, surface_obj, given=None, name="Landmarks"):
     obj.Surface = surface_obj
     if given:
         obj.Given = {k: format_point(v) for k, v in given.items()}
-    attach_icon(obj, "Landmarks.svg", PointSize=8.0, PointColor=(0.85, 0.1, 0.1))
+    obj.Proxy.attach_view(obj)
     return obj
 
 

@@ -9,9 +9,9 @@ import json
 
 from MTMWorkbench.cad.feature_lines import load_line_rules
 from MTMWorkbench.cad.pieces import build_pieces, seam_lengths, surface_area
-from MTMWorkbench.cad.proxies import StatelessProxy, property_adder
+from MTMWorkbench.cad.proxies import StatelessProxy, property_adder, restoring
+from MTMWorkbench.cad.view_providers import attach_icon, has_view_provider
 from MTMWorkbench.cad.torso_model import document_torso_model
-from MTMWorkbench.cad.view_providers import attach_icon
 from MTMWorkbench.core.ease import EASE_NAMES
 from MTMWorkbench.core.schemes import LINES_FILE, load_scheme
 from MTMWorkbench.defaults import EASE_MM
@@ -35,6 +35,11 @@ def scheme_of(parent):
 class PatternPieces(StatelessProxy):
     """Proxy of the Part::FeaturePython "Pattern pieces"."""
 
+    ICON = "ApplyScheme.svg"
+
+    def view_style(self, obj):
+        return {"Visibility": False}  # its children show the pieces
+
     @staticmethod
     def setup_properties(obj, ease=None):
         add = property_adder(obj)
@@ -57,13 +62,15 @@ class PatternPieces(StatelessProxy):
     def onDocumentRestored(self, obj):
         # A document saved before ease existed was flattened without: it keeps none.
         self.setup_properties(obj, ease={})
+        if not has_view_provider(obj):
+            self.attach_view(obj)
 
     def onChanged(self, obj, prop):
         # Another scheme has other pieces: one child per piece of the new scheme (children
         # of pieces both schemes have are kept, so links to them survive).
-        if prop == "Scheme" and "Restoring" not in obj.State and _group(obj) is not None:
+        if prop == "Scheme" and not restoring(obj) and _group(obj) is not None:
             _sync_children(obj, list(scheme_of(obj).piece_names))
-        if prop in EASE_PROPERTIES.values() and "Restoring" not in obj.State:
+        if prop in EASE_PROPERTIES.values() and not restoring(obj):
             from MTMWorkbench.cad.flat_piece import FlatPiece
 
             for dependent in obj.InListRecursive:  # their flattenings, not the pieces, change
@@ -94,6 +101,12 @@ class PatternPieces(StatelessProxy):
 class TorsoPiece(StatelessProxy):
     """Proxy of one piece cut from the torso surface: a face of its parent's compound, by
     name (the flat pattern piece is :class:`MTMWorkbench.pattern.types.PatternPiece`)."""
+
+    ICON = "ApplyScheme.svg"
+
+    def view_style(self, obj):
+        names = list(obj.Pieces.PieceNames) if obj.Pieces is not None else []
+        return piece_style(names.index(obj.PieceName) if obj.PieceName in names else 0)
 
     @staticmethod
     def setup_properties(obj):
@@ -126,6 +139,11 @@ def set_ease(parent, ease):
         setattr(parent, prop, float(ease.get(name, 0.0)))
 
 
+def piece_style(index):
+    """View style of the scheme's ``index``-th piece: a colour of its own."""
+    return {"ShapeColor": PALETTE[index % len(PALETTE)], "LineWidth": 2.0}
+
+
 def _group(parent):
     name = getattr(parent, "PiecesGroup", "")
     return parent.Document.getObject(name) if name and parent.Document else None
@@ -153,7 +171,7 @@ def _sync_children(parent, names):
             child.Pieces = parent
             child.PieceName = name
             child.Label = name
-            attach_icon(child, "ApplyScheme.svg", ShapeColor=PALETTE[i % len(PALETTE)], LineWidth=2.0)
+            attach_icon(child, TorsoPiece.ICON, **piece_style(i))
         children.append(child)
     group.Group = children
     name = scheme_of(parent).name
@@ -174,7 +192,7 @@ def make_pattern_pieces(doc, landmarks_obj, scheme="A", pieces=None, areas=None)
     parent.Scheme = scheme
     checked = scheme_of(parent)
     parent.Label = f"Pattern pieces {checked.name}"
-    attach_icon(parent, "ApplyScheme.svg", Visibility=False)
+    parent.Proxy.attach_view(parent)
     if pieces is None:
         doc.recompute()
     else:

@@ -211,18 +211,19 @@ def _add_properties(sketch, piece, scheme, body, source, layout):
 
 
 def _label_object(doc, sketch, piece, lines):
-    """An ``App::Annotation`` with the label lines where the DXF writer puts the piece text."""
+    """An ``App::Annotation`` with the label lines where the DXF writer puts the piece text
+    (carried with the sketch's Placement: an annotation has none of its own)."""
     from MTMWorkbench.pattern.dxf import label_anchor
 
     text = doc.addObject("App::Annotation", f"{sketch.Name}_label")
     text.LabelText = lines
-    text.Position = _vector(label_anchor(piece))
+    text.Position = sketch.Placement.multVec(_vector(label_anchor(piece)))
     text.Label = f"{sketch.Label} label"
     return text
 
 
 def make_pattern_sketch(doc, piece, name=None, source=None, scheme="", body="", stretches=False,
-                        annotate=True):
+                        annotate=True, placement=None):
     """Add a sketch drawing ``piece`` where it lies (XY plane, mm); solved and recomputed.
 
     Parameters
@@ -241,6 +242,9 @@ def make_pattern_sketch(doc, piece, name=None, source=None, scheme="", body="", 
     annotate : bool
         Add an ``App::Annotation`` with the label lines inside the piece (where the DXF
         writer puts the piece text); it is linked in the sketch's ``LabelObject``.
+    placement : FreeCAD.Placement, optional
+        Where the sketch's XY plane lies in the document (the geometry stays in the
+        pattern's own coordinates, as in the DXF); the identity by default.
 
     Returns
     -------
@@ -306,6 +310,8 @@ def make_pattern_sketch(doc, piece, name=None, source=None, scheme="", body="", 
         layout["landmarks"][mark] = index
 
     sketch = doc.addObject("Sketcher::SketchObject", name or f"Pattern_{piece.name}")
+    if placement is not None:
+        sketch.Placement = placement
     builder.add_to(sketch)
     lines = label_lines(piece, scheme, body)
     sketch.Label = " ".join(str(part) for part in (piece.name, scheme, body) if part)
@@ -347,7 +353,8 @@ def make_pattern_sketches(doc, pattern, group_name="Pattern", sources=None, **op
     sources : dict str -> document object, or sequence, optional
         Source object of each piece, by piece name or in the pieces' order.
     **options
-        ``stretches``, ``annotate``, as in :func:`make_pattern_sketch`.
+        ``stretches``, ``annotate``, ``placement`` (the same for every sketch), as in
+        :func:`make_pattern_sketch`.
 
     Returns
     -------

@@ -12,7 +12,6 @@ import json
 import numpy as np
 
 from MTMWorkbench.cad.proxies import StatelessProxy, property_adder
-from MTMWorkbench.cad.view_providers import attach_icon
 from MTMWorkbench.defaults import MESH_SIZE_MM
 from MTMWorkbench.errors import GeometryError
 
@@ -81,6 +80,11 @@ def mesh_of(vertices, triangles):
 
 class PieceMesh(StatelessProxy):
     """Proxy of the Mesh::FeaturePython "Piece mesh"."""
+
+    ICON = "TriangulatePieces.svg"
+
+    def view_style(self, obj):
+        return {"DisplayMode": "Flat Lines"}
 
     @staticmethod
     def setup_properties(obj):
@@ -154,7 +158,7 @@ def make_piece_mesh(doc, source, h=MESH_SIZE_MM, sizing="curvature", faces=(), n
     obj.Source = (source, list(faces))
     obj.TargetEdgeLength = h
     obj.Sizing = sizing
-    attach_icon(obj, "TriangulatePieces.svg", DisplayMode="Flat Lines")
+    obj.Proxy.attach_view(obj)
     return obj
 
 

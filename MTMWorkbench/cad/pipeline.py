@@ -20,6 +20,7 @@ import numpy as np
 
 from MTMWorkbench.cad.flat_scheme import METHOD_BOUNDS_PCT, flatten_scheme
 from MTMWorkbench.cad.pieces import build_pieces
+from MTMWorkbench.cad.run_model import folder_name, save_run_model
 from MTMWorkbench.cad.torso_model import TorsoModel, document_torso_model
 from MTMWorkbench.core.schemes import as_scheme, cycle_stretches, load_scheme, stretch_name
 from MTMWorkbench.core.tape import BELOW_ARMPIT_MM as TAPE_BELOW_ARMPIT_MM
@@ -304,23 +305,19 @@ def _run_scheme(job, stages):
     pattern.size, pattern.customer = job.size, job.customer
     report = scheme_report(scan, scheme, pieces, results, flat_pieces, body_levels(model.body), ease=job.ease,
                            truings=truings)
-    final = os.path.join(out, _folder_name(name))
-    staging = tempfile.mkdtemp(prefix=f".{_folder_name(name)}-", dir=out)
+    final = os.path.join(out, folder_name(name))
+    staging = tempfile.mkdtemp(prefix=f".{folder_name(name)}-", dir=out)
     try:
         stages.start(f"{name}: files", f"scheme {name}: DXF, SVG, PDF, STEP, strain maps, report")
         files = _write_files(staging, pattern, report, results, pieces, surface_obj, diagnosis, job.dxf_version)
         stages.start(f"{name}: model", f"scheme {name}: the FreeCAD model (sketches, report sheet)")
-        files.append(_save_model(doc, staging, landmarks_obj, scheme, pieces, results, pattern, report, job.ease))
+        files.append(save_run_model(doc, staging, landmarks_obj, scheme, pieces, results, pattern, report, job.ease))
         _replace_folder(staging, final)
     except BaseException:
         shutil.rmtree(staging, ignore_errors=True)
         raise
     return SchemeRun(scheme=name, folder=final, files=sorted(os.path.join(final, os.path.basename(f)) for f in files),
                      report=report, pattern=pattern)
-
-
-def _folder_name(scheme_name):
-    return "".join(c if c.isalnum() or c in "-_" else "_" for c in scheme_name)
 
 
 def _replace_folder(staging, final):
@@ -557,39 +554,3 @@ def _write_files(folder, pattern, report, results, pieces, surface_obj, diagnosi
     write_report_csv(report, path("report.csv"))
     write_bytes(path("diagnosis.png"), diagnosis)
     return [path(f) for f in FILES if f != "model.FCStd"] + strain
-
-
-def _save_model(doc, folder, landmarks_obj, scheme, pieces, results, pattern, report, ease):
-    """Add the scheme's objects (holding the results already computed), save a copy, take them out."""
-    from MTMWorkbench.cad.flat_piece import FlatPiece, make_flat_piece
-    from MTMWorkbench.cad.pattern_pieces import make_pattern_pieces, set_ease
-    from MTMWorkbench.cad.pattern_sketch import make_pattern_sketches
-    from MTMWorkbench.cad.piece_mesh import PieceMesh, make_piece_mesh
-    from MTMWorkbench.cad.report_sheet import make_report_sheet
-
-    before = {o.Name for o in doc.Objects}
-    try:
-        areas = [results[name].mesh.stats["face_area"] for name in pieces]
-        parent, children = make_pattern_pieces(doc, landmarks_obj, scheme.source, pieces=pieces, areas=areas)
-        set_ease(parent, ease)  # a recompute of the model's Flat pieces keeps the run's ease
-        parent.purgeTouched()
-        flats = {}
-        for child in children:
-            r = results[child.PieceName]
-            mesh_obj = make_piece_mesh(doc, child)
-            PieceMesh.store(mesh_obj, [r.mesh])
-            mesh_obj.purgeTouched()
-            flat_obj = make_flat_piece(doc, mesh_obj)  # the run's settings: pattern_piece_defaults
-            FlatPiece.store(flat_obj, r.flat, len(r.mesh.vertices))
-            flat_obj.purgeTouched()
-            flats[child.PieceName] = flat_obj
-        make_pattern_sketches(doc, pattern, group_name=f"Pattern_{_folder_name(scheme.name)}", sources=flats)
-        make_report_sheet(doc, report, name=f"Report_{_folder_name(scheme.name)}")
-        doc.recompute()
-        path = os.path.join(folder, "model.FCStd")
-        doc.saveCopy(path)
-        return path
-    finally:
-        for obj in list(doc.Objects):
-            if obj.Name not in before:
-                doc.removeObject(obj.Name)

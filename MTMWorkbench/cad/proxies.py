@@ -1,4 +1,8 @@
-"""What the workbench's FeaturePython proxies share: properties added once, no saved state."""
+"""What the workbench's FeaturePython proxies share: properties added once, no saved state,
+and their look in the GUI (icon and view style), given again when a document made without a
+GUI (a ``run`` model) is opened in one."""
+
+from MTMWorkbench.cad.view_providers import attach_icon, has_view_provider
 
 
 def property_adder(obj):
@@ -20,6 +24,13 @@ def property_adder(obj):
     return add
 
 
+def restoring(obj):
+    """True while ``obj``'s document is being read from a file: its properties arrive one by
+    one, so a change then is no edit to react to (FreeCAD's object state says "Restore")."""
+    doc = getattr(obj, "Document", None)
+    return "Restore" in obj.State or bool(getattr(doc, "Restoring", False))
+
+
 class StatelessProxy:
     """A proxy whose state is all in typed properties.
 
@@ -30,6 +41,9 @@ class StatelessProxy:
     the same class (FreeCAD makes it without calling ``__init__``).
     """
 
+    #: Icon file in icons/ of the object in the tree; None keeps FreeCAD's default look.
+    ICON = None
+
     def __init__(self, obj):
         obj.Proxy = self
         self.setup_properties(obj)
@@ -38,8 +52,19 @@ class StatelessProxy:
     def setup_properties(obj):
         """Add the proxy's properties to ``obj``, each only if missing (:func:`property_adder`)."""
 
+    def view_style(self, obj):
+        """View properties the object gets with its view provider, e.g. ``{"LineWidth": 2.0}``."""
+        return {}
+
+    def attach_view(self, obj):
+        """Give ``obj`` its icon and view style when a GUI is up (nothing headless)."""
+        if self.ICON:
+            attach_icon(obj, self.ICON, **self.view_style(obj))
+
     def onDocumentRestored(self, obj):
         self.setup_properties(obj)  # objects saved by older versions gain new properties
+        if not has_view_provider(obj):  # saved without a GUI: no GuiDocument.xml gave it one
+            self.attach_view(obj)
 
     def dumps(self):
         return None

@@ -12,7 +12,6 @@ import numpy as np
 
 from MTMWorkbench.cad.proxies import StatelessProxy, property_adder
 from MTMWorkbench.cad.scan_points import body_of
-from MTMWorkbench.cad.view_providers import attach_icon
 from MTMWorkbench.core.measurements import measure
 from MTMWorkbench.core.sections import SectionStack, torso_sections
 from MTMWorkbench.defaults import SECTION_SAMPLES, SECTION_SPACING_MM
@@ -48,6 +47,11 @@ def section_wires(stack):
 
 class TorsoSections(StatelessProxy):
     """Proxy of the Part::FeaturePython "Torso sections"."""
+
+    ICON = "TorsoSections.svg"
+
+    def view_style(self, obj):
+        return {"LineColor": (0.1, 0.35, 0.8), "LineWidth": 2.0}
 
     @staticmethod
     def setup_properties(obj):
@@ -99,7 +103,7 @@ def make_torso_sections(doc, scan_obj, spacing=SECTION_SPACING_MM, samples=SECTI
     obj.Samples = samples
     obj.Symmetrise = symmetrise
     obj.ConvexHull = convex_hull
-    attach_icon(obj, "TorsoSections.svg", LineColor=(0.1, 0.35, 0.8), LineWidth=2.0)
+    obj.Proxy.attach_view(obj)
     doc.recompute()
     return obj
 

@@ -141,6 +141,11 @@ class TorsoSurface(StatelessProxy):
     distance of the scan to it are properties.
     """
 
+    ICON = "TorsoSurface.svg"
+
+    def view_style(self, obj):
+        return {"ShapeColor": (0.95, 0.8, 0.68)}
+
     @staticmethod
     def setup_properties(obj):
         add = property_adder(obj)
@@ -185,14 +190,13 @@ class TorsoSurface(StatelessProxy):
 
 def make_torso_surface(doc, sections_obj, side="right", name="TorsoSurface"):
     """Add a parametric Torso surface object skinned through a Torso sections object."""
-    from MTMWorkbench.cad.view_providers import attach_icon
 
     obj = doc.addObject("Part::FeaturePython", name)
     TorsoSurface(obj)
     obj.Label = "Torso surface"
     obj.Sections = sections_obj
     obj.Side = side
-    attach_icon(obj, "TorsoSurface.svg", ShapeColor=(0.95, 0.8, 0.68))
+    obj.Proxy.attach_view(obj)
     doc.recompute()
     return obj
 

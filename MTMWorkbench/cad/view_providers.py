@@ -40,6 +40,15 @@ class IconViewProvider:
         self.loads(state)
 
 
+def has_view_provider(obj):
+    """True headless, or where ``obj``'s view already has a Python view provider of ours (a
+    document saved from the GUI restores them; one saved without a GUI has none)."""
+    import FreeCAD
+
+    view = getattr(obj, "ViewObject", None) if FreeCAD.GuiUp else None
+    return view is None or isinstance(getattr(view, "Proxy", None), IconViewProvider)
+
+
 def attach_icon(obj, icon_name, **style):
     """Give a new object its view provider and style when a GUI is up; nothing headless.
 

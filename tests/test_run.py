@@ -254,13 +254,18 @@ def test_one_function_call_from_a_freecadcmd_script(tmp_path):
     assert summary.exists(), run.stdout + run.stderr
     files = json.loads(summary.read_text())["A"]
     assert (out / "A" / "pattern.dxf").exists() and len(files) >= len(PER_SCHEME) + 2
-    # seam allowance 0: the cut line is the net line
+    # seam allowance 0: the cut line is the net line, straight across the mouths of the darts
     import ezdxf
+    from shapely.geometry import Point, Polygon
 
     doc = ezdxf.readfile(out / "A" / "pattern.dxf")
     block = doc.blocks.get("front")
-    lines = {e.dxf.layer: shoelace([v.dxf.location for v in e.vertices]) for e in block if e.dxftype() == "POLYLINE"}
-    assert lines["1"] == pytest.approx(lines["14"], rel=1e-9)
+    lines = {e.dxf.layer: np.array([v.dxf.location for v in e.vertices])[:, :2] for e in block
+             if e.dxftype() == "POLYLINE"}
+    cut, net = lines["1"], lines["14"]
+    assert Polygon(cut).buffer(1e-6).contains(Polygon(net))
+    assert max(Polygon(net).exterior.distance(Point(p)) for p in cut) < 1e-6  # every cut vertex is the net's
+    assert 0 < shoelace(cut) - shoelace(net) < 0.1 * shoelace(net)  # the closed darts' wedges
     # the size and customer given reach the files, in the version asked for
     assert doc.dxfversion == "AC1015" and doc.header["$INSUNITS"] == 4
     assert "Size: 38" in [e.dxf.text for e in block if e.dxftype() == "TEXT"]

@@ -36,3 +36,22 @@ def test_stature_and_levels(body_id):
     assert m.armpit_height < shoulder["right"][2] < m.neck_height
     assert shoulder["right"][0] > 0 > shoulder["left"][0]  # +X is the subject's right
     assert 250.0 < m.neck_girth < 500.0 and 300.0 < m.shoulder_width < 500.0
+
+
+def test_a_girth_rising_again_just_under_the_armpit_is_left_out_of_the_bust_search():
+    from MTMWorkbench.core.measurements import ARMPIT_RISE_MM, _below_armpit_rise
+
+    def bust_then_folds(z):  # fullest at 1200 mm, then 5 mm of girth in the last 4 mm below 1230
+        return 900.0 - 0.01 * (z - 1200.0) ** 2 + max(0.0, z - 1226.0) * 1.25
+
+    assert _below_armpit_rise(bust_then_folds, 1100.0, 1230.0, reach=14.0) == pytest.approx(1226.0)
+
+    def fullest_under_the_arms(z):  # a chest: the girth falls all the way down from the armpit
+        return 1000.0 + 0.5 * (z - 1230.0)
+
+    assert _below_armpit_rise(fullest_under_the_arms, 1100.0, 1230.0, reach=14.0) == 1230.0
+
+    def a_ripple(z):  # less than ARMPIT_RISE_MM: noise, not folds
+        return 900.0 - 0.01 * (z - 1200.0) ** 2 + max(0.0, z - 1228.0) * 0.4 * ARMPIT_RISE_MM
+
+    assert _below_armpit_rise(a_ripple, 1100.0, 1230.0, reach=14.0) == 1230.0

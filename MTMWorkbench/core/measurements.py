@@ -4,7 +4,9 @@ Definitions (the same as the shared bodies' ground truth, so that they can be ch
 
 * girth at a level: perimeter of the convex hull of the torso section there (arms excluded);
 * bust: the level of greatest girth between armpit - 0.3 (armpit - crotch) and armpit - 3 mm
-  (armpit: the lower of the two armpit heights);
+  (armpit: the lower of the two armpit heights), leaving out a girth that rises again just
+  under the armpit (the arm's cut left a little of the armpit folds on the torso: not the
+  body's own girth, which the ground truth measures on the body alone);
 * waist: the natural waist, the level of least girth between crotch + 0.3 (bust - crotch)
   and bust - 0.1 (bust - crotch);
 * hip: the level of greatest buttock prominence (least y, the back being -Y) between
@@ -71,6 +73,26 @@ class SectionProbe:
         return np.nan if curve is None else float(curve[:, 1].min())
 
 
+#: A girth that falls by more than this (mm) going down from just under the armpit, within
+ARMPIT_RISE_MM = 2.0
+#: this fraction of the armpit's height above the crotch, is the armpit folds' and not the bust's.
+ARMPIT_RISE_REACH = 0.03
+
+
+def _below_armpit_rise(girth, low, high, reach, step=1.0):
+    """The top of the bust's search window: ``high``, or the level below it where the girth
+    stops falling (going down) if it falls by more than ARMPIT_RISE_MM within ``reach`` mm."""
+    levels = np.arange(high, max(low, high - reach) - 1e-9, -step)
+    values = np.array([girth(h) for h in levels])
+    if len(values) < 3 or not np.isfinite(values).all():
+        return high
+    falling = np.flatnonzero(np.diff(values) >= 0.0)  # the first step where it stops falling
+    if not len(falling):
+        return high  # falls all the way: the body's own shape (a chest fullest under the arms)
+    bottom = int(falling[0])
+    return float(levels[bottom]) if values[0] - values[bottom] > ARMPIT_RISE_MM else high
+
+
 def _extremum(function, low, high, largest, coarse=4.0, fine=1.0, flat=False):
     """Level in [low, high] where ``function`` is greatest (or least): coarse then fine scan."""
     if high <= low:
@@ -119,7 +141,9 @@ def measure(body):
     levels = body.levels
     probe = SectionProbe(body)
     crotch, armpit = levels.crotch_z, levels.armpit_z
-    bust = _extremum(probe.girth, armpit - 0.3 * (armpit - crotch), armpit - 3.0, largest=True)
+    low = armpit - 0.3 * (armpit - crotch)
+    top = _below_armpit_rise(probe.girth, low, armpit - 3.0, ARMPIT_RISE_REACH * (armpit - crotch))
+    bust = _extremum(probe.girth, low, top, largest=True)
     waist = _extremum(probe.girth, crotch + 0.3 * (bust - crotch), bust - 0.1 * (bust - crotch), largest=False)
     hip = _extremum(probe.back, crotch + 15.0, waist - 30.0, largest=False, flat=True)
     neck = float(np.mean([p[2] for p in levels.side_neck.values()]))

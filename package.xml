@@ -18,4 +18,7 @@
   </content>
   <depend type="python">numpy</depend>
   <depend type="python">scipy</depend>
+  <depend type="python">ezdxf</depend>
+  <depend type="python">matplotlib</depend>
+  <depend type="python">shapely</depend>
 </package>

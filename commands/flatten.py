@@ -49,7 +49,8 @@ class FlattenPiecesCommand:
         }
 
     def IsActive(self):
-        return FreeCAD.ActiveDocument is not None
+        # greyed out until there is a mesh to flatten in the selection
+        return FreeCAD.ActiveDocument is not None and bool(selected_meshes())
 
     def Activated(self):
         flatten_pieces(selected_meshes())

@@ -18,8 +18,12 @@ from MTMWorkbench.errors import MTMError
 active_panel = None
 
 
+def _landmarks_objects(doc):
+    return [o for o in doc.Objects if getattr(o, "Proxy", None).__class__.__name__ == "Landmarks"]
+
+
 def landmarks_object(doc):
-    found = [o for o in doc.Objects if getattr(o, "Proxy", None).__class__.__name__ == "Landmarks"]
+    found = _landmarks_objects(doc)
     if not found:
         raise MTMError(doc.Label, "no Landmarks object: run 'Torso surface and landmarks' first")
     return found[0]
@@ -161,7 +165,9 @@ class EditLandmarksCommand:
                 "ToolTip": "List the landmarks and pick new places for them on the torso surface"}
 
     def IsActive(self):
-        return FreeCAD.ActiveDocument is not None and not Gui.Control.activeDialog()
+        # greyed out until the document has landmarks to edit
+        doc = FreeCAD.ActiveDocument
+        return doc is not None and not Gui.Control.activeDialog() and bool(_landmarks_objects(doc))
 
     def Activated(self):
         global active_panel

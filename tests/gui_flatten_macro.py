@@ -23,8 +23,11 @@ def run():
     from MTMWorkbench.cad.piece_mesh import mesh_of
 
     activate_workbench()
+    from commands.flatten import FlattenPiecesCommand, flatten_pieces
+
     doc = FreeCAD.newDocument("FlattenGuiTest")
-    Gui.runCommand("MTM_FlattenPieces")  # nothing selected: one line in the report view
+    state["active_without_selection"] = FlattenPiecesCommand().IsActive()  # greyed out
+    flatten_pieces([])  # a script's call with nothing to flatten: one line in the report view
     state["empty_selection_error"] = last_command_error()
     for name, (vertices, triangles) in (("Cap", sphere_cap(100.0, 60.0, 16)),
                                         ("Cylinder", cylinder_patch(n_around=20, n_up=12))):
@@ -34,6 +37,7 @@ def run():
     Gui.Selection.clearSelection()
     for name in ("Cap", "Cylinder"):
         Gui.Selection.addSelection(doc.getObject(name))
+    state["active_with_selection"] = FlattenPiecesCommand().IsActive()
     Gui.runCommand("MTM_FlattenPieces")
     state["command_error"] = last_command_error()
     state["undo"] = list(doc.UndoNames)

@@ -22,9 +22,13 @@ def run():
     activate_workbench()
     from commands.import_scan import import_scan_into_active_document
 
+    from commands.landmarks_panel import EditLandmarksCommand
+
     FreeCAD.newDocument("Landmarks")
     import_scan_into_active_document(SCAN)
+    state["edit_active_before"] = EditLandmarksCommand().IsActive()  # no landmarks yet: greyed out
     Gui.runCommand("MTM_TorsoModel")
+    state["edit_active_after"] = EditLandmarksCommand().IsActive()
     doc = FreeCAD.ActiveDocument
     lines = {o.LineName: o for o in doc.Objects if hasattr(o, "LineName")}
     state["lines"] = len(lines)
@@ -40,10 +44,12 @@ def run():
 def pick():
     import commands.landmarks_panel as panel_module
 
-    Gui.runCommand("MTM_EditLandmarks")
-    panel = panel_module.active_panel
     doc = FreeCAD.ActiveDocument
-    landmarks = panel.landmarks
+    (landmarks,) = [o for o in doc.Objects if o.Label == "Landmarks"]
+    # double-clicking Landmarks in the tree opens Edit landmarks (not the Transform panel)
+    state["double_click"] = landmarks.ViewObject.Proxy.doubleClicked(landmarks.ViewObject)
+    panel = panel_module.active_panel
+    state["panel_open"] = panel is not None and Gui.Control.activeDialog() and panel.landmarks == landmarks
     points = dict(zip(landmarks.Names, landmarks.Points))
     target = points["BP"] + FreeCAD.Vector(0, 0, 30)  # 3 cm up the bust, seen from the front
     position = Gui.ActiveDocument.ActiveView.getPointOnScreen(target)

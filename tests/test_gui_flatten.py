@@ -14,6 +14,7 @@ def test_flatten_command_shows_strain_colours(tmp_path):
     shot = tmp_path / "flatten.png"
     state = run_gui_macro("gui_flatten_macro.py", tmp_path, timeout=240, shot=shot)
     assert state["workbench"] == "MTMWorkbenchGui"
+    assert not state["active_without_selection"] and state["active_with_selection"]
     assert "select one or more mesh objects" in state["empty_selection_error"]
     assert state["command_error"] is None
     assert state["undo"] == ["Flatten pieces"]  # one undoable transaction

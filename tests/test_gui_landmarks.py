@@ -14,6 +14,8 @@ def test_pick_a_landmark_and_the_lines_move(tmp_path):
     from MTMWorkbench.cad.feature_lines import load_line_rules
 
     assert state["lines"] == len(load_line_rules()["lines"])  # one object per rule
+    assert not state["edit_active_before"] and state["edit_active_after"]  # greyed out until there are landmarks
+    assert state["double_click"] is True and state["panel_open"]  # double-click opens Edit landmarks
     assert state["picked"] is True
     assert state["given"] == ["BP"]
     assert state["bp_rise"] > 15.0  # BP went up the bust, onto the surface

@@ -49,6 +49,8 @@ class Landmarks(StatelessProxy):
     """Proxy of the Part::FeaturePython "Landmarks"."""
 
     ICON = "Landmarks.svg"
+    #: Double-clicking the object in the tree opens this command (commands/landmarks_panel.py).
+    EDIT_COMMAND = "MTM_EditLandmarks"
 
     def view_style(self, obj):
         return {"PointSize": 8.0, "PointColor": (0.85, 0.1, 0.1)}

@@ -25,6 +25,19 @@ class IconViewProvider:
     def attach(self, view_object):
         self.Object = view_object.Object
 
+    def doubleClicked(self, view_object):
+        """Open the object's own editing command (its proxy's ``EDIT_COMMAND``), if it has one;
+        otherwise FreeCAD's default (the Transform panel)."""
+        command = getattr(getattr(view_object.Object, "Proxy", None), "EDIT_COMMAND", None)
+        if not command:
+            return False
+        import FreeCADGui
+
+        FreeCADGui.Selection.clearSelection()
+        FreeCADGui.Selection.addSelection(view_object.Object)
+        FreeCADGui.runCommand(command)
+        return True
+
     # Python 3.11 + FreeCAD 0.20 save proxies through all four of these.
     def dumps(self):
         return {"icon": self.icon_name}

@@ -15,9 +15,9 @@ class MTMWorkbenchGui(Gui.Workbench):
         )
 
     def Initialize(self):
-        import commands
+        from MTMWorkbench.commands_package import load
 
-        names = commands.register()
+        names = load().register()  # commands/, under a name no other addon's module can take
         self.appendToolbar("MTM", names)
         self.appendMenu("&MTM", names)
 

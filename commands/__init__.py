@@ -1,5 +1,9 @@
 """GUI commands of MTM Workbench. Each one calls the same function a script would.
 
+Imported as ``MTMWorkbench.commands`` (:mod:`MTMWorkbench.commands_package`), never as a
+top-level ``commands``, which another addon on FreeCAD's one sys.path could also be; the
+modules here import each other relatively.
+
 Importing the package needs no GUI (``commands.common``, the commands' shared error path,
 is tested without one); :func:`register` adds the commands to FreeCAD's GUI.
 """
@@ -13,13 +17,13 @@ def register():
     """Add every command to FreeCAD's GUI; returns the toolbar's names ("Separator" between)."""
     import FreeCADGui as Gui
 
-    from commands.apply_scheme import ApplySchemeCommand
-    from commands.flatten import FlattenPiecesCommand
-    from commands.import_scan import ImportScanCommand
-    from commands.landmarks_panel import EditLandmarksCommand
-    from commands.run_pipeline import RunPipelineCommand
-    from commands.torso_model import TorsoModelCommand
-    from commands.triangulate import TriangulatePiecesCommand
+    from .apply_scheme import ApplySchemeCommand
+    from .flatten import FlattenPiecesCommand
+    from .import_scan import ImportScanCommand
+    from .landmarks_panel import EditLandmarksCommand
+    from .run_pipeline import RunPipelineCommand
+    from .torso_model import TorsoModelCommand
+    from .triangulate import TriangulatePiecesCommand
 
     for name, command in (("MTM_ImportScan", ImportScanCommand()), ("MTM_TorsoModel", TorsoModelCommand()),
                           ("MTM_EditLandmarks", EditLandmarksCommand()), ("MTM_ApplyScheme", ApplySchemeCommand()),

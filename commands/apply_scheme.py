@@ -3,7 +3,7 @@
 import FreeCAD
 import FreeCADGui as Gui
 
-from commands.common import Progress, run_in_transaction
+from .common import Progress, run_in_transaction
 from MTMWorkbench.cad.view_providers import icon
 
 OTHER = "Scheme file..."
@@ -26,7 +26,7 @@ def choose_scheme():
 
 
 def apply_scheme_in_active_document(scheme):
-    from commands.landmarks_panel import landmarks_object
+    from .landmarks_panel import landmarks_object
     from MTMWorkbench.cad.pattern_pieces import make_pattern_pieces
     from MTMWorkbench.errors import MTMError
 

@@ -3,8 +3,8 @@
 import FreeCAD
 import FreeCADGui as Gui
 
-import commands.common as common
-from commands.common import Progress, run_in_transaction
+from . import common
+from .common import Progress, run_in_transaction
 from MTMWorkbench.cad.view_providers import icon
 
 TITLE = "Flatten pieces"

@@ -5,7 +5,7 @@ import os
 import FreeCAD
 import FreeCADGui as Gui
 
-from commands.common import Progress, run_in_transaction
+from .common import Progress, run_in_transaction
 from MTMWorkbench.cad.view_providers import icon
 
 SCAN_FILTER = "Body scans (*.wrl *.wrl.gz *.vrml *.ply *.obj *.stl *.xyz *.asc *.txt);;All files (*)"

@@ -9,8 +9,8 @@ import FreeCAD
 import FreeCADGui as Gui
 from PySide import QtCore, QtGui
 
-import commands.common as common
-from commands.common import recompute, report_failure, run_in_transaction
+from . import common
+from .common import recompute, report_failure, run_in_transaction
 from MTMWorkbench.cad.view_providers import icon
 from MTMWorkbench.errors import MTMError
 

@@ -18,9 +18,9 @@ import time
 import FreeCAD
 import FreeCADGui as Gui
 
-import commands.common as common
-from commands.common import Progress
-from commands.import_scan import SCAN_FILTER
+from . import common
+from .common import Progress
+from .import_scan import SCAN_FILTER
 from MTMWorkbench.cad.view_providers import icon
 from MTMWorkbench.defaults import SCHEMES
 

@@ -3,7 +3,7 @@
 import FreeCAD
 import FreeCADGui as Gui
 
-from commands.common import Progress, report_problem, run_in_transaction
+from .common import Progress, report_problem, run_in_transaction
 from MTMWorkbench.cad.view_providers import icon
 from MTMWorkbench.errors import MTMError
 

@@ -3,7 +3,7 @@
 import FreeCAD
 import FreeCADGui as Gui
 
-from commands.common import Progress, recompute, run_in_transaction
+from .common import Progress, recompute, run_in_transaction
 from MTMWorkbench.cad.view_providers import icon
 from MTMWorkbench.defaults import MESH_SIZE_MM
 from MTMWorkbench.errors import GeometryError

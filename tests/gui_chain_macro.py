@@ -51,11 +51,11 @@ def flat_triangle_areas(flat):
 
 
 def run():
-    from commands.apply_scheme import apply_scheme_in_active_document
-    from commands.flatten import flatten_pieces, selected_meshes
-    from commands.import_scan import import_scan_into_active_document
-    from commands.torso_model import build_torso_model_in_active_document
-    from commands.triangulate import selected_part_objects, triangulate
+    from MTMWorkbench.commands.apply_scheme import apply_scheme_in_active_document
+    from MTMWorkbench.commands.flatten import flatten_pieces, selected_meshes
+    from MTMWorkbench.commands.import_scan import import_scan_into_active_document
+    from MTMWorkbench.commands.torso_model import build_torso_model_in_active_document
+    from MTMWorkbench.commands.triangulate import selected_part_objects, triangulate
 
     activate_workbench()
     doc = FreeCAD.newDocument("Chain")

@@ -23,7 +23,7 @@ def run():
     from MTMWorkbench.cad.piece_mesh import mesh_of
 
     activate_workbench()
-    from commands.flatten import FlattenPiecesCommand, flatten_pieces
+    from MTMWorkbench.commands.flatten import FlattenPiecesCommand, flatten_pieces
 
     doc = FreeCAD.newDocument("FlattenGuiTest")
     state["active_without_selection"] = FlattenPiecesCommand().IsActive()  # greyed out

@@ -20,9 +20,9 @@ SCAN = os.environ["MTM_SCAN"]
 
 def run():
     activate_workbench()
-    from commands.import_scan import import_scan_into_active_document
+    from MTMWorkbench.commands.import_scan import import_scan_into_active_document
 
-    from commands.landmarks_panel import EditLandmarksCommand
+    from MTMWorkbench.commands.landmarks_panel import EditLandmarksCommand
 
     FreeCAD.newDocument("Landmarks")
     import_scan_into_active_document(SCAN)
@@ -42,7 +42,7 @@ def run():
 
 
 def pick():
-    import commands.landmarks_panel as panel_module
+    import MTMWorkbench.commands.landmarks_panel as panel_module
 
     doc = FreeCAD.ActiveDocument
     (landmarks,) = [o for o in doc.Objects if o.Label == "Landmarks"]

@@ -35,12 +35,12 @@ def ok_button(dialog):
 
 def run():
     note("event loop running")
-    from commands.import_scan import import_scan_into_active_document
+    from MTMWorkbench.commands.import_scan import import_scan_into_active_document
 
     activate_workbench()
     toolbar = Gui.getMainWindow().findChild(QtGui.QToolBar, "MTM")
     state["toolbar"] = [a.text() for a in toolbar.actions()] if toolbar else []
-    import commands.run_pipeline as run_pipeline
+    import MTMWorkbench.commands.run_pipeline as run_pipeline
 
     scan_doc = FreeCAD.newDocument("ScanDoc")
     import_scan_into_active_document(SCAN)

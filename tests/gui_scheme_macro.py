@@ -27,7 +27,7 @@ def answer_chooser(dialog):
 
 def run():
     activate_workbench()
-    from commands.import_scan import import_scan_into_active_document
+    from MTMWorkbench.commands.import_scan import import_scan_into_active_document
 
     FreeCAD.newDocument("Scheme")
     import_scan_into_active_document(SCAN)

@@ -22,7 +22,10 @@ import shutil
 import subprocess
 import traceback
 
+from MTMWorkbench.commands_package import load as load_commands
+
 ROOT = pathlib.Path(__file__).resolve().parents[1]
+load_commands()  # the workbench's commands as MTMWorkbench.commands, before any workbench is active
 WORKBENCH = "MTMWorkbenchGui"
 
 #: True where the GUI tests can run: Xvfb's wrapper and the FreeCAD GUI are installed.
@@ -168,9 +171,9 @@ def activate_workbench():
 
 def last_command_error():
     """The last error line a command wrote to the report view (None if there was none)."""
-    import commands.common
+    import MTMWorkbench.commands.common
 
-    return commands.common.last_error
+    return MTMWorkbench.commands.common.last_error
 
 
 def answer_modal(dialog_class, answer, after=300):

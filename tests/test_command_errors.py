@@ -3,6 +3,9 @@
 import pytest
 
 from conftest import freecad_available
+from MTMWorkbench.commands_package import load as load_commands
+
+load_commands()  # commands/ as MTMWorkbench.commands, as the workbench imports it
 
 pytestmark = [pytest.mark.freecad, pytest.mark.skipif(not freecad_available(), reason="FreeCAD not importable")]
 
@@ -39,7 +42,7 @@ def doc():
 
 
 def test_a_recompute_that_leaves_an_object_invalid_fails_the_command_and_is_undone(doc):
-    import commands.common as common
+    import MTMWorkbench.commands.common as common
 
     thing = doc.getObject("Thing")
 
@@ -57,7 +60,7 @@ def test_a_recompute_that_leaves_an_object_invalid_fails_the_command_and_is_undo
 
 
 def test_a_bug_in_a_command_shows_its_traceback_and_a_success_clears_the_last_error(doc):
-    import commands.common as common
+    import MTMWorkbench.commands.common as common
 
     def broken():
         raise KeyError("oops")

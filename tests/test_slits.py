@@ -95,3 +95,25 @@ def test_a_mouth_must_be_an_inner_node_of_its_edge():
         slit_boundary(boundary, surface, "right", corner, [0.0, 0.0], 5.0, "dart")
     with pytest.raises(GeometryError, match="missing"):
         mouth_node(boundary, "nowhere", [0.0, 0.0, 0.0])
+
+
+def test_a_dart_whose_slit_its_piece_cannot_be_meshed_with_is_left_out(monkeypatch):
+    """The policy, with a mesher that gets stuck on one slit: that dart alone is named."""
+    from types import SimpleNamespace
+
+    import MTMWorkbench.cad.flat_scheme as flat_scheme
+    from MTMWorkbench.errors import GeometryError
+
+    def mesher(faces, slits=None, **options):
+        if any(s.name == "shoulder" for cut in (slits or {}).values() for s in cut):
+            raise GeometryError("mesh", "the advancing front got stuck with 31 front edges left")
+        return {}
+
+    monkeypatch.setattr(flat_scheme, "mesh_faces", mesher)
+    monkeypatch.setattr(flat_scheme, "stretch_names", lambda pieces: {})
+    dart = SimpleNamespace(piece="back", edge=("SNP", "SP"), edge_name="SNP-SP", apex="SBP", mouth=0.5, short_mm=40.0)
+    darts = [SimpleNamespace(**{**vars(dart), "name": "shoulder"}),
+             SimpleNamespace(**{**vars(dart), "name": "waist", "edge": ("BWP", "SWP"), "edge_name": "BWP-SWP"})]
+    landmarks = {k: (0.0, 0.0, 0.0) for k in ("SNP", "SP", "SBP", "BWP", "SWP")}
+    uncut = flat_scheme.uncuttable_darts(SimpleNamespace(landmarks=landmarks), {"back": {"face": None}}, darts, 10.0)
+    assert list(uncut) == ["shoulder"] and "could not be meshed with its slit" in uncut["shoulder"]

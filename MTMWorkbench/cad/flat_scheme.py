@@ -193,7 +193,15 @@ def flatten_scheme(model, scheme, h=MESH_SIZE_MM, structure_stiffness=STRUCTURE_
     darts = list(scheme.darts)
     dropped = {}
     while True:  # each try that fails leaves out at least one dart, so this ends
-        result = _mesh_and_flatten(model, pieces, darts, h, structure_stiffness, ease)
+        try:
+            result = _mesh_and_flatten(model, pieces, darts, h, structure_stiffness, ease)
+        except GeometryError:
+            uncut = uncuttable_darts(model, pieces, darts, h)
+            if not uncut:
+                raise  # not the darts: the pieces themselves do not mesh
+            dropped.update(uncut)
+            darts = [d for d in darts if d.name not in uncut]
+            continue
         shut = {d.name: "it would not open: the surface has no excess there" for d in darts
                 if result[d.piece].darts[d.name][0] < MIN_DART_OPENING_DEG}
         for name, r in result.items():
@@ -211,6 +219,28 @@ def flatten_scheme(model, scheme, h=MESH_SIZE_MM, structure_stiffness=STRUCTURE_
     return result
 
 
+def _slit(dart, landmarks):
+    return Slit(dart.name, dart.edge_name, landmarks[dart.apex], landmarks[dart.edge[0]], dart.mouth, dart.short_mm)
+
+
+def uncuttable_darts(model, pieces, darts, h):
+    """The darts whose slit its piece cannot be meshed with (each tried alone): name -> why.
+
+    The slit runs on the surface from the mouth to the apex; where it comes too close to
+    another boundary line the advancing front can get stuck. Such a dart is left out, as
+    one that would not open is."""
+    uncut = {}
+    for dart in darts:
+        piece = pieces[dart.piece]
+        try:
+            mesh_faces([piece["face"]], h=h, names=[dart.piece], size_function="curvature",
+                       edge_names=stretch_names({dart.piece: piece}),
+                       slits={dart.piece: [_slit(dart, model.landmarks)]})
+        except GeometryError as exc:
+            uncut[dart.name] = f"the piece could not be meshed with its slit ({exc.problem})"
+    return uncut
+
+
 def _simple_outline(result):
     """Is a flattened piece's outer boundary a simple polygon (no crossing, no touching)?"""
     from shapely.geometry import Polygon
@@ -222,8 +252,7 @@ def _simple_outline(result):
 def _mesh_and_flatten(model, pieces, darts, h, structure_stiffness, ease):
     slits = {}
     for dart in darts:
-        slits.setdefault(dart.piece, []).append(Slit(dart.name, dart.edge_name, model.landmarks[dart.apex],
-                                                     model.landmarks[dart.edge[0]], dart.mouth, dart.short_mm))
+        slits.setdefault(dart.piece, []).append(_slit(dart, model.landmarks))
     meshes = mesh_faces([p["face"] for p in pieces.values()], h=h, names=list(pieces),
                         size_function="curvature", edge_names=stretch_names(pieces), slits=slits)
     result = {}

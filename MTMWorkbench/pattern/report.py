@@ -502,7 +502,7 @@ def _fit_markdown(report):
             for row in report.get("darts", [])]
     if rows:
         lines += ["Darts: the intake is what the flattening opened at the mouth; both legs are sewn together. A dart "
-                  "left out would not open (the body has no excess there).", ""]
+                  "left out says why (most often the body has no excess there).", ""]
         lines += _table(["Piece", "Dart", "Towards", "Intake, mm", "Opening, deg", "Leg a, mm", "Leg b, mm",
                          "Left out"], rows, 3) + [""]
     rows = [[row["piece"], row["at"], row["line"], _signed(row["turned_deg"], 1), _signed(row["length_change_mm"], 1)]

@@ -80,17 +80,21 @@ ARMPIT_RISE_REACH = 0.03
 
 
 def _below_armpit_rise(girth, low, high, reach, step=1.0):
-    """The top of the bust's search window: ``high``, or the level below it where the girth
-    stops falling (going down) if it falls by more than ARMPIT_RISE_MM within ``reach`` mm."""
+    """The top of the bust's search window: ``high``, or the level of least girth within
+    ``reach`` mm below it, where the girth falls to by more than ARMPIT_RISE_MM and, further
+    down, rises again by more than that (the bust below the armpit folds). A girth that goes
+    on falling is the body's own (a chest fullest under the arms): the window stays."""
     levels = np.arange(high, max(low, high - reach) - 1e-9, -step)
     values = np.array([girth(h) for h in levels])
     if len(values) < 3 or not np.isfinite(values).all():
         return high
-    falling = np.flatnonzero(np.diff(values) >= 0.0)  # the first step where it stops falling
-    if not len(falling):
-        return high  # falls all the way: the body's own shape (a chest fullest under the arms)
-    bottom = int(falling[0])
-    return float(levels[bottom]) if values[0] - values[bottom] > ARMPIT_RISE_MM else high
+    bottom = int(np.argmin(values))
+    if values[0] - values[bottom] <= ARMPIT_RISE_MM:
+        return high
+    below = [girth(h) for h in np.arange(levels[bottom] - step, low, -4.0 * step)]
+    if not below or not np.nanmax(below) > values[bottom] + ARMPIT_RISE_MM:
+        return high
+    return float(levels[bottom])
 
 
 def _extremum(function, low, high, largest, coarse=4.0, fine=1.0, flat=False):

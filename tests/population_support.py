@@ -248,24 +248,32 @@ def evaluate_case(case, out_dir=None, schemes="all", progress=None):
             errors[f"{girth}_height"] = getattr(m, f"{girth}_height") - truth[f"{girth}_height"]
         reached("landmarks")
 
-        from MTMWorkbench.cad.torso_model import build_torso_model
-
-        model = build_torso_model(body)
         references = _truth_landmarks(meta, body.frame, [r for r, _, _ in LANDMARK_TOLERANCE_MM.values()])
-        for name, point in model.landmarks.items():
-            row = {"point": [float(c) for c in point]}
-            reference = LANDMARK_TOLERANCE_MM.get(name, (None,))[0]
-            if reference in references:
-                row["truth"] = [float(c) for c in references[reference]]
-                row["error_mm"] = float(np.linalg.norm(np.asarray(point) - references[reference]))
-            result["landmarks"][name] = row
-        del model
-        reached("run")
+
+        def landmark_rows(model):
+            for name, point in model.landmarks.items():
+                row = {"point": [float(c) for c in point]}
+                reference = LANDMARK_TOLERANCE_MM.get(name, (None,))[0]
+                if reference in references:
+                    row["truth"] = [float(c) for c in references[reference]]
+                    row["error_mm"] = float(np.linalg.norm(np.asarray(point) - references[reference]))
+                result["landmarks"][name] = row
 
         from MTMWorkbench.cad.pipeline import FILES, run_pipeline
 
+        # The landmarks are the run's own (its torso model, built once); only when the run
+        # fails are they built on their own, to tell a failure there from one after them.
         out = out_dir or (scratch := tempfile.mkdtemp(prefix=f"population-{case['id']}-"))
-        run = run_pipeline(case["scan"], out, schemes=schemes)
+        try:
+            run = run_pipeline(case["scan"], out, schemes=schemes)
+        except Exception:
+            from MTMWorkbench.cad.torso_model import build_torso_model
+
+            landmark_rows(build_torso_model(body))
+            reached("run")
+            raise
+        landmark_rows(run.model)
+        reached("run")
         result["run_seconds"] = {k: round(v, 2) for k, v in run.seconds.items()}
         result["schemes"] = {name: _scheme_summary(r, FILES) for name, r in run.schemes.items()}
         result["comparison_written"] = os.path.isfile(os.path.join(out, "report.md"))

@@ -95,6 +95,8 @@ class PipelineRun:
     schemes: Dict[str, SchemeRun]
     comparison: str
     seconds: Dict[str, float] = field(default_factory=dict)
+    #: The torso model the schemes were cut from (its body, levels and landmarks).
+    model: TorsoModel = None
 
 
 class _Stages:
@@ -215,7 +217,7 @@ def run_pipeline(scan, out, schemes=SCHEMES, landmarks_file=None, seam_allowance
         reports = [r.report for r in runs.values()]
         write_comparison_md(reports, os.path.join(out, "report.md"))
         stages.stop()
-        return PipelineRun(schemes=runs, comparison=comparison_markdown(reports), seconds=stages.seconds)
+        return PipelineRun(schemes=runs, comparison=comparison_markdown(reports), seconds=stages.seconds, model=model)
     finally:
         stages.stop()
         FreeCAD.closeDocument(doc.Name)

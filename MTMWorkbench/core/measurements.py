@@ -82,8 +82,10 @@ ARMPIT_RISE_REACH = 0.03
 def _below_armpit_rise(girth, low, high, reach, step=1.0):
     """The top of the bust's search window: ``high``, or the level of least girth within
     ``reach`` mm below it, where the girth falls to by more than ARMPIT_RISE_MM and, further
-    down, rises again by more than that (the bust below the armpit folds). A girth that goes
-    on falling is the body's own (a chest fullest under the arms): the window stays."""
+    down, rises again by more than that to within ARMPIT_RISE_MM of the girth at ``high``
+    (the bust, as full as what the armpit folds add). A girth that goes on falling, or one
+    clearly fuller just under the arms than anywhere below, is the body's own (a chest, a
+    small high bust): the window stays."""
     levels = np.arange(high, max(low, high - reach) - 1e-9, -step)
     values = np.array([girth(h) for h in levels])
     if len(values) < 3 or not np.isfinite(values).all():
@@ -92,7 +94,8 @@ def _below_armpit_rise(girth, low, high, reach, step=1.0):
     if values[0] - values[bottom] <= ARMPIT_RISE_MM:
         return high
     below = [girth(h) for h in np.arange(levels[bottom] - step, low, -4.0 * step)]
-    if not below or not np.nanmax(below) > values[bottom] + ARMPIT_RISE_MM:
+    fullest_below = np.nanmax(below) if below else np.nan
+    if not (fullest_below > values[bottom] + ARMPIT_RISE_MM and fullest_below >= values[0] - ARMPIT_RISE_MM):
         return high
     return float(levels[bottom])
 

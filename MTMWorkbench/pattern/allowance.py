@@ -16,7 +16,7 @@ no patch (the strips overlap there). Entry points: :func:`edge_allowances`,
 """
 
 import numpy as np
-from shapely.geometry import LineString, Point, Polygon
+from shapely.geometry import JOIN_STYLE, LineString, Polygon
 from shapely.ops import unary_union
 
 #: A mitre whose point lies farther from its corner than this many times the wider of the
@@ -46,10 +46,22 @@ def edge_allowances(net, stretches, allowance_of):
     net = np.asarray(net, dtype=float)
     middles = 0.5 * (net + np.roll(net, -1, axis=0))
     names = list(stretches)
-    lines = [LineString(np.asarray(stretches[n], dtype=float)) for n in names]
-    distances = np.array([[line.distance(Point(m)) for line in lines] for m in middles])
+    distances = np.stack([_distance_to_polyline(middles, stretches[n]) for n in names], axis=1)
     # ties (a midpoint on a shared corner) go to the first stretch in order: deterministic
-    return np.array([float(allowance_of[names[int(np.argmin(row))]]) for row in distances])
+    return np.array([float(allowance_of[names[k]]) for k in np.argmin(distances, axis=1)])
+
+
+def _distance_to_polyline(points, polyline):
+    """Distance of each of ``points`` (m, 2) to the open ``polyline`` (k, 2), shape (m,)."""
+    polyline = np.asarray(polyline, dtype=float).reshape(-1, 2)
+    if len(polyline) == 1:
+        return np.linalg.norm(points - polyline[0], axis=1)
+    a, b = polyline[:-1], polyline[1:]
+    ab = b - a
+    length2 = np.maximum(np.einsum("ij,ij->i", ab, ab), 1e-300)
+    t = np.clip(np.einsum("mij,ij->mi", points[:, None, :] - a[None], ab) / length2, 0.0, 1.0)
+    nearest = a[None] + t[..., None] * ab[None]
+    return np.linalg.norm(points[:, None, :] - nearest, axis=2).min(axis=1)
 
 
 def _normals(net):
@@ -99,6 +111,14 @@ def _corner_patch(vertex, a_in, n_in, a_out, n_out, overlap):
     return Polygon(points) if len(points) >= 3 else Polygon()
 
 
+def _runs(allowances):
+    """(first edge, edge count) of each maximal run of consecutive edges with one allowance,
+    around the closed line; empty where every edge has the same one."""
+    n = len(allowances)
+    starts = np.flatnonzero(allowances != np.roll(allowances, 1))
+    return [(int(s), int((starts[(k + 1) % len(starts)] - s) % n or n)) for k, s in enumerate(starts)]
+
+
 def grow_by_edges(net_polygon, allowances):
     """The net polygon grown outwards edge by edge, a shapely geometry.
 
@@ -108,28 +128,39 @@ def grow_by_edges(net_polygon, allowances):
         Counter-clockwise exterior, no holes.
     allowances : array_like, shape (n,)
         mm per exterior edge (:func:`edge_allowances`), >= 0; 0 leaves the edge as it is.
+
+    A run of edges with one allowance grows as the uniform allowance does (a one-sided
+    mitred buffer of the run, so its corners are the uniform cut line's); only where two
+    runs meet does :func:`_corner_patch` fill the corner.
     """
     net = np.asarray(net_polygon.exterior.coords, dtype=float)[:-1]
     allowances = np.asarray(allowances, dtype=float)
+    runs = _runs(allowances)
+    if not runs:
+        if allowances[0] <= 0:
+            return net_polygon
+        return net_polygon.buffer(float(allowances[0]), join_style=JOIN_STYLE.mitre, mitre_limit=MITRE_LIMIT)
     normals, sides = _normals(net)
     lengths = np.linalg.norm(sides, axis=1)
+    n = len(net)
     parts = [net_polygon]
-    for i, (p, a) in enumerate(zip(net, allowances)):
-        if a > 0 and lengths[i] > 0:
-            q = net[(i + 1) % len(net)]
-            parts.append(Polygon([p, q, q + a * normals[i], p + a * normals[i]]))
-    for i, vertex in enumerate(net):
-        before = i - 1  # the edge arriving at vertex i
+    for first, count in runs:
+        a = float(allowances[first])
+        if a > 0:
+            points = net[np.arange(first, first + count + 1) % n]
+            # negative: the right of a counter-clockwise line, the outside
+            parts.append(LineString(points).buffer(-a, single_sided=True, join_style=JOIN_STYLE.mitre,
+                                                   mitre_limit=MITRE_LIMIT))
+    for i, _ in runs:
+        vertex, before = net[i], i - 1  # the edge arriving at vertex i ends the run before
         a_in, a_out = allowances[before], allowances[i]
-        if max(a_in, a_out) <= 0:
-            continue
         turn = sides[before, 0] * sides[i, 1] - sides[before, 1] * sides[i, 0]
         if turn > 0:  # convex (the net is counter-clockwise)
             overlap = 0.5 * min(lengths[before], lengths[i])
             patch = _corner_patch(vertex, a_in, normals[before], a_out, normals[i], overlap)
             if patch.area > 0:
                 parts.append(patch)
-        # straight on, the strips meet edge to edge (a step where the allowance changes)
+        # straight on or reflex, the strips meet edge to edge or overlap
     grown = unary_union([part.buffer(0) for part in parts])
     # the strips and patches lie outside a net with no holes: a hole is rounding between them
     return Polygon(grown.exterior) if grown.geom_type == "Polygon" else grown

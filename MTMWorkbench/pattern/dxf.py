@@ -123,18 +123,54 @@ TEXT_CLEARANCE_MM = 2.0
 MIN_TEXT_HEIGHT = 2.0
 
 
-def text_block_box(anchor, lines, height, rotation):
-    """The rectangle (shapely) a left-aligned block of ``lines`` covers from its first line's
-    baseline start ``anchor``, the lines reading at ``rotation`` degrees (counter-clockwise)
-    and stacking to their right-hand side."""
-    from shapely.geometry import Polygon as Rectangle
-
+def _block_corners(lines, height, rotation):
+    """The corners (4, 2) of :func:`text_block_box`'s rectangle, relative to its anchor."""
     length = CHAR_WIDTH * height * max(len(line) for line in lines)
     spread = 1.6 * height * (len(lines) - 1)
     corners = np.array([[0.0, height], [length, height], [length, -spread], [0.0, -spread]])
     turn = np.radians(rotation)
     c, s = np.cos(turn), np.sin(turn)
-    return Rectangle(np.asarray(anchor, dtype=float) + corners @ np.array([[c, s], [-s, c]]))
+    return corners @ np.array([[c, s], [-s, c]])
+
+
+def text_block_box(anchor, lines, height, rotation):
+    """The rectangle (shapely) a left-aligned block of ``lines`` covers from its first line's
+    baseline start ``anchor``, the lines reading at ``rotation`` degrees (counter-clockwise)
+    and stacking to their right-hand side."""
+    return Polygon(np.asarray(anchor, dtype=float) + _block_corners(lines, height, rotation))
+
+
+def _rooms(anchors, corners, boundary, chunk=256):
+    """The clearance, mm, between the closed ``boundary`` (n + 1, 2; first point repeated) and
+    the rectangle ``corners`` (4, 2) placed at each of ``anchors`` (m, 2), shape (m,); -1
+    where the rectangle is not inside. A rectangle is inside when its corners are and no
+    boundary vertex is (the caller confirms the one it takes with shapely)."""
+    from matplotlib.path import Path
+
+    rooms = np.full(len(anchors), -1.0)
+    placed = anchors[:, None, :] + corners[None]
+    inside = Path(boundary).contains_points(placed.reshape(-1, 2)).reshape(-1, 4).all(axis=1)
+    todo = np.flatnonzero(inside)
+    start, ab = boundary[:-1], np.diff(boundary, axis=0)
+    length2 = np.maximum(np.einsum("ij,ij->i", ab, ab), 1e-300)
+    u = corners[1] - corners[0]
+    v = corners[3] - corners[0]
+    half = 0.5 * np.array([np.linalg.norm(u), np.linalg.norm(v)])
+    axes = np.stack([u / (2 * half[0]), v / (2 * half[1])])  # (2, 2): the rectangle's frame
+    for at in range(0, len(todo), chunk):
+        k = todo[at:at + chunk]
+        centres = anchors[k] + corners.mean(axis=0)
+        # boundary vertices to each rectangle, in its own frame
+        local = np.abs(np.einsum("nd,ad->na", start, axes)[None] - (centres @ axes.T)[:, None, :]) - half
+        outside = np.hypot(np.maximum(local[..., 0], 0.0), np.maximum(local[..., 1], 0.0))
+        hit = (local < 0).all(axis=2).any(axis=1)
+        # each rectangle corner to the boundary's segments
+        q = placed[k].reshape(-1, 1, 2)
+        t = np.clip(np.einsum("cnd,nd->cn", q - start[None], ab) / length2, 0.0, 1.0)
+        to_segments = np.linalg.norm(q - start[None] - t[..., None] * ab[None], axis=2).min(axis=1)
+        room = np.minimum(outside.min(axis=1), to_segments.reshape(-1, 4).min(axis=1))
+        rooms[k] = np.where(hit, -1.0, room)
+    return rooms
 
 
 def text_block_anchor(piece, lines, height=TEXT_HEIGHT, step=4.0):
@@ -146,6 +182,8 @@ def text_block_anchor(piece, lines, height=TEXT_HEIGHT, step=4.0):
     net = Polygon(np.asarray(piece.net, dtype=float)).buffer(-TEXT_CLEARANCE_MM)
     if net.is_empty:
         return label_anchor(piece), height, 0
+    if net.geom_type != "Polygon":  # a waist pinched off by the clearance: the larger part
+        net = max(net.geoms, key=lambda g: g.area)
     xmin, ymin, xmax, ymax = net.bounds
     # horizontal first, then along the piece's length (its smallest bounding rectangle's long side)
     frame = np.asarray(net.minimum_rotated_rectangle.exterior.coords)[:3]
@@ -153,19 +191,19 @@ def text_block_anchor(piece, lines, height=TEXT_HEIGHT, step=4.0):
     longest = sides[int(np.argmax(np.linalg.norm(sides, axis=1)))]
     along = float(np.degrees(np.arctan2(longest[1], longest[0]))) % 180.0
     rotations = [0.0] + [r for r in (along if along <= 90.0 else along - 180.0, 90.0) if abs(r) > 1.0]
+    xs, ys = np.meshgrid(np.arange(xmin, xmax, step), np.arange(ymin, ymax, step))
+    anchors = np.stack([xs.ravel(), ys.ravel()], axis=1)  # row by row, as the grid is read
+    boundary = np.asarray(net.exterior.coords, dtype=float)
     size = height
     while size >= MIN_TEXT_HEIGHT - 1e-9:
         for rotation in rotations:
-            best, best_room = None, -1.0
-            for y in np.arange(ymin, ymax, step):
-                for x in np.arange(xmin, xmax, step):
-                    block = text_block_box((x, y), lines, size, rotation)
-                    if net.contains(block):
-                        room = net.exterior.distance(block)
-                        if room > best_room:
-                            best, best_room = np.array([x, y]), room
-            if best is not None:
-                return best, size, rotation
+            rooms = _rooms(anchors, _block_corners(lines, size, rotation), boundary)
+            # deepest first; a tie (to a micrometre) goes to the first place on the grid
+            for k in np.lexsort((np.arange(len(rooms)), -np.round(rooms, 3))):
+                if rooms[k] < 0:
+                    break
+                if net.contains(text_block_box(anchors[k], lines, size, rotation)):
+                    return anchors[k], size, rotation
         size -= 0.5
     return label_anchor(piece), height, 0
 

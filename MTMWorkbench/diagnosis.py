@@ -55,7 +55,7 @@ PX_PER_MM_TARGET = 1400.0  # about this many pixels for the body's height
 MIN_WIDTH_PX = 820.0  # a narrow view gets room on both sides, for the title and the legend
 LABEL_ROOM_MM = 210.0  # room right of the body for the level labels
 FONT = 9.0  # pt, labels
-MAX_DRAWN_POINTS = 400_000  # more are thinned (every k-th) for drawing
+MAX_DRAWN_POINTS = 150_000  # more are thinned (every k-th): at 1400 px a body shows no more
 ARM_STEP_MM = 2.0  # slab spacing of the arm classification
 
 BODY, TORSO, ARM = 0, 1, 2

@@ -31,7 +31,7 @@ lint: deps
 	$(PYTHON) -m flake8
 
 test: deps lint
-	$(PYTHON) -m pytest -q
+	$(PYTHON) -m pytest -q --durations=40
 
 test-fast: deps
 	$(PYTHON) -m pytest -q -m "not gui and not slow"

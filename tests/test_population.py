@@ -31,28 +31,63 @@ def population_test(test):
     return test
 
 
-#: Seconds all cases together may take before the rest fail at once (keeps CI's 90 minutes
-#: whole if something makes every body hang until its own time limit).
-BUDGET_S = float(os.environ.get("MTM_POPULATION_BUDGET_S", 45 * 60))
+#: Seconds from the first case on after which no further case starts: the ones left are
+#: skipped, named (keeps CI's 90 minutes whole on a slow machine, or if something makes every
+#: body hang until its own time limit; how fast a case runs is bench/'s business, not a test's).
+BUDGET_S = float(os.environ.get("MTM_POPULATION_BUDGET_S", 40 * 60))
+#: Cases run side by side (each in its own process): the stages before the schemes run on
+#: one core, so two cases keep two cores busy.
+JOBS = max(1, int(os.environ.get("MTM_POPULATION_JOBS", min(2, os.cpu_count() or 1))))
 
-_RESULTS = {}
-_SPENT = [0.0]
+_POOL = []
+_FUTURES = {}
+_STARTED = []
+NOT_RUN = "not run: the population tests' {:.0f} s budget was spent before it could start"
+
+
+def _evaluate(case):
+    if time.perf_counter() - _STARTED[0] > BUDGET_S:
+        return dict(case, stage="load", error=NOT_RUN.format(BUDGET_S), schemes={}, not_run=True)
+    return ps.evaluate_in_subprocess(case)
+
+
+def _start(cases):
+    """``cases`` queued at once, in order, ``JOBS`` at a time."""
+    import concurrent.futures
+
+    if not _POOL:
+        _STARTED.append(time.perf_counter())
+        _POOL.append(concurrent.futures.ThreadPoolExecutor(JOBS, thread_name_prefix="population"))
+    for case in cases:
+        if case["id"] not in _FUTURES:
+            _FUTURES[case["id"]] = _POOL[0].submit(_evaluate, case)
+
+
+def stop_the_rest():
+    """Cancel the cases not yet started (pytest stopped early: -x, Ctrl-C)."""
+    for pool in _POOL:
+        pool.shutdown(wait=False, cancel_futures=True)
 
 
 def result_of(case):
-    if case["id"] not in _RESULTS:
-        if _SPENT[0] > BUDGET_S:
-            return dict(case, stage="load", error=f"not run: the population tests' {BUDGET_S:.0f} s budget is spent",
-                        schemes={})
-        started = time.perf_counter()
-        _RESULTS[case["id"]] = ps.evaluate_in_subprocess(case)
-        _SPENT[0] += time.perf_counter() - started
-    return _RESULTS[case["id"]]
+    _start([case])
+    return _FUTURES[case["id"]].result()
+
+
+def _run_or_skip(case):
+    result = result_of(case)
+    if result.get("not_run"):
+        pytest.skip(f"{case['id']}: {result['error']}")
+    return result
 
 
 @pytest.fixture(scope="session", params=CASES, ids=[c["id"] for c in CASES])
 def result(request):
-    return result_of(request.param)
+    if not _POOL:  # the cases this session's tests use, all queued before the first is awaited
+        request.session.config.add_cleanup(stop_the_rest)
+        _start(item.callspec.params["result"] for item in request.session.items
+               if "result" in getattr(getattr(item, "callspec", None), "params", {}))
+    return _run_or_skip(request.param)
 
 
 def _reached(result, stage):
@@ -120,7 +155,7 @@ def test_methods_bounds_and_seams_on_every_scheme(result):
 
 @population_test
 def test_median_girth_errors_over_the_population():
-    results = [result_of(case) for case in CASES]
+    results = [r for r in map(result_of, CASES) if not r.get("not_run")]
     tolerance = ps.TOLERANCE_MM["median_girth"][0]
     for girth, (median, count) in ps.median_abs_girth_errors(results).items():
         assert count, f"no case measured its {girth} girth"

@@ -16,8 +16,12 @@ MESH_SIZE_MM = 10.0
 
 #: Bound on the interior chordal area deficit of the curvature size function (relative):
 #: triangles shrink where the surface curves so flat triangles lose at most this of its
-#: area.
-MESH_MAX_AREA_ERROR = 2e-4
+#: area. ``bench/mesh_size.py`` chose it: the coarsest bound whose meshes keep every error
+#: within a fifth of the method's area and line bounds and of the 1 mm seam tolerance (mesh
+#: area error 0.04 % against scheme C's 0.19 %, lines 0.013 %, seams 0.04 mm; 2e-3 reached
+#: 0.06 %), 12-14 thousand triangles per half torso instead of 42-51 thousand at 2e-4, and
+#: meshing and flattening two to three times faster.
+MESH_MAX_AREA_ERROR = 1e-3
 
 #: Seam allowance of a stretch that has no seam class, and of every stretch where one
 #: allowance is asked for, mm (none along a fold).

@@ -17,7 +17,7 @@ from MTMWorkbench.cad.pieces import build_pieces, stretch_edges
 from MTMWorkbench.core.ease import EASE_NAMES, ease_displacement
 from MTMWorkbench.core.flattening import flatten
 from MTMWorkbench.core.schemes import as_scheme, cycle_stretches, stretch_name
-from MTMWorkbench.defaults import MESH_SIZE_MM, STRUCTURE_STIFFNESS
+from MTMWorkbench.defaults import MESH_MAX_AREA_ERROR, MESH_SIZE_MM, STRUCTURE_STIFFNESS
 from MTMWorkbench.errors import GeometryError
 
 #: Bounds reached by Yang & Zhang (Tables 1 and 2): worst area error and worst
@@ -176,9 +176,12 @@ def dart_opening(mesh, uv, dart):
     return angle, float(np.linalg.norm(uv[mouth] - uv[twin]))
 
 
-def flatten_scheme(model, scheme, h=MESH_SIZE_MM, structure_stiffness=STRUCTURE_STIFFNESS, pieces=None, ease=None):
+def flatten_scheme(model, scheme, h=MESH_SIZE_MM, structure_stiffness=STRUCTURE_STIFFNESS, pieces=None, ease=None,
+                   max_area_error=MESH_MAX_AREA_ERROR):
     """Mesh and flatten a scheme's pieces on a torso model (``scheme``: anything
-    :func:`~MTMWorkbench.cad.pieces.build_pieces` takes), with the wearing ``ease``
+    :func:`~MTMWorkbench.cad.pieces.build_pieces` takes; ``h`` the largest triangle edge, mm,
+    and ``max_area_error`` the curvature size function's bound, see
+    :func:`MTMWorkbench.cad.face_mesher.curvature_size_function`), with the wearing ``ease``
     (name -> mm, see :mod:`MTMWorkbench.core.ease`; none by default) added to the surface
     and the scheme's darts cut (a dart that would not open, see
     :data:`MIN_DART_OPENING_DEG`, is left out and listed in each piece's ``dropped``).
@@ -194,9 +197,9 @@ def flatten_scheme(model, scheme, h=MESH_SIZE_MM, structure_stiffness=STRUCTURE_
     dropped = {}
     while True:  # each try that fails leaves out at least one dart, so this ends
         try:
-            result = _mesh_and_flatten(model, pieces, darts, h, structure_stiffness, ease)
+            result = _mesh_and_flatten(model, pieces, darts, h, structure_stiffness, ease, max_area_error)
         except GeometryError:
-            uncut = uncuttable_darts(model, pieces, darts, h)
+            uncut = uncuttable_darts(model, pieces, darts, h, max_area_error)
             if not uncut:
                 raise  # not the darts: the pieces themselves do not mesh
             dropped.update(uncut)
@@ -223,7 +226,7 @@ def _slit(dart, landmarks):
     return Slit(dart.name, dart.edge_name, landmarks[dart.apex], landmarks[dart.edge[0]], dart.mouth, dart.short_mm)
 
 
-def uncuttable_darts(model, pieces, darts, h):
+def uncuttable_darts(model, pieces, darts, h, max_area_error=MESH_MAX_AREA_ERROR):
     """The darts whose slit its piece cannot be meshed with (each tried alone): name -> why.
 
     The slit runs on the surface from the mouth to the apex; where it comes too close to
@@ -234,7 +237,7 @@ def uncuttable_darts(model, pieces, darts, h):
         piece = pieces[dart.piece]
         try:
             mesh_faces([piece["face"]], h=h, names=[dart.piece], size_function="curvature",
-                       edge_names=stretch_names({dart.piece: piece}),
+                       max_area_error=max_area_error, edge_names=stretch_names({dart.piece: piece}),
                        slits={dart.piece: [_slit(dart, model.landmarks)]})
         except GeometryError as exc:
             uncut[dart.name] = f"the piece could not be meshed with its slit ({exc.problem})"
@@ -249,12 +252,13 @@ def _simple_outline(result):
     return Polygon(result.flat.uv[loop]).is_valid
 
 
-def _mesh_and_flatten(model, pieces, darts, h, structure_stiffness, ease):
+def _mesh_and_flatten(model, pieces, darts, h, structure_stiffness, ease, max_area_error):
     slits = {}
     for dart in darts:
         slits.setdefault(dart.piece, []).append(_slit(dart, model.landmarks))
     meshes = mesh_faces([p["face"] for p in pieces.values()], h=h, names=list(pieces),
-                        size_function="curvature", edge_names=stretch_names(pieces), slits=slits)
+                        size_function="curvature", max_area_error=max_area_error,
+                        edge_names=stretch_names(pieces), slits=slits)
     result = {}
     for name, mesh in meshes.items():
         own = [d for d in darts if d.piece == name]

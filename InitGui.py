@@ -17,9 +17,17 @@ class MTMWorkbenchGui(Gui.Workbench):
     def Initialize(self):
         from MTMWorkbench.commands_package import load
 
-        names = load().register()  # commands/, under a name no other addon's module can take
+        commands = load()  # commands/, under a name no other addon's module can take
+        names = commands.register()
         self.appendToolbar("MTM", names)
-        self.appendMenu("&MTM", names)
+        self.appendMenu("&MTM", names + ["Separator", commands.HELP_COMMAND])
+        self.appendMenu("&Help", [commands.HELP_COMMAND])
+
+    def ContextMenu(self, recipient):
+        # what can be done with a selection: greyed out where it does not fit
+        if recipient in ("View", "Tree") and Gui.Selection.getSelection():
+            self.appendContextMenu("", ["Separator", "MTM_EditLandmarks", "MTM_TriangulatePieces",
+                                        "MTM_FlattenPieces"])
 
     def GetClassName(self):
         return "Gui::PythonWorkbench"

@@ -11,14 +11,18 @@ is tested without one); :func:`register` adds the commands to FreeCAD's GUI.
 #: The workbench's commands in toolbar and menu order (None: a separator).
 COMMAND_NAMES = ["MTM_ImportScan", "MTM_TorsoModel", "MTM_EditLandmarks", "MTM_ApplyScheme",
                  "MTM_TriangulatePieces", "MTM_FlattenPieces", None, "MTM_RunPipeline"]
+#: Commands of the menus only (the MTM menu's end and FreeCAD's Help menu).
+HELP_COMMAND = "MTM_Help"
 
 
 def register():
-    """Add every command to FreeCAD's GUI; returns the toolbar's names ("Separator" between)."""
+    """Add every command and the preferences page to FreeCAD's GUI; returns the toolbar's
+    names ("Separator" between)."""
     import FreeCADGui as Gui
 
     from .apply_scheme import ApplySchemeCommand
     from .flatten import FlattenPiecesCommand
+    from .help import HelpCommand
     from .import_scan import ImportScanCommand
     from .landmarks_panel import EditLandmarksCommand
     from .run_pipeline import RunPipelineCommand
@@ -28,6 +32,10 @@ def register():
     for name, command in (("MTM_ImportScan", ImportScanCommand()), ("MTM_TorsoModel", TorsoModelCommand()),
                           ("MTM_EditLandmarks", EditLandmarksCommand()), ("MTM_ApplyScheme", ApplySchemeCommand()),
                           ("MTM_TriangulatePieces", TriangulatePiecesCommand()),
-                          ("MTM_FlattenPieces", FlattenPiecesCommand()), ("MTM_RunPipeline", RunPipelineCommand())):
+                          ("MTM_FlattenPieces", FlattenPiecesCommand()), ("MTM_RunPipeline", RunPipelineCommand()),
+                          (HELP_COMMAND, HelpCommand())):
         Gui.addCommand(name, command)
+    from .preferences_page import PreferencesPage
+
+    Gui.addPreferencePage(PreferencesPage, "MTM")
     return [name or "Separator" for name in COMMAND_NAMES]

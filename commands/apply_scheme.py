@@ -13,10 +13,14 @@ def choose_scheme():
     """Ask for a built-in scheme or a user scheme file; None if cancelled."""
     from PySide import QtGui
 
+    from MTMWorkbench.cad import preferences
     from MTMWorkbench.core.schemes import list_schemes
 
     items = list_schemes() + [OTHER]
-    choice, ok = QtGui.QInputDialog.getItem(Gui.getMainWindow(), "Apply cutting scheme", "Scheme:", items, 0, False)
+    preferred = preferences.value("Scheme")
+    first = items.index(preferred) if preferred in items else 0
+    choice, ok = QtGui.QInputDialog.getItem(Gui.getMainWindow(), "Apply cutting scheme", "Scheme:", items, first,
+                                            False)
     if not ok:
         return None
     if choice == OTHER:
@@ -50,7 +54,9 @@ def apply_scheme_in_active_document(scheme):
 class ApplySchemeCommand:
     def GetResources(self):
         return {"Pixmap": icon("ApplyScheme.svg"), "MenuText": "Apply cutting scheme",
-                "ToolTip": "Cut the half torso into the pattern pieces of a scheme (A, B, C or a scheme file)"}
+                "ToolTip": "Cut the half torso into the pattern pieces of a scheme (A, B, C or a scheme file)",
+                "WhatsThis": "Cuts the torso surface along the feature lines into the pieces of scheme A "
+                             "(front, back), B (princess lines), C (11 pieces) or your own scheme file"}
 
     def IsActive(self):
         return FreeCAD.ActiveDocument is not None

@@ -46,6 +46,8 @@ class FlattenPiecesCommand:
             "MenuText": TITLE,
             "ToolTip": "Flatten the selected piece meshes by the energy model; "
                        "the flat pieces show their strain (blue: compressed, red: stretched)",
+            "WhatsThis": "Flattens each selected piece mesh by the energy model (edges as elastic struts, structure "
+                         "lines kept at their length) and colours it by strain: blue compressed, red stretched",
         }
 
     def IsActive(self):

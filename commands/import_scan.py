@@ -37,6 +37,8 @@ class ImportScanCommand:
             "Pixmap": icon("ImportScan.svg"),
             "MenuText": "Import body scan",
             "ToolTip": "Read a body scan (VRML, PLY, OBJ, STL, XYZ) and cut its torso sections",
+            "WhatsThis": "Reads a body scan, detects its unit and up axis, removes outliers, head, arms and legs, "
+                         "and cuts the torso into horizontal sections (a new document: Scan points, Torso sections)",
         }
 
     def IsActive(self):

@@ -162,7 +162,9 @@ class LandmarkPanel:
 class EditLandmarksCommand:
     def GetResources(self):
         return {"Pixmap": icon("Landmarks.svg"), "MenuText": "Edit landmarks",
-                "ToolTip": "List the landmarks and pick new places for them on the torso surface"}
+                "ToolTip": "List the landmarks and pick new places for them on the torso surface",
+                "WhatsThis": "Opens a panel listing every landmark; pick a row, then a point on the torso "
+                             "surface, to move it; the feature lines and the pieces follow"}
 
     def IsActive(self):
         # greyed out until the document has landmarks to edit

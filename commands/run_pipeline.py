@@ -21,8 +21,8 @@ import FreeCADGui as Gui
 from . import common
 from .common import Progress
 from .import_scan import SCAN_FILTER
+from MTMWorkbench.cad import preferences
 from MTMWorkbench.cad.view_providers import icon
-from MTMWorkbench.defaults import SCHEMES
 
 TITLE = "Run the whole pipeline"
 #: Stages ``run_pipeline`` reports per scheme (pieces, mesh+flatten, pattern, files, model);
@@ -30,12 +30,12 @@ TITLE = "Run the whole pipeline"
 STAGES_PER_SCHEME = 5
 SCHEME_CHOICES = ("A", "B", "C", "all")
 
-#: What the dialog shows first (the active document's Scan points file comes before
-#: "scan"); it keeps the last accepted values.
-defaults = {"scan": None, "schemes": "all", "out": None, "seam_allowance": None}
+#: What the dialog shows first, after this session's last accepted values (the active
+#: document's Scan points file comes before "scan"); the rest from the preferences.
+defaults = {"scan": None, "schemes": None, "out": None, "seam_allowance": None}
 #: The seam allowance box's lowest value, shown as "by seam class" (None: each stretch by
 #: its class, MTMWorkbench.defaults.SEAM_ALLOWANCE_BY_CLASS_MM).
-BY_CLASS = -1.0
+BY_CLASS = preferences.BY_CLASS
 #: The open dialog, for macros and tests.
 active_dialog = None
 #: The last run's :class:`~MTMWorkbench.cad.pipeline.PipelineRun` (None if it failed).
@@ -53,8 +53,10 @@ def active_scan_file():
 
 
 def default_out_folder(scan):
-    """``~/MTM/<scan name without its extensions>``: a folder of its own for each body."""
-    return os.path.join(os.path.expanduser("~"), "MTM", os.path.basename(scan).split(".")[0] or "body")
+    """``<the OutputFolder preference, ~/MTM>/<scan name without its extensions>``: a folder
+    of its own for each body."""
+    root = os.path.expanduser(preferences.value("OutputFolder") or "~/MTM")
+    return os.path.join(root, os.path.basename(scan).split(".")[0] or "body")
 
 
 def _say(text):
@@ -83,8 +85,13 @@ def open_model(path):
     return doc
 
 
-def run_pipeline_command(scan, out, schemes=SCHEMES, seam_allowance=None):
-    """What the command does once the four values are known.
+#: An argument of :func:`run_pipeline_command` left to the preferences.
+FROM_PREFERENCES = "from the preferences"
+
+
+def run_pipeline_command(scan, out, schemes=None, seam_allowance=FROM_PREFERENCES, ease=FROM_PREFERENCES,
+                         dxf_version=None):
+    """What the command does once the four values are known (the others from the preferences).
 
     Runs :func:`MTMWorkbench.cad.pipeline.run_pipeline` with FreeCAD's progress bar (one
     step per stage, the stage's text in the status bar and the report view), then opens
@@ -97,10 +104,15 @@ def run_pipeline_command(scan, out, schemes=SCHEMES, seam_allowance=None):
         Scan file.
     out : str
         Output folder; gets ``<scheme>/`` per scheme and ``report.md``.
-    schemes : str
-        ``"A"``, ``"B"``, ``"C"``, ``"all"`` or a comma list.
-    seam_allowance : float, optional
-        mm around the net line everywhere; None: by seam class.
+    schemes : str, optional
+        ``"A"``, ``"B"``, ``"C"``, ``"all"`` or a comma list; default: the Scheme preference.
+    seam_allowance : float or None
+        mm around the net line everywhere; None: by seam class; default: the SeamAllowance
+        preference.
+    ease : dict or None, optional
+        As ``run_pipeline``'s; default: the Ease preference (the default ease, or none).
+    dxf_version : str, optional
+        Default: the DxfVersion preference.
 
     Returns
     -------
@@ -112,6 +124,10 @@ def run_pipeline_command(scan, out, schemes=SCHEMES, seam_allowance=None):
     from MTMWorkbench.cad.pipeline import run_pipeline, scheme_names
 
     last_run = None
+    schemes = schemes or preferences.value("Scheme")
+    seam_allowance = preferences.seam_allowance() if seam_allowance == FROM_PREFERENCES else seam_allowance
+    ease = preferences.ease() if ease == FROM_PREFERENCES else ease
+    dxf_version = dxf_version or preferences.value("DxfVersion")
     total = 2 + STAGES_PER_SCHEME * len(scheme_names(schemes)) + 1
     started = time.perf_counter()
     stages_seen = []
@@ -125,7 +141,8 @@ def run_pipeline_command(scan, out, schemes=SCHEMES, seam_allowance=None):
 
     try:
         with Progress(f"{TITLE}: {os.path.basename(scan)}", total) as bar:
-            result = run_pipeline(scan, out, schemes=schemes, seam_allowance=seam_allowance, progress=progress)
+            result = run_pipeline(scan, out, schemes=schemes, seam_allowance=seam_allowance, progress=progress,
+                                  ease=ease, dxf_version=dxf_version)
     except Exception as exc:
         common.report_failure(TITLE, exc)
         return None
@@ -158,7 +175,7 @@ class RunPipelineDialog:
         layout.addRow("Scan file:", self._with_browse(self.scan, self.browse_scan))
         self.schemes = QtGui.QComboBox()
         self.schemes.addItems(list(SCHEME_CHOICES))
-        self.schemes.setCurrentIndex(SCHEME_CHOICES.index(defaults["schemes"]))
+        self.schemes.setCurrentIndex(SCHEME_CHOICES.index(defaults["schemes"] or preferences.value("Scheme")))
         layout.addRow("Schemes:", self.schemes)
         same_scan = defaults["out"] and scan == defaults["scan"]
         self.out = QtGui.QLineEdit(defaults["out"] if same_scan else default_out_folder(scan) if scan else "")
@@ -170,8 +187,8 @@ class RunPipelineDialog:
         self.seam_allowance.setSpecialValueText("by seam class")  # shown at BY_CLASS
         self.seam_allowance.setToolTip("One allowance for every seam, or (the lowest value) each seam by its "
                                        "class: neck and armhole 6 mm, side 15, shoulder and panels 12, waist 20")
-        self.seam_allowance.setValue(BY_CLASS if defaults["seam_allowance"] is None else
-                                     float(defaults["seam_allowance"]))
+        allowance = defaults["seam_allowance"] if defaults["scan"] else preferences.seam_allowance()
+        self.seam_allowance.setValue(BY_CLASS if allowance is None else float(allowance))
         layout.addRow("Seam allowance:", self.seam_allowance)
         self.problem = QtGui.QLabel("")
         self.problem.setStyleSheet("color: #b00020")
@@ -245,7 +262,10 @@ class RunPipelineCommand:
     def GetResources(self):
         return {"Pixmap": icon("RunPipeline.svg"), "MenuText": TITLE,
                 "ToolTip": "From a scan file to the pattern files (DXF, SVG, PDF), STEP, report and "
-                           "FreeCAD model of each cutting scheme, written to a folder"}
+                           "FreeCAD model of each cutting scheme, written to a folder",
+                "WhatsThis": "Runs every stage on a scan file, as the command line's run does, and writes "
+                             "each scheme's pattern (DXF, SVG, PDF), STEP, report and FreeCAD model to a folder "
+                             "of its own; the starting values come from Edit > Preferences > MTM"}
 
     def IsActive(self):
         return active_dialog is None

@@ -39,7 +39,10 @@ def build_torso_model_in_active_document():
 class TorsoModelCommand:
     def GetResources(self):
         return {"Pixmap": icon("TorsoSurface.svg"), "MenuText": "Torso surface and landmarks",
-                "ToolTip": "Skin the torso sections, find the landmarks and cut the feature lines"}
+                "ToolTip": "Skin the torso sections, find the landmarks and cut the feature lines",
+                "WhatsThis": "Fits one B-spline surface through the torso sections (the half torso), finds "
+                             "SNP, SP, FNP, BNP, SXP, the waist and bust points and cuts the feature lines "
+                             "between them"}
 
     def IsActive(self):
         return FreeCAD.ActiveDocument is not None

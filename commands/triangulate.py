@@ -4,8 +4,8 @@ import FreeCAD
 import FreeCADGui as Gui
 
 from .common import Progress, recompute, run_in_transaction
+from MTMWorkbench.cad import preferences
 from MTMWorkbench.cad.view_providers import icon
-from MTMWorkbench.defaults import MESH_SIZE_MM
 from MTMWorkbench.errors import GeometryError
 
 
@@ -19,18 +19,22 @@ def selected_part_objects():
     return objects
 
 
-def triangulate(doc, part_objects, h=MESH_SIZE_MM):
-    """What the command does: one Piece mesh per object, in one undoable transaction.
+def triangulate(doc, part_objects, h=None, max_area_error=None):
+    """What the command does: one Piece mesh per object, in one undoable transaction; ``h``
+    (mm) and ``max_area_error`` default to the preferences' MeshSize and MeshAreaError.
 
     Returns the new Piece mesh objects, or None if meshing failed (nothing is left behind).
     """
     from MTMWorkbench.cad.piece_mesh import make_piece_mesh
 
+    h = preferences.value("MeshSize") if h is None else h
+    max_area_error = preferences.value("MeshAreaError") if max_area_error is None else max_area_error
+
     def work():
         pieces = []
         with Progress("Triangulating pieces", len(part_objects)) as progress:
             for part in part_objects:
-                piece = make_piece_mesh(doc, part, h=h)
+                piece = make_piece_mesh(doc, part, h=h, max_area_error=max_area_error)
                 piece.recompute()
                 if "Invalid" in piece.State:
                     raise GeometryError(part.Label, "could not be triangulated (see the report view)")
@@ -55,6 +59,9 @@ class TriangulatePiecesCommand:
             "MenuText": "Triangulate pieces",
             "ToolTip": "Mesh the selected pieces (Part objects) with near-equilateral triangles, "
                        "one Piece mesh each; seams shared by faces of one object conform",
+            "WhatsThis": "Meshes each selected piece with the advancing front on its surface, finer where the body "
+                         "curves (Edit > Preferences > MTM: the largest edge and the area bound); pieces that "
+                         "share a seam get the same nodes on it",
         }
 
     def IsActive(self):

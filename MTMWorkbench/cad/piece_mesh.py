@@ -12,7 +12,7 @@ import json
 import numpy as np
 
 from MTMWorkbench.cad.proxies import StatelessProxy, property_adder
-from MTMWorkbench.defaults import MESH_SIZE_MM
+from MTMWorkbench.defaults import MESH_MAX_AREA_ERROR, MESH_SIZE_MM
 from MTMWorkbench.errors import GeometryError
 
 SIZING = ["curvature", "uniform"]
@@ -97,6 +97,9 @@ class PieceMesh(StatelessProxy):
         if not obj.Sizing:
             obj.Sizing = list(SIZING)
             obj.Sizing = SIZING[0]
+        add("App::PropertyFloat", "MaxAreaError", "Piece mesh",
+            "Curvature sizing: the share of the area flat triangles may lose where the surface curves "
+            "(smaller: finer)", MESH_MAX_AREA_ERROR)
         add("App::PropertyInteger", "Triangles", "Quality", "Triangles in the mesh", read_only=True)
         add("App::PropertyInteger", "Vertices", "Quality", "Vertices in the mesh", read_only=True)
         add("App::PropertyAngle", "MinAngle", "Quality", "Smallest angle of any triangle", read_only=True)
@@ -115,11 +118,13 @@ class PieceMesh(StatelessProxy):
         from MTMWorkbench.cad.face_mesher import mesh_faces
 
         faces = source_faces(obj.Source)
-        h = float(obj.TargetEdgeLength)
+        h, bound = float(obj.TargetEdgeLength), float(obj.MaxAreaError)
         if not h > 0:
             raise GeometryError(obj.Label, "the target edge length must be positive")
+        if not 0 < bound < 1:
+            raise GeometryError(obj.Label, f"the area bound MaxAreaError must lie between 0 and 1, not {bound:g}")
         meshes = list(mesh_faces(faces, h=h, size_function="curvature" if obj.Sizing == "curvature" else None,
-                                 edge_names=pattern_piece_edge_names(obj.Source[0], faces))
+                                 max_area_error=bound, edge_names=pattern_piece_edge_names(obj.Source[0], faces))
                       .values())
         self.store(obj, meshes)
 
@@ -150,19 +155,22 @@ def _min_angles(mesh):
     return min_angles(mesh.vertices, mesh.triangles)
 
 
-def make_piece_mesh(doc, source, h=MESH_SIZE_MM, sizing="curvature", faces=(), name="PieceMesh"):
-    """Add a Piece mesh of ``source`` (a Part object; ``faces`` e.g. ["Face2"], default all)."""
+def make_piece_mesh(doc, source, h=MESH_SIZE_MM, sizing="curvature", faces=(), name="PieceMesh",
+                    max_area_error=MESH_MAX_AREA_ERROR):
+    """Add a Piece mesh of ``source`` (a Part object; ``faces`` e.g. ["Face2"], default all):
+    ``h`` the largest edge, mm, ``max_area_error`` the curvature sizing's bound."""
     obj = doc.addObject("Mesh::FeaturePython", name)
     PieceMesh(obj)
     obj.Label = f"{source.Label} mesh"
     obj.Source = (source, list(faces))
     obj.TargetEdgeLength = h
     obj.Sizing = sizing
+    obj.MaxAreaError = max_area_error
     obj.Proxy.attach_view(obj)
     return obj
 
 
-def make_piece_meshes(doc, part_objects, h=MESH_SIZE_MM, sizing="curvature"):
+def make_piece_meshes(doc, part_objects, h=MESH_SIZE_MM, sizing="curvature", max_area_error=MESH_MAX_AREA_ERROR):
     """One Piece mesh per Part object, then one recompute; the new objects in order.
 
     Raises
@@ -171,7 +179,7 @@ def make_piece_meshes(doc, part_objects, h=MESH_SIZE_MM, sizing="curvature"):
         A piece could not be meshed (its object stays in the document, marked Invalid,
         unless the caller undoes the transaction).
     """
-    objects = [make_piece_mesh(doc, part, h=h, sizing=sizing) for part in part_objects]
+    objects = [make_piece_mesh(doc, part, h=h, sizing=sizing, max_area_error=max_area_error) for part in part_objects]
     doc.recompute()
     failed = [o for o in objects if "Invalid" in o.State]
     if failed:

@@ -2,6 +2,7 @@
 
 import copy
 import json
+import pathlib
 
 import numpy as np
 import pytest
@@ -170,3 +171,53 @@ def test_changing_the_scheme_of_pattern_pieces_rebuilds_its_children():
         # the same region, cut another way
         assert sum(c.SurfaceArea.Value for c in children) == pytest.approx(area_a, rel=2e-4)
         assert parent.Label == "Pattern pieces C"
+
+
+def test_the_scheme_is_an_enumeration_and_a_scheme_file_its_last_choice(tmp_path):
+    from MTMWorkbench.cad.pattern_pieces import FROM_FILE, make_pattern_pieces, piece_children, scheme_choices
+    from MTMWorkbench.core.schemes import scheme_path
+
+    with torso_document("SchemeEnum") as (doc, landmarks):
+        parent, _ = make_pattern_pieces(doc, landmarks, "A")
+        assert parent.getTypeIdOfProperty("Scheme") == "App::PropertyEnumeration"
+        assert parent.getEnumerationsOfProperty("Scheme") == scheme_choices()
+        assert scheme_choices()[:3] == ["A", "B", "C"] and scheme_choices()[-1] == FROM_FILE
+        with pytest.raises(Exception):
+            parent.Scheme = "Z"  # not offered
+        own = tmp_path / "my_b.json"
+        own.write_text(pathlib.Path(scheme_path("B")).read_text())
+        parent.SchemeFile = str(own)
+        parent.Scheme = FROM_FILE
+        doc.recompute()
+        assert [c.PieceName for c in piece_children(parent)] == ["front-centre", "front-side", "back-centre",
+                                                                 "back-side"]
+        assert all("Invalid" not in c.State for c in piece_children(parent))
+
+
+def test_a_document_saved_with_a_free_text_scheme_opens_with_the_enumeration(tmp_path):
+    from MTMWorkbench.cad.freecad_env import ensure_freecad
+
+    FreeCAD = ensure_freecad()
+    from MTMWorkbench.cad.pattern_pieces import make_pattern_pieces, piece_children
+
+    with torso_document("SchemeOld") as (doc, landmarks):
+        parent, _ = make_pattern_pieces(doc, landmarks, "B")
+        # as version 0.x saved it: Scheme a string property
+        parent.Proxy._migrating = True
+        parent.removeProperty("Scheme")
+        parent.addProperty("App::PropertyString", "Scheme", "Scheme", "Cutting scheme")
+        parent.Scheme = "B"
+        parent.Proxy._migrating = False
+        path = str(tmp_path / "old.FCStd")
+        doc.saveAs(path)
+        name = parent.Name
+    old = FreeCAD.openDocument(path)
+    try:
+        parent = old.getObject(name)
+        assert parent.getTypeIdOfProperty("Scheme") == "App::PropertyEnumeration"
+        assert parent.Scheme == "B"
+        assert [c.PieceName for c in piece_children(parent)] == ["front-centre", "front-side", "back-centre",
+                                                                 "back-side"]
+        assert not [o.Name for o in old.Objects if "Invalid" in o.State]
+    finally:
+        FreeCAD.closeDocument(old.Name)

@@ -13,7 +13,7 @@ from MTMWorkbench.cad.proxies import StatelessProxy, property_adder, restoring
 from MTMWorkbench.cad.view_providers import attach_icon, has_view_provider
 from MTMWorkbench.cad.torso_model import document_torso_model
 from MTMWorkbench.core.ease import EASE_NAMES
-from MTMWorkbench.core.schemes import LINES_FILE, load_scheme
+from MTMWorkbench.core.schemes import LINES_FILE, list_schemes, load_scheme
 from MTMWorkbench.defaults import EASE_MM
 from MTMWorkbench.errors import MTMError
 
@@ -25,11 +25,40 @@ PALETTE = [(0.95, 0.62, 0.55), (0.55, 0.75, 0.95), (0.6, 0.88, 0.6), (0.98, 0.85
            (0.8, 0.65, 0.95), (0.5, 0.88, 0.85), (0.95, 0.7, 0.85), (0.75, 0.75, 0.55)]
 
 
+#: The Scheme enumeration's last choice: the scheme is the file named in SchemeFile.
+FROM_FILE = "Scheme file"
+SCHEME_FILE_DOC = f"The scheme file (.json, docs/schemes.md) when Scheme is '{FROM_FILE}'"
+
+
+def scheme_choices():
+    """What the Scheme property offers: the built-in schemes, then :data:`FROM_FILE`."""
+    return list_schemes() + [FROM_FILE]
+
+
+def scheme_source(parent):
+    """The built-in scheme's name or the scheme file a Pattern pieces object names."""
+    if parent.Scheme == FROM_FILE:
+        if not parent.SchemeFile:
+            raise MTMError(parent.Label, "Scheme is 'Scheme file' but SchemeFile names no file")
+        return parent.SchemeFile
+    return parent.Scheme or "A"
+
+
 def scheme_of(parent):
     """The Scheme a Pattern pieces object names, checked against its Landmarks' line rules."""
     landmarks = getattr(parent, "Landmarks", None)
     rules = load_line_rules(landmarks.RulesFile or LINES_FILE) if landmarks is not None else None
-    return load_scheme(parent.Scheme or "A", rules)
+    return load_scheme(scheme_source(parent), rules)
+
+
+def set_scheme(parent, scheme):
+    """Point a Pattern pieces object at ``scheme``: a built-in scheme's name or a scheme file."""
+    scheme = str(scheme)
+    if scheme in list_schemes():
+        parent.Scheme = scheme
+    else:
+        parent.SchemeFile = scheme
+        parent.Scheme = FROM_FILE
 
 
 class PatternPieces(StatelessProxy):
@@ -44,7 +73,8 @@ class PatternPieces(StatelessProxy):
     def setup_properties(obj, ease=None):
         add = property_adder(obj)
         add("App::PropertyLink", "Landmarks", "Scheme", "Landmarks object of the torso")
-        add("App::PropertyString", "Scheme", "Scheme", "Cutting scheme: A, B, C or a scheme file (.json)", "A")
+        _scheme_property(obj)
+        add("App::PropertyFile", "SchemeFile", "Scheme", SCHEME_FILE_DOC)
         # a name, not a link: the group links the children, which link this object
         add("App::PropertyString", "PiecesGroup", "Scheme", "Name of the group holding one child per piece")
         obj.setEditorMode("PiecesGroup", 2)
@@ -68,7 +98,8 @@ class PatternPieces(StatelessProxy):
     def onChanged(self, obj, prop):
         # Another scheme has other pieces: one child per piece of the new scheme (children
         # of pieces both schemes have are kept, so links to them survive).
-        if prop == "Scheme" and not restoring(obj) and _group(obj) is not None:
+        choosing = prop == "Scheme" or (prop == "SchemeFile" and getattr(obj, "Scheme", "") == FROM_FILE)
+        if choosing and not restoring(obj) and not getattr(self, "_migrating", False) and _group(obj) is not None:
             _sync_children(obj, list(scheme_of(obj).piece_names))
         if prop in EASE_PROPERTIES.values() and not restoring(obj):
             from MTMWorkbench.cad.flat_piece import FlatPiece
@@ -126,6 +157,36 @@ class TorsoPiece(StatelessProxy):
 
 #: Documents saved before the rename store their piece proxies under this name.
 PatternPiece = TorsoPiece
+
+
+def _scheme_property(obj):
+    """Scheme as an enumeration of :func:`scheme_choices`; a document saved when it was free
+    text (a name or a file) keeps its scheme (a file moves to SchemeFile)."""
+    proxy = getattr(obj, "Proxy", None)
+    if proxy is not None:
+        proxy._migrating = True  # the pieces stay as they are: the scheme does not change
+    try:
+        if "Scheme" in obj.PropertiesList and obj.getTypeIdOfProperty("Scheme") == "App::PropertyEnumeration":
+            chosen = obj.Scheme
+            obj.Scheme = scheme_choices()  # this version's built-in schemes
+            obj.Scheme = chosen if chosen in scheme_choices() else FROM_FILE
+            return
+        old = getattr(obj, "Scheme", "") or "A"
+        if "Scheme" in obj.PropertiesList:
+            obj.removeProperty("Scheme")
+        obj.addProperty("App::PropertyEnumeration", "Scheme", "Scheme",
+                        f"Cutting scheme: a built-in one, or '{FROM_FILE}' for the file SchemeFile names")
+        obj.Scheme = scheme_choices()
+        if old in list_schemes():
+            obj.Scheme = old
+        else:
+            if "SchemeFile" not in obj.PropertiesList:
+                obj.addProperty("App::PropertyFile", "SchemeFile", "Scheme", SCHEME_FILE_DOC)
+            obj.SchemeFile = old
+            obj.Scheme = FROM_FILE
+    finally:
+        if proxy is not None:
+            proxy._migrating = False
 
 
 def ease_of(parent):
@@ -189,7 +250,7 @@ def make_pattern_pieces(doc, landmarks_obj, scheme="A", pieces=None, areas=None)
     parent = doc.addObject("Part::FeaturePython", "PatternPieces")
     PatternPieces(parent)
     parent.Landmarks = landmarks_obj
-    parent.Scheme = scheme
+    set_scheme(parent, scheme)
     checked = scheme_of(parent)
     parent.Label = f"Pattern pieces {checked.name}"
     parent.Proxy.attach_view(parent)

@@ -221,3 +221,24 @@ def test_a_document_saved_with_a_free_text_scheme_opens_with_the_enumeration(tmp
         assert not [o.Name for o in old.Objects if "Invalid" in o.State]
     finally:
         FreeCAD.closeDocument(old.Name)
+
+
+def test_another_scheme_takes_the_meshes_and_flat_pieces_of_the_pieces_it_drops_with_them():
+    from MTMWorkbench.cad.flat_piece import make_flat_pieces
+    from MTMWorkbench.cad.pattern_pieces import make_pattern_pieces, piece_children
+    from MTMWorkbench.cad.piece_mesh import make_piece_meshes
+
+    with torso_document("SchemeDependents") as (doc, landmarks):
+        parent, children = make_pattern_pieces(doc, landmarks, "B")
+        side = next(c for c in children if c.PieceName == "front-side")
+        meshes = make_piece_meshes(doc, [side], h=25.0)
+        flats = make_flat_pieces(doc, meshes)
+        assert meshes[0].Name in {o.Name for o in side.InListRecursive}
+        assert flats[0].Name in {o.Name for o in side.InListRecursive}
+        parent.Scheme = "A"
+        doc.recompute()
+        assert [c.PieceName for c in piece_children(parent)] == ["front", "back"]
+        # names are reused by the new pieces: look for the kinds
+        assert not [o.Name for o in doc.Objects if hasattr(o, "TargetEdgeLength") or hasattr(o, "StrainRange")]
+        assert not [o.Name for o in doc.Objects if getattr(o, "PieceName", "") == "front-side"]
+        assert not [o.Label for o in doc.Objects if "Invalid" in o.State or "Error" in o.State]

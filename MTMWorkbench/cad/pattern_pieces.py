@@ -222,7 +222,7 @@ def _sync_children(parent, names):
     existing = {c.PieceName: c for c in piece_children(parent)}
     for name, child in existing.items():
         if name not in names:
-            doc.removeObject(child.Name)
+            _remove_with_dependents(child)
     children = []
     for i, name in enumerate(names):
         child = existing.get(name)
@@ -239,6 +239,19 @@ def _sync_children(parent, names):
     group.Label = f"Pieces {name}"
     parent.Label = f"Pattern pieces {name}"
     return children
+
+
+def _remove_with_dependents(piece):
+    """Remove a piece the new scheme does not have, and what was made of it (its meshes,
+    their flat pieces and sketches, each made of one source): left behind they could only fail."""
+    from MTMWorkbench.cad.flat_piece import FlatPiece
+    from MTMWorkbench.cad.piece_mesh import PieceMesh
+
+    made_of = [o for o in piece.InListRecursive
+               if isinstance(getattr(o, "Proxy", None), (PieceMesh, FlatPiece)) or o.TypeId == "Sketcher::SketchObject"]
+    # what depends on nothing else first, so that every removal leaves no broken link
+    for obj in sorted(made_of, key=lambda o: len(o.InListRecursive)) + [piece]:
+        piece.Document.removeObject(obj.Name)
 
 
 def make_pattern_pieces(doc, landmarks_obj, scheme="A", pieces=None, areas=None):

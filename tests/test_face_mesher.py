@@ -19,6 +19,7 @@ if freecad_available():
     from MTMWorkbench.cad.face_mesher import (OTHER_SIDE, OccEdgeBook, OccSurface, boundary_offsets,
                                               mesh_face, mesh_faces, surface_offset)
     from MTMWorkbench.core.meshing import quality
+    from MTMWorkbench.defaults import MESH_MAX_AREA_ERROR
     from MTMWorkbench.errors import GeometryError
 
     V = FreeCAD.Vector
@@ -198,11 +199,14 @@ def test_sphere_cap(construction):
     assert np.all(errors < 0)
     assert np.all((errors[:-1] / errors[1:] > 3.0) & (errors[:-1] / errors[1:] < 5.5))
     # at h = 10 flat triangles lose 5 h^2 / (24 R^2) = 0.09 % and the rim's chords 0.04 %;
-    # the curvature size function (largest size still 10 mm) meets the 0.05 % bound
+    # the curvature size function (largest size still 10 mm) keeps each of its two bounds
+    # (inside, along the edges), so the whole loss stays within twice its bound
     assert errors[1] < -1e-3
-    fine = mesh_face(face, h=10.0, size_function="curvature")
-    assert_valid(face, fine)
-    assert -5e-4 < fine.stats["area_error"] < 0
+    for bound in (2e-4, MESH_MAX_AREA_ERROR):
+        fine = mesh_face(face, h=10.0, size_function="curvature", max_area_error=bound)
+        assert_valid(face, fine)
+        assert -2.0 * bound < fine.stats["area_error"] < 0
+    assert len(mesh_face(face, h=10.0, size_function="curvature", max_area_error=2e-4).triangles) > len(fine.triangles)
 
 
 def test_periodic_face_seam_sides_share_nodes():

@@ -8,10 +8,29 @@ from MTMWorkbench.errors import MTMError
 
 #: The last failure a command reported, for macros and tests (None after a success).
 last_error = None
+#: The message box of the last failure shown in the GUI, for macros and tests.
+last_message_box = None
+
+
+def tell_user(title, text):
+    """Show ``text`` in a warning box over FreeCAD's window, not modal (the user and macros
+    carry on; the report view keeps the details); nothing without a GUI."""
+    global last_message_box
+    if not FreeCAD.GuiUp:
+        return
+    import FreeCADGui as Gui
+    from PySide import QtCore, QtGui
+
+    box = QtGui.QMessageBox(QtGui.QMessageBox.Warning, title, text, QtGui.QMessageBox.Ok, Gui.getMainWindow())
+    box.setModal(False)
+    box.setAttribute(QtCore.Qt.WA_DeleteOnClose)
+    box.show()
+    last_message_box = box
 
 
 def report_failure(title, exc):
-    """Show why command ``title`` failed in FreeCAD's report view and in :data:`last_error`.
+    """Show why command ``title`` failed in FreeCAD's report view, a message box (with a
+    GUI) and :data:`last_error`.
 
     A failure a user can fix (:class:`MTMError`) is one line; anything else is a bug and
     shows its traceback too. Call it from an ``except`` block.
@@ -20,9 +39,11 @@ def report_failure(title, exc):
     if isinstance(exc, MTMError):
         last_error = f"{title}: {exc}"
         FreeCAD.Console.PrintError(last_error + "\n")
+        tell_user(title, str(exc))
     else:
         last_error = f"{title} failed: {exc}\n{traceback.format_exc()}"
         FreeCAD.Console.PrintError(last_error)
+        tell_user(title, f"{title} failed: {exc}\n\nThis is a bug: the report view has the details.")
 
 
 def report_problem(title, problem):
@@ -31,6 +52,7 @@ def report_problem(title, problem):
     global last_error
     last_error = f"{title}: {problem}"
     FreeCAD.Console.PrintError(last_error + "\n")
+    tell_user(title, problem)
 
 
 def recompute(doc):

@@ -15,9 +15,13 @@ def import_scan_into_active_document(path):
     """What the command does once a file is chosen; returns the two new objects or None."""
     from MTMWorkbench.cad.import_scan import import_scan
 
-    doc = FreeCAD.ActiveDocument or FreeCAD.newDocument("BodyScan")
+    doc = FreeCAD.ActiveDocument
+    own = doc is None  # a document of its own, closed again if the scan cannot be read
+    doc = doc or FreeCAD.newDocument("BodyScan")
     with Progress(f"Importing {os.path.basename(path)}", 2):
         result = run_in_transaction(doc, "Import body scan", lambda: import_scan(path, doc=doc))
+    if result is None and own and doc.Name in FreeCAD.listDocuments():
+        FreeCAD.closeDocument(doc.Name)
     if result is not None:
         points, sections = result
         FreeCAD.Console.PrintMessage(

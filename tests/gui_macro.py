@@ -1,7 +1,8 @@
 """Macro run by tests/test_gui.py inside the real FreeCAD GUI under Xvfb.
 
-Activates the workbench, runs "Import body scan" as a user would (the file dialog is
-answered by a timer), checks the document, saves a screenshot and exits with a status.
+Activates the workbench, imports a broken file (no document open), then runs "Import body
+scan" as a user would (the file dialog is answered by a timer), checks the document, saves a
+screenshot and exits with a status.
 Settings come from the environment: MTM_SCAN, MTM_SHOT, MTM_RESULT.
 """
 
@@ -29,9 +30,29 @@ def answer_file_dialog(dialog):
     later(300, dialog.accept)
 
 
+def import_a_broken_file():
+    """With no document open: the failure is a message box and a report view line, and the
+    document the import made for the scan is closed again."""
+    from MTMWorkbench.commands import common
+    from MTMWorkbench.commands.import_scan import import_scan_into_active_document
+
+    broken = os.path.join(os.environ["HOME"], "broken_scan_points.wrl")
+    with open(broken, "w") as handle:
+        handle.write("#VRML V2.0 utf8\nShape { geometry PointSet { coord Coordinate { point [ 1 2 ] } } }\n")
+    import_scan_into_active_document(broken)
+    box = common.last_message_box
+    state["broken"] = {"documents": sorted(FreeCAD.listDocuments()), "error": last_command_error(),
+                       "box": box.text() if box is not None else None,
+                       "box_visible": box is not None and box.isVisible(),
+                       "box_modal": box is not None and box.isModal()}
+    if box is not None:
+        box.close()
+
+
 def run():
     note("event loop running")
     activate_workbench()
+    import_a_broken_file()
     FreeCAD.newDocument("GuiTest")
     answer_modal(QtGui.QFileDialog, answer_file_dialog)
     Gui.runCommand("MTM_ImportScan")  # blocks in the dialog until the timer answers it

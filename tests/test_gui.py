@@ -12,6 +12,11 @@ def test_import_command_in_the_gui(tmp_path):
     shot = tmp_path / "import.png"
     state = run_gui_macro("gui_macro.py", tmp_path, timeout=240, scan=SAMPLE, shot=shot)
     assert state["workbench"] == "MTMWorkbenchGui"
+    broken = state["broken"]
+    assert broken["documents"] == []  # the document made for the broken scan is closed again
+    assert "broken_scan_points.wrl" in broken["error"] and "\n" not in broken["error"]
+    assert broken["box"] and broken["box"] in broken["error"]  # the same line, in a box
+    assert broken["box_visible"] and not broken["box_modal"]
     assert state["steps"] == ["event loop running", "file dialog answered"]
     assert state["command_error"] is None
     assert {"ScanPoints", "TorsoSections"} <= set(state["objects"])

@@ -29,6 +29,24 @@ def landmarks_object(doc):
     return found[0]
 
 
+def surface_points_under(view, position, surface_obj):
+    """Every point of ``surface_obj``'s faces on the line of sight through a view position
+    (pixels), FreeCAD Vectors: where the line crosses the faces, and the points FreeCAD's
+    picking reports on the object (they hold for a perspective camera too)."""
+    import Part
+
+    points = [FreeCAD.Vector(h["x"], h["y"], h["z"]) for h in (view.getObjectsInfo(tuple(position)) or [])
+              if h.get("Object") == surface_obj.Name]
+    shape = surface_obj.Shape
+    if view.getCameraType() == "Orthographic" and not shape.isNull():
+        through = view.getPoint(*[int(c) for c in position])
+        reach = 10.0 * shape.BoundBox.DiagonalLength + (through - shape.BoundBox.Center).Length
+        direction = view.getViewDirection()
+        sight = Part.LineSegment(through - direction * reach, through + direction * reach).toShape()
+        points += [v.Point for v in shape.section(sight).Vertexes]
+    return points
+
+
 class LandmarkPanel:
     def __init__(self, landmarks):
         self.landmarks = landmarks
@@ -54,7 +72,11 @@ class LandmarkPanel:
         layout.addWidget(self.status)
         self.pick_button.toggled.connect(self.toggle_picking)
         self.reset_button.clicked.connect(self.reset_selected)
+        self.table.itemSelectionChanged.connect(self.highlight_selected)
         self.refresh()
+        # an undo or redo (Ctrl+Z in the window, Edit > Undo) changes the landmarks under the table
+        self.observer = _RefreshOnUndo(self)
+        FreeCAD.addDocumentObserver(self.observer)
 
     # --- table -------------------------------------------------------------------------
     def refresh(self):
@@ -68,6 +90,21 @@ class LandmarkPanel:
                 item = QtGui.QTableWidgetItem(text)
                 item.setFlags(item.flags() & ~QtCore.Qt.ItemIsEditable)
                 self.table.setItem(row, column, item)
+
+    def refresh_keeping_selection(self):
+        name = self.selected_name()
+        self.refresh()
+        if name is not None:
+            self.select(name)
+
+    def highlight_selected(self):
+        """Select the chosen row's landmark in the 3D view too (its vertex of the Landmarks shape)."""
+        name = self.selected_name()
+        names = list(self.landmarks.Names)
+        if name not in names:
+            return
+        Gui.Selection.clearSelection()
+        Gui.Selection.addSelection(self.doc.Name, self.landmarks.Name, f"Vertex{names.index(name) + 1}")
 
     def selected_name(self):
         rows = self.table.selectionModel().selectedRows()
@@ -95,21 +132,23 @@ class LandmarkPanel:
             self.pick_at(event["Position"])
 
     def pick_at(self, position):
-        """Place the selected landmark at the surface point under a view position (pixels)."""
+        """Place the selected landmark at the surface point under a view position (pixels).
+
+        The line of sight crosses the half torso twice (its front and its back, whichever
+        way the view looks): of the points where it meets the surface, the one nearest the
+        landmark's present place is meant.
+        """
         name = self.selected_name()
         if name is None:
             self.status.setText("Select a landmark in the list first.")
             return False
-        # Every object under the cursor, nearest first: the scan points, lines and markers
-        # in front of the surface must not catch the click.
         view = Gui.ActiveDocument.ActiveView
-        hits = view.getObjectsInfo(tuple(position)) or []
-        surface = self.landmarks.Surface.Name
-        hit = next((h for h in hits if h.get("Object") == surface), None)
-        if hit is None:
+        candidates = surface_points_under(view, position, self.landmarks.Surface)
+        if not candidates:
             self.status.setText("That is not the torso surface: click on the torso.")
             return False
-        self.move(name, (hit["x"], hit["y"], hit["z"]))
+        here = dict(zip(self.landmarks.Names, self.landmarks.Points))[name]
+        self.move(name, tuple(min(candidates, key=lambda p: (p - here).Length)))
         return True
 
     def move(self, name, point):
@@ -154,9 +193,27 @@ class LandmarkPanel:
     def reject(self):
         global active_panel
         self.toggle_picking(False)
+        FreeCAD.removeDocumentObserver(self.observer)
         Gui.Control.closeDialog()
         active_panel = None
         return True
+
+
+class _RefreshOnUndo:
+    """Document observer: the panel's table follows an undo or redo of its document."""
+
+    def __init__(self, panel):
+        self.panel = panel
+
+    def slotUndoDocument(self, doc):  # noqa: N802 (FreeCAD's name)
+        self._later(doc)
+
+    def slotRedoDocument(self, doc):  # noqa: N802 (FreeCAD's name)
+        self._later(doc)
+
+    def _later(self, doc):
+        if doc is self.panel.doc or getattr(doc, "Name", None) == self.panel.doc.Name:
+            QtCore.QTimer.singleShot(0, self.panel.refresh_keeping_selection)
 
 
 class EditLandmarksCommand:

@@ -62,9 +62,23 @@ def pick():
     state["shoulder_after"] = lines["SNP-SP"].Length.Value
     moved = dict(zip(landmarks.Names, landmarks.Points))["BP"]
     state["bp_rise"] = moved.z - points["BP"].z
+    state["bp_forward"] = moved.y - points["BP"].y  # FreeCAD's Front view looks at the back first
     state["given"] = sorted(dict(landmarks.Given))
     state["undo"] = list(doc.UndoNames)
+    selected = Gui.Selection.getSelectionEx()
+    state["highlighted"] = [(s.ObjectName, list(s.SubElementNames)) for s in selected]
+    state["bp_vertex"] = f"Vertex{list(landmarks.Names).index('BP') + 1}"
+    state["landmarks_name"] = landmarks.Name
     screenshot("White")  # the front view fitted before the pick
+    doc.undo()
+    later(300, lambda: after_undo(panel, points["BP"]))
+
+
+def after_undo(panel, bp_before):
+    row = next(r for r in range(panel.table.rowCount()) if panel.table.item(r, 0).text() == "BP")
+    state["table_z_after_undo"] = float(panel.table.item(row, 3).text())
+    state["bp_z_before"] = bp_before.z
+    state["set_by_after_undo"] = panel.table.item(row, 4).text()
     finish(0)
 
 

@@ -19,6 +19,11 @@ def test_pick_a_landmark_and_the_lines_move(tmp_path):
     assert state["picked"] is True
     assert state["given"] == ["BP"]
     assert state["bp_rise"] > 15.0  # BP went up the bust, onto the surface
+    assert abs(state["bp_forward"]) < 20.0  # on the front of the bust, not through to the back
+    assert state["highlighted"] == [[state["landmarks_name"], [state["bp_vertex"]]]]  # its row picked: its point
+    # the table follows an undo without a recompute
+    assert state["table_z_after_undo"] == pytest.approx(state["bp_z_before"], abs=0.06)
+    assert state["set_by_after_undo"] == "detected"
     assert abs(state["after"] - state["before"]) > 1.0  # the princess line through BP moved
     assert state["shoulder_after"] == pytest.approx(state["shoulder_before"], abs=1e-6)
     assert state["undo"][:2] == ["Move landmark BP", "Torso surface and landmarks"]

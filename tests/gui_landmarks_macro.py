@@ -69,6 +69,14 @@ def pick():
     state["highlighted"] = [(s.ObjectName, list(s.SubElementNames)) for s in selected]
     state["bp_vertex"] = f"Vertex{list(landmarks.Names).index('BP') + 1}"
     state["landmarks_name"] = landmarks.Name
+    provider = landmarks.ViewObject.Proxy
+    state["labels"] = provider.label_texts()
+    state["names"] = list(landmarks.Names)
+    bp_label = provider.labels.getChild(2 + list(landmarks.Names).index("BP")).getChild(0)
+    state["bp_label_off"] = (FreeCAD.Vector(*bp_label.translation.getValue().getValue()) - moved).Length
+    landmarks.ViewObject.ShowLabels = False
+    state["labels_hidden"] = provider.switch.whichChild.getValue() == -1
+    landmarks.ViewObject.ShowLabels = True
     screenshot("White")  # the front view fitted before the pick
     doc.undo()
     later(300, lambda: after_undo(panel, points["BP"]))

@@ -21,6 +21,8 @@ def test_pick_a_landmark_and_the_lines_move(tmp_path):
     assert state["bp_rise"] > 15.0  # BP went up the bust, onto the surface
     assert abs(state["bp_forward"]) < 20.0  # on the front of the bust, not through to the back
     assert state["highlighted"] == [[state["landmarks_name"], [state["bp_vertex"]]]]  # its row picked: its point
+    assert state["labels"] == state["names"] and "BP" in state["labels"]  # every point named in the 3D view
+    assert state["bp_label_off"] < 1e-3 and state["labels_hidden"]  # the name moved with BP; it can be hidden
     # the table follows an undo without a recompute
     assert state["table_z_after_undo"] == pytest.approx(state["bp_z_before"], abs=0.06)
     assert state["set_by_after_undo"] == "detected"

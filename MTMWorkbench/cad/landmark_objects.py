@@ -49,6 +49,7 @@ class Landmarks(StatelessProxy):
     """Proxy of the Part::FeaturePython "Landmarks"."""
 
     ICON = "Landmarks.svg"
+    VIEW_PROVIDER = "LabelledPointsViewProvider"  # each point with its name
     #: Double-clicking the object in the tree opens this command (commands/landmarks_panel.py).
     EDIT_COMMAND = "MTM_EditLandmarks"
 

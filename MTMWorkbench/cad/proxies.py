@@ -43,6 +43,8 @@ class StatelessProxy:
 
     #: Icon file in icons/ of the object in the tree; None keeps FreeCAD's default look.
     ICON = None
+    #: Name of its view provider class in :mod:`MTMWorkbench.cad.view_providers`.
+    VIEW_PROVIDER = "IconViewProvider"
 
     def __init__(self, obj):
         obj.Proxy = self
@@ -59,7 +61,9 @@ class StatelessProxy:
     def attach_view(self, obj):
         """Give ``obj`` its icon and view style when a GUI is up (nothing headless)."""
         if self.ICON:
-            attach_icon(obj, self.ICON, **self.view_style(obj))
+            from MTMWorkbench.cad import view_providers
+
+            attach_icon(obj, self.ICON, getattr(view_providers, self.VIEW_PROVIDER), **self.view_style(obj))
 
     def onDocumentRestored(self, obj):
         self.setup_properties(obj)  # objects saved by older versions gain new properties

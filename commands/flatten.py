@@ -1,4 +1,5 @@
-"""Command "Flatten pieces": one Flat piece per selected mesh object, in one transaction."""
+"""Command "Flatten pieces": one Flat piece per selected mesh object and the strain scale
+beside them, in one transaction."""
 
 import FreeCAD
 import FreeCADGui as Gui
@@ -25,9 +26,15 @@ def flatten_pieces(mesh_objects, **params):
         common.report_problem(TITLE, "select one or more mesh objects (piece meshes) first")
         return None
     doc = mesh_objects[0].Document
+    from MTMWorkbench.cad.strain_legend import place_strain_scale
+
+    def work():
+        pieces = make_flat_pieces(doc, mesh_objects, step=progress.step, **params)
+        place_strain_scale(doc, pieces)  # what the colours mean, beside them
+        return pieces
+
     with Progress(f"Flattening {len(mesh_objects)} pieces", len(mesh_objects)) as progress:
-        pieces = run_in_transaction(doc, TITLE,
-                                    lambda: make_flat_pieces(doc, mesh_objects, step=progress.step, **params))
+        pieces = run_in_transaction(doc, TITLE, work)
     for piece in pieces or []:
         FreeCAD.Console.PrintMessage(
             f"{piece.Label}: area error {piece.AreaErrorPercent:+.4f} %, RMS strain "

@@ -41,7 +41,15 @@ def run():
     Gui.runCommand("MTM_FlattenPieces")
     state["command_error"] = last_command_error()
     state["undo"] = list(doc.UndoNames)
-    pieces = [o for o in doc.Objects if o.TypeId == "Mesh::FeaturePython"]
+    from MTMWorkbench.cad.flat_piece import FlatPiece
+    from MTMWorkbench.cad.strain_legend import StrainLegend
+
+    pieces = [o for o in doc.Objects if isinstance(getattr(o, "Proxy", None), FlatPiece)]
+    scales = [o for o in doc.Objects if isinstance(getattr(o, "Proxy", None), StrainLegend)]
+    state["scales"] = [{"range": s.StrainRange, "x_min": s.Mesh.BoundBox.XMin,
+                        "labels": [t.LabelText[0] for t in s.Labels], "colors": len(s.StrainColors)} for s in scales]
+    state["pieces_x_max"] = max(p.Mesh.BoundBox.XMax for p in pieces)
+    state["piece_range"] = max(p.StrainRange for p in pieces)
     state["pieces"] = [{"label": p.Label, "state": list(p.State), "flips": p.Flips,
                         "colors": len(p.StrainColors), "points": p.Mesh.CountPoints,
                         "coloring": p.ViewObject.Coloring,
@@ -49,6 +57,10 @@ def run():
                         "display_mode": p.ViewObject.DisplayMode} for p in pieces]
     for name in ("Cap", "Cylinder"):
         doc.getObject(name).ViewObject.Visibility = False  # the shot shows the flat pieces
+    for scale in scales:  # and their colours only
+        scale.ViewObject.Visibility = False
+        for text in scale.Labels:
+            text.ViewObject.Visibility = False
     later(500, shoot)
 
 

@@ -20,6 +20,9 @@ def test_flatten_command_shows_strain_colours(tmp_path):
     assert state["undo"] == ["Flatten pieces"]  # one undoable transaction
     labels = [p["label"] for p in state["pieces"]]
     assert labels == ["Cap flat", "Cylinder flat"]
+    (scale,) = state["scales"]  # what the colours mean, after the row, on the pieces' scale
+    assert scale["range"] == state["piece_range"] and scale["x_min"] > state["pieces_x_max"]
+    assert scale["labels"][0].startswith(f"+{state['piece_range']:g} %") and scale["colors"] > 0
     for piece in state["pieces"]:
         assert "Invalid" not in piece["state"] and piece["flips"] == 0
         assert piece["colors"] == piece["points"] > 0

@@ -91,3 +91,27 @@ def make_strain_legend(doc, strain_range, placement=None, height=None, name="Str
     obj.Proxy.attach_view(obj)
     doc.recompute([obj])
     return obj
+
+
+def place_strain_scale(doc, flat_pieces):
+    """The document's strain scale (made if it has none) after the row of ``flat_pieces``, as
+    tall as the row, on the largest StrainRange of the document's Flat pieces; returns it."""
+    import FreeCAD
+
+    from MTMWorkbench.cad.flat_piece import LAYOUT_GAP, FlatPiece
+
+    flat_pieces = list(flat_pieces)
+    row = flat_pieces[0].Mesh.BoundBox
+    for piece in flat_pieces[1:]:
+        row.add(piece.Mesh.BoundBox)
+    every = [o for o in doc.Objects if isinstance(getattr(o, "Proxy", None), FlatPiece)]
+    strain_range = max(float(o.StrainRange) for o in every)
+    placement = FreeCAD.Placement(FreeCAD.Vector(row.XMax + LAYOUT_GAP, row.YMin, row.ZMin), FreeCAD.Rotation())
+    scales = [o for o in doc.Objects if isinstance(getattr(o, "Proxy", None), StrainLegend)]
+    if not scales:
+        return make_strain_legend(doc, strain_range, placement, height=row.YLength)
+    scale = scales[0]
+    scale.StrainRange, scale.Placement = strain_range, placement
+    scale.Height, scale.Width = row.YLength, max(20.0, 0.1 * row.YLength)
+    doc.recompute([scale])
+    return scale

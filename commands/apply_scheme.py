@@ -3,6 +3,7 @@
 import FreeCAD
 import FreeCADGui as Gui
 
+from . import common
 from .common import Progress, run_in_transaction
 from MTMWorkbench.cad.view_providers import icon
 
@@ -64,4 +65,4 @@ class ApplySchemeCommand:
     def Activated(self):
         scheme = choose_scheme()
         if scheme:
-            apply_scheme_in_active_document(scheme)
+            common.run_recorded(__name__, f"apply_scheme_in_active_document({scheme!r})")

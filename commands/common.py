@@ -28,6 +28,33 @@ def tell_user(title, text):
     last_message_box = box
 
 
+def object_ref(obj):
+    """Python naming a document object, for :func:`record`."""
+    return f"App.getDocument({obj.Document.Name!r}).getObject({obj.Name!r})"
+
+
+def document_ref(doc):
+    return f"App.getDocument({doc.Name!r})"
+
+
+def run_recorded(module, call):
+    """Run ``call`` (Python text, after ``from module import`` its function; no import when
+    ``module`` is None) through FreeCAD's
+    command interpreter, as FreeCAD's own commands do: the Python console shows it and a macro
+    being recorded keeps it, so the user can repeat the step from a script. Without a GUI it
+    runs here. The call's own errors are its own business (the functions called report theirs)."""
+    lines = call if module is None else f"from {module} import {call.split('(')[0].split('.')[0]}\n{call}"
+    if FreeCAD.GuiUp:
+        import FreeCADGui as Gui
+
+        for line in lines.splitlines():
+            Gui.doCommand(line)
+    else:
+        import __main__
+
+        exec(lines, dict(__main__.__dict__, App=FreeCAD))
+
+
 def report_failure(title, exc):
     """Show why command ``title`` failed in FreeCAD's report view, a message box (with a
     GUI) and :data:`last_error`.
@@ -55,15 +82,21 @@ def report_problem(title, problem):
     tell_user(title, problem)
 
 
-def recompute(doc):
+def recompute(doc, recorded=False):
     """Recompute ``doc``; objects it leaves invalid (that were not before) are an
-    MTMError naming them.
+    MTMError naming them. ``recorded``: through FreeCAD's command interpreter (see
+    :func:`run_recorded`), so that a macro being recorded keeps the recompute.
 
     FreeCAD's own recompute only marks a failing object and prints its error, so without
     this a command would report success over a broken result.
     """
     before = {obj.Name for obj in doc.Objects if "Invalid" in obj.State}
-    doc.recompute()
+    if recorded and FreeCAD.GuiUp:
+        import FreeCADGui as Gui
+
+        Gui.doCommand(f"{document_ref(doc)}.recompute()")
+    else:
+        doc.recompute()
     broken = [obj for obj in doc.Objects if "Invalid" in obj.State and obj.Name not in before]
     if broken:
         why = broken[0].getStatusString()

@@ -62,4 +62,5 @@ class FlattenPiecesCommand:
         return FreeCAD.ActiveDocument is not None and bool(selected_meshes())
 
     def Activated(self):
-        flatten_pieces(selected_meshes())
+        meshes = ", ".join(common.object_ref(m) for m in selected_meshes())
+        common.run_recorded(__name__, f"flatten_pieces([{meshes}])")

@@ -5,6 +5,7 @@ import os
 import FreeCAD
 import FreeCADGui as Gui
 
+from . import common
 from .common import Progress, run_in_transaction
 from MTMWorkbench.cad.view_providers import icon
 
@@ -53,4 +54,4 @@ class ImportScanCommand:
 
         path, _ = QtGui.QFileDialog.getOpenFileName(Gui.getMainWindow(), "Import body scan", "", SCAN_FILTER)
         if path:
-            import_scan_into_active_document(path)
+            common.run_recorded(__name__, f"import_scan_into_active_document({path!r})")

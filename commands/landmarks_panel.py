@@ -152,11 +152,12 @@ class LandmarkPanel:
         return True
 
     def move(self, name, point):
-        from MTMWorkbench.cad.landmark_objects import set_landmark
+        xyz = ", ".join(repr(float(c)) for c in point)
 
-        def work():
-            set_landmark(self.landmarks, name, point)
-            recompute(self.doc)
+        def work():  # recorded, as FreeCAD's panels record their steps
+            common.run_recorded("MTMWorkbench.cad.landmark_objects",
+                                f"set_landmark({common.object_ref(self.landmarks)}, {name!r}, ({xyz}))")
+            recompute(self.doc, recorded=True)
             return True
 
         self._change(f"Move landmark {name}", work, name, f"{name} moved; lines recomputed.")
@@ -169,8 +170,8 @@ class LandmarkPanel:
         del given[name]
 
         def work():
-            self.landmarks.Given = given
-            recompute(self.doc)
+            common.run_recorded(None, f"{common.object_ref(self.landmarks)}.Given = {given!r}")
+            recompute(self.doc, recorded=True)
             return True
 
         self._change(f"Reset landmark {name}", work, name, f"{name} found again; lines recomputed.")
@@ -185,6 +186,7 @@ class LandmarkPanel:
             self.status.setText(done)
         self.refresh()
         self.select(name)
+        return ok is not None
 
     # --- task dialog ------------------------------------------------------------------
     def getStandardButtons(self):

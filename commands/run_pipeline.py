@@ -255,7 +255,10 @@ def _run_accepted(dialog):
     _forget_dialog()
     values = dialog.values()
     defaults.update(values)
-    run_pipeline_command(**values)
+    # the preferences' values written out, so that the recorded line repeats this run
+    common.run_recorded(__name__, f"run_pipeline_command({values['scan']!r}, {values['out']!r}, "
+                                  f"schemes={values['schemes']!r}, seam_allowance={values['seam_allowance']!r}, "
+                                  f"ease={preferences.ease()!r}, dxf_version={preferences.value('DxfVersion')!r})")
 
 
 class RunPipelineCommand:

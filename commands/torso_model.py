@@ -3,6 +3,7 @@
 import FreeCAD
 import FreeCADGui as Gui
 
+from . import common
 from .common import Progress, report_problem, run_in_transaction
 from MTMWorkbench.cad.view_providers import icon
 from MTMWorkbench.errors import MTMError
@@ -48,4 +49,4 @@ class TorsoModelCommand:
         return FreeCAD.ActiveDocument is not None
 
     def Activated(self):
-        build_torso_model_in_active_document()
+        common.run_recorded(__name__, "build_torso_model_in_active_document()")

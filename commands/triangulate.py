@@ -3,6 +3,7 @@
 import FreeCAD
 import FreeCADGui as Gui
 
+from . import common
 from .common import Progress, recompute, run_in_transaction
 from MTMWorkbench.cad import preferences
 from MTMWorkbench.cad.view_providers import icon
@@ -68,4 +69,8 @@ class TriangulatePiecesCommand:
         return FreeCAD.ActiveDocument is not None and bool(selected_part_objects())
 
     def Activated(self):
-        triangulate(FreeCAD.ActiveDocument, selected_part_objects())
+        doc, parts = FreeCAD.ActiveDocument, ", ".join(common.object_ref(p) for p in selected_part_objects())
+        # the preferences' values written out, so that the recorded line repeats this mesh
+        common.run_recorded(__name__, f"triangulate({common.document_ref(doc)}, [{parts}], "
+                                      f"h={preferences.value('MeshSize')!r}, "
+                                      f"max_area_error={preferences.value('MeshAreaError')!r})")

@@ -60,6 +60,8 @@ def after_the_dialog():
     state["mesh"] = {"edge": meshes[0].TargetEdgeLength.Value, "bound": meshes[0].MaxAreaError,
                      "triangles": meshes[0].Triangles} if meshes else None
     state["command_error"] = last_command_error()
+    QtGui.QApplication.processEvents()
+    state["console"] = "\n".join(w.toPlainText() for w in Gui.getMainWindow().findChildren(QtGui.QPlainTextEdit))
     Gui.runCommand("MTM_RunPipeline")
     dialog = run_pipeline.active_dialog
     state["run_dialog"] = {"schemes": dialog.schemes.currentText(), "seam_allowance": dialog.seam_allowance.value()}

@@ -19,6 +19,10 @@ def test_the_preferences_page_sets_the_commands_starting_values(tmp_path):
     assert state["command_error"] is None
     assert state["mesh"]["edge"] == 15.0 and state["mesh"]["bound"] == 0.002
     assert state["mesh"]["triangles"] > 50
+    # recorded in the Python console (and a macro being recorded) as FreeCAD's own commands are
+    assert "from MTMWorkbench.commands.triangulate import triangulate" in state["console"]
+    assert "triangulate(App.getDocument('Preferences'), [App.getDocument('Preferences').getObject('SpherePatch')], " \
+           "h=15.0, max_area_error=0.002)" in state["console"]
     assert state["run_dialog"] == {"schemes": "B", "seam_allowance": 8.0}
     assert "MTM Workbench help" in state["help_menu"]
     named = ("Import body scan", "Triangulate pieces", "Flatten pieces", "Run the whole pipeline", "MTM Workbench help")

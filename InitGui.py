@@ -3,6 +3,7 @@ import FreeCADGui as Gui
 
 
 class MTMWorkbenchGui(Gui.Workbench):
+    # FreeCAD exec's this file with separate globals and locals: a class body sees no import
     MenuText = "MTM"
     ToolTip = "Made-to-measure garment prototype patterns from 3D body scans"
 
@@ -15,15 +16,20 @@ class MTMWorkbenchGui(Gui.Workbench):
         )
 
     def Initialize(self):
+        # names imported at the top are gone when FreeCAD calls the methods: import here
+        from PySide.QtCore import QT_TRANSLATE_NOOP
+
         from MTMWorkbench.commands_package import load
 
         commands = load()  # commands/, under a name no other addon's module can take
         names = commands.register()
-        self.appendToolbar("MTM", names)
-        self.appendMenu("&MTM", names + ["Separator", commands.HELP_COMMAND])
-        self.appendMenu("&Help", [commands.HELP_COMMAND])
+        self.appendToolbar(QT_TRANSLATE_NOOP("Workbench", "MTM"), names)
+        self.appendMenu(QT_TRANSLATE_NOOP("Workbench", "&MTM"), names + ["Separator", commands.HELP_COMMAND])
+        self.appendMenu(QT_TRANSLATE_NOOP("Workbench", "&Help"), [commands.HELP_COMMAND])
 
     def ContextMenu(self, recipient):
+        import FreeCADGui as Gui
+
         # what can be done with a selection: greyed out where it does not fit
         if recipient in ("View", "Tree") and Gui.Selection.getSelection():
             self.appendContextMenu("", ["Separator", "MTM_EditLandmarks", "MTM_TriangulatePieces",

@@ -5,6 +5,7 @@ import FreeCADGui as Gui
 
 from . import common
 from .common import Progress, run_in_transaction
+from .common import QT_TRANSLATE_NOOP
 from MTMWorkbench.cad.view_providers import icon
 
 OTHER = "Scheme file..."
@@ -54,10 +55,16 @@ def apply_scheme_in_active_document(scheme):
 
 class ApplySchemeCommand:
     def GetResources(self):
-        return {"Pixmap": icon("ApplyScheme.svg"), "MenuText": "Apply cutting scheme",
-                "ToolTip": "Cut the half torso into the pattern pieces of a scheme (A, B, C or a scheme file)",
-                "WhatsThis": "Cuts the torso surface along the feature lines into the pieces of scheme A "
-                             "(front, back), B (princess lines), C (11 pieces) or your own scheme file"}
+        return {"Pixmap": icon("ApplyScheme.svg"), "MenuText": QT_TRANSLATE_NOOP(
+                                                       "MTM_ApplyScheme",
+                                                       "Apply cutting scheme"),
+                "ToolTip": QT_TRANSLATE_NOOP(
+                    "MTM_ApplyScheme",
+                    "Cut the half torso into the pattern pieces of a scheme (A, B, C or a scheme file)"),
+                "WhatsThis": QT_TRANSLATE_NOOP(
+                    "MTM_ApplyScheme",
+                    "Cuts the torso surface along the feature lines into the pieces of scheme A (front, back), B "
+                    "(princess lines), C (11 pieces) or your own scheme file")}
 
     def IsActive(self):
         return FreeCAD.ActiveDocument is not None

@@ -6,6 +6,12 @@ import FreeCAD
 
 from MTMWorkbench.errors import MTMError
 
+try:  # marks the commands' texts for Qt's lupdate; FreeCAD translates them by command name
+    from PySide.QtCore import QT_TRANSLATE_NOOP
+except ImportError:  # no Qt (FreeCADCmd): the text as it is
+    def QT_TRANSLATE_NOOP(context, text):  # noqa: N802 (Qt's name)
+        return text
+
 #: The last failure a command reported, for macros and tests (None after a success).
 last_error = None
 #: The message box of the last failure shown in the GUI, for macros and tests.

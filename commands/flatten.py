@@ -6,6 +6,7 @@ import FreeCADGui as Gui
 
 from . import common
 from .common import Progress, run_in_transaction
+from .common import QT_TRANSLATE_NOOP
 from MTMWorkbench.cad.view_providers import icon
 
 TITLE = "Flatten pieces"
@@ -50,11 +51,15 @@ class FlattenPiecesCommand:
     def GetResources(self):
         return {
             "Pixmap": icon("FlattenPieces.svg"),
-            "MenuText": TITLE,
-            "ToolTip": "Flatten the selected piece meshes by the energy model; "
-                       "the flat pieces show their strain (blue: compressed, red: stretched)",
-            "WhatsThis": "Flattens each selected piece mesh by the energy model (edges as elastic struts, structure "
-                         "lines kept at their length) and colours it by strain: blue compressed, red stretched",
+            "MenuText": QT_TRANSLATE_NOOP("MTM_FlattenPieces", "Flatten pieces"),
+            "ToolTip": QT_TRANSLATE_NOOP(
+                "MTM_FlattenPieces",
+                "Flatten the selected piece meshes by the energy model; the flat pieces show their strain (blue: "
+                "compressed, red: stretched)"),
+            "WhatsThis": QT_TRANSLATE_NOOP(
+                "MTM_FlattenPieces",
+                "Flattens each selected piece mesh by the energy model (edges as elastic struts, structure lines kept"
+                " at their length) and colours it by strain: blue compressed, red stretched"),
         }
 
     def IsActive(self):

@@ -5,6 +5,7 @@ import os
 import FreeCAD
 
 from . import common
+from .common import QT_TRANSLATE_NOOP
 from MTMWorkbench.cad.view_providers import icon
 
 TITLE = "MTM Workbench help"
@@ -34,10 +35,12 @@ def open_guide():
 
 class HelpCommand:
     def GetResources(self):
-        return {"Pixmap": icon("MTMWorkbench.svg"), "MenuText": TITLE,
-                "ToolTip": "Open the MTM Workbench user guide (README.md)",
-                "WhatsThis": "Opens the user guide: the pipeline from scan to pattern, every command, the "
-                             "command line, the files written, and where each default comes from"}
+        return {"Pixmap": icon("MTMWorkbench.svg"), "MenuText": QT_TRANSLATE_NOOP("MTM_Help", "MTM Workbench help"),
+                "ToolTip": QT_TRANSLATE_NOOP("MTM_Help", "Open the MTM Workbench user guide (README.md)"),
+                "WhatsThis": QT_TRANSLATE_NOOP(
+                    "MTM_Help",
+                    "Opens the user guide: the pipeline from scan to pattern, every command, the command line, the "
+                    "files written, and where each default comes from")}
 
     def IsActive(self):
         return True

@@ -7,6 +7,7 @@ import FreeCADGui as Gui
 
 from . import common
 from .common import Progress, run_in_transaction
+from .common import QT_TRANSLATE_NOOP
 from MTMWorkbench.cad.view_providers import icon
 
 SCAN_FILTER = "Body scans (*.wrl *.wrl.gz *.vrml *.ply *.obj *.stl *.xyz *.asc *.txt);;All files (*)"
@@ -40,10 +41,14 @@ class ImportScanCommand:
     def GetResources(self):
         return {
             "Pixmap": icon("ImportScan.svg"),
-            "MenuText": "Import body scan",
-            "ToolTip": "Read a body scan (VRML, PLY, OBJ, STL, XYZ) and cut its torso sections",
-            "WhatsThis": "Reads a body scan, detects its unit and up axis, removes outliers, head, arms and legs, "
-                         "and cuts the torso into horizontal sections (a new document: Scan points, Torso sections)",
+            "MenuText": QT_TRANSLATE_NOOP("MTM_ImportScan", "Import body scan"),
+            "ToolTip": QT_TRANSLATE_NOOP(
+                "MTM_ImportScan",
+                "Read a body scan (VRML, PLY, OBJ, STL, XYZ) and cut its torso sections"),
+            "WhatsThis": QT_TRANSLATE_NOOP(
+                "MTM_ImportScan",
+                "Reads a body scan, detects its unit and up axis, removes outliers, head, arms and legs, and cuts the"
+                " torso into horizontal sections (a new document: Scan points, Torso sections)"),
         }
 
     def IsActive(self):

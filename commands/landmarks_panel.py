@@ -11,6 +11,7 @@ from PySide import QtCore, QtGui
 
 from . import common
 from .common import recompute, report_failure, run_in_transaction
+from .common import QT_TRANSLATE_NOOP
 from MTMWorkbench.cad.view_providers import icon
 from MTMWorkbench.errors import MTMError
 
@@ -220,10 +221,14 @@ class _RefreshOnUndo:
 
 class EditLandmarksCommand:
     def GetResources(self):
-        return {"Pixmap": icon("Landmarks.svg"), "MenuText": "Edit landmarks",
-                "ToolTip": "List the landmarks and pick new places for them on the torso surface",
-                "WhatsThis": "Opens a panel listing every landmark; pick a row, then a point on the torso "
-                             "surface, to move it; the feature lines and the pieces follow"}
+        return {"Pixmap": icon("Landmarks.svg"), "MenuText": QT_TRANSLATE_NOOP("MTM_EditLandmarks", "Edit landmarks"),
+                "ToolTip": QT_TRANSLATE_NOOP(
+                    "MTM_EditLandmarks",
+                    "List the landmarks and pick new places for them on the torso surface"),
+                "WhatsThis": QT_TRANSLATE_NOOP(
+                    "MTM_EditLandmarks",
+                    "Opens a panel listing every landmark; pick a row, then a point on the torso surface, to move it;"
+                    " the feature lines and the pieces follow")}
 
     def IsActive(self):
         # greyed out until the document has landmarks to edit

@@ -22,6 +22,7 @@ from . import common
 from .common import Progress
 from .import_scan import SCAN_FILTER
 from MTMWorkbench.cad import preferences
+from .common import QT_TRANSLATE_NOOP
 from MTMWorkbench.cad.view_providers import icon
 
 TITLE = "Run the whole pipeline"
@@ -263,12 +264,18 @@ def _run_accepted(dialog):
 
 class RunPipelineCommand:
     def GetResources(self):
-        return {"Pixmap": icon("RunPipeline.svg"), "MenuText": TITLE,
-                "ToolTip": "From a scan file to the pattern files (DXF, SVG, PDF), STEP, report and "
-                           "FreeCAD model of each cutting scheme, written to a folder",
-                "WhatsThis": "Runs every stage on a scan file, as the command line's run does, and writes "
-                             "each scheme's pattern (DXF, SVG, PDF), STEP, report and FreeCAD model to a folder "
-                             "of its own; the starting values come from Edit > Preferences > MTM"}
+        return {"Pixmap": icon("RunPipeline.svg"), "MenuText": QT_TRANSLATE_NOOP(
+                                                       "MTM_RunPipeline",
+                                                       "Run the whole pipeline"),
+                "ToolTip": QT_TRANSLATE_NOOP(
+                    "MTM_RunPipeline",
+                    "From a scan file to the pattern files (DXF, SVG, PDF), STEP, report and FreeCAD model of each "
+                    "cutting scheme, written to a folder"),
+                "WhatsThis": QT_TRANSLATE_NOOP(
+                    "MTM_RunPipeline",
+                    "Runs every stage on a scan file, as the command line's run does, and writes each scheme's "
+                    "pattern (DXF, SVG, PDF), STEP, report and FreeCAD model to a folder of its own; the starting "
+                    "values come from Edit > Preferences > MTM")}
 
     def IsActive(self):
         return active_dialog is None

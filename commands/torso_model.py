@@ -5,6 +5,7 @@ import FreeCADGui as Gui
 
 from . import common
 from .common import Progress, report_problem, run_in_transaction
+from .common import QT_TRANSLATE_NOOP
 from MTMWorkbench.cad.view_providers import icon
 from MTMWorkbench.errors import MTMError
 
@@ -39,11 +40,16 @@ def build_torso_model_in_active_document():
 
 class TorsoModelCommand:
     def GetResources(self):
-        return {"Pixmap": icon("TorsoSurface.svg"), "MenuText": "Torso surface and landmarks",
-                "ToolTip": "Skin the torso sections, find the landmarks and cut the feature lines",
-                "WhatsThis": "Fits one B-spline surface through the torso sections (the half torso), finds "
-                             "SNP, SP, FNP, BNP, SXP, the waist and bust points and cuts the feature lines "
-                             "between them"}
+        return {"Pixmap": icon("TorsoSurface.svg"), "MenuText": QT_TRANSLATE_NOOP(
+                                                        "MTM_TorsoModel",
+                                                        "Torso surface and landmarks"),
+                "ToolTip": QT_TRANSLATE_NOOP(
+                    "MTM_TorsoModel",
+                    "Skin the torso sections, find the landmarks and cut the feature lines"),
+                "WhatsThis": QT_TRANSLATE_NOOP(
+                    "MTM_TorsoModel",
+                    "Fits one B-spline surface through the torso sections (the half torso), finds SNP, SP, FNP, BNP, "
+                    "SXP, the waist and bust points and cuts the feature lines between them")}
 
     def IsActive(self):
         return FreeCAD.ActiveDocument is not None

@@ -6,6 +6,7 @@ import FreeCADGui as Gui
 from . import common
 from .common import Progress, recompute, run_in_transaction
 from MTMWorkbench.cad import preferences
+from .common import QT_TRANSLATE_NOOP
 from MTMWorkbench.cad.view_providers import icon
 from MTMWorkbench.errors import GeometryError
 
@@ -57,12 +58,16 @@ class TriangulatePiecesCommand:
     def GetResources(self):
         return {
             "Pixmap": icon("TriangulatePieces.svg"),
-            "MenuText": "Triangulate pieces",
-            "ToolTip": "Mesh the selected pieces (Part objects) with near-equilateral triangles, "
-                       "one Piece mesh each; seams shared by faces of one object conform",
-            "WhatsThis": "Meshes each selected piece with the advancing front on its surface, finer where the body "
-                         "curves (Edit > Preferences > MTM: the largest edge and the area bound); pieces that "
-                         "share a seam get the same nodes on it",
+            "MenuText": QT_TRANSLATE_NOOP("MTM_TriangulatePieces", "Triangulate pieces"),
+            "ToolTip": QT_TRANSLATE_NOOP(
+                "MTM_TriangulatePieces",
+                "Mesh the selected pieces (Part objects) with near-equilateral triangles, one Piece mesh each; seams "
+                "shared by faces of one object conform"),
+            "WhatsThis": QT_TRANSLATE_NOOP(
+                "MTM_TriangulatePieces",
+                "Meshes each selected piece with the advancing front on its surface, finer where the body curves "
+                "(Edit > Preferences > MTM: the largest edge and the area bound); pieces that share a seam get the "
+                "same nodes on it"),
         }
 
     def IsActive(self):

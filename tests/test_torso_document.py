@@ -87,6 +87,37 @@ def test_moving_a_landmark_moves_its_lines(model_doc):
     assert by_name["P1-P2"].Length.Value == pytest.approx(princess, abs=1e-6)
 
 
+def test_a_landmark_move_recuts_only_the_lines_whose_landmarks_moved(model_doc, monkeypatch):
+    import MTMWorkbench.cad.feature_line_objects as objects
+    from MTMWorkbench.cad.landmark_objects import landmark_points, set_landmark
+
+    doc, _, _, landmarks, lines = model_doc
+    before = landmark_points(landmarks)
+    lengths = {line.LineName: line.Length.Value for line in lines}
+    cut = []
+    real = objects.feature_line
+    monkeypatch.setattr(objects, "feature_line", lambda geometry, rule, points: cut.append(rule["name"])
+                        or real(geometry, rule, points))
+    set_landmark(landmarks, "BP", before["BP"] + np.array([0.0, -4.0, 20.0]))
+    doc.recompute()
+    after = landmark_points(landmarks)
+    moved = {n for n in after if np.linalg.norm(after[n] - before[n]) > 0}
+    assert "BP" in moved and "SNP" not in moved
+    through = {line.LineName for line in lines if objects._names_in(rule_of(line)) & moved}
+    assert set(cut) == through and 0 < len(cut) < len(lines)  # the others are kept as they were
+    assert all(line.Length.Value == lengths[line.LineName] for line in lines if line.LineName not in through)
+    assert all("Invalid" not in line.State for line in lines)
+    landmarks.Given = {}
+    doc.recompute()
+    assert {line.LineName: line.Length.Value for line in lines} == pytest.approx(lengths, abs=1e-9)
+
+
+def rule_of(line):
+    from MTMWorkbench.cad.feature_lines import load_line_rules
+
+    return next(r for r in load_line_rules(line.Landmarks.RulesFile)["lines"] if r["name"] == line.LineName)
+
+
 REOPEN = textwrap.dedent(
     """
     import json, FreeCAD

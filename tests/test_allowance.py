@@ -110,3 +110,34 @@ def test_the_command_lines_seam_allowance():
     for bad, message in ((["nek=6"], "unknown seam class 'nek'"), (["-5"], "0 or more"), (["neck=x"], "CLASS=MM")):
         with pytest.raises(MTMError, match=message):
             parse_seam_allowance(bad)
+
+
+@pytest.mark.parametrize("tilt", [0.0, 1e-3, -1e-3])
+def test_a_fold_corner_on_a_straight_run_of_the_cut_line_is_one_of_its_vertices(tilt):
+    """The neck meets the centre-back fold square (p13's scheme B back, flattened): the neck's
+    allowance strip ends along the fold line, the union of the strips runs straight on through
+    the fold's corner and drops it; the cut line must still start there, exactly."""
+    fold = np.array([[0.0, 100.0], [0.0, 50.0], [0.0, 0.0]])  # the fold, counter-clockwise: downwards
+    net = Polygon([(0, 100), (0, 50), (0, 0), (80, 0), (80, 100), (40, 100.0), (6.45, 100.0 - tilt)])
+    allowances = [0.0, 0.0, 20.0, 12.0, 6.0, 6.0, 6.0]  # per edge, from each vertex on
+    cut = cut_line("back-centre", net, 0.0, fold, allowances)
+    assert np.array_equal(cut[0], fold[0])
+    assert any(np.array_equal(p, fold[-1]) for p in cut)
+    assert Polygon(cut).contains(net.buffer(-1e-6)) and Polygon(cut).is_valid
+    # the neck's allowance reaches 6 mm above the fold's top, the hem's 20 mm below it
+    assert np.isclose(cut[:, 1].max(), 106.0, atol=0.01) and np.isclose(cut[:, 1].min(), -20.0)
+
+
+def test_a_flattened_back_whose_cut_line_ran_straight_through_its_fold_corner():
+    """The piece that stopped p13's scheme B: its cut line passed through the fold's top corner
+    between two vertices; it must start there, and hold the fold's bottom corner too."""
+    import json
+    import pathlib
+
+    data = json.loads((pathlib.Path(__file__).parent / "data" / "fold_corner_on_a_straight_cut.json").read_text())
+    net, fold = Polygon(data["net"]), np.array(data["fold"])
+    cut = cut_line("back-centre", net, 0.0, fold, data["edge_allowances"])
+    assert np.array_equal(cut[0], fold[0])
+    assert any(np.array_equal(p, fold[-1]) for p in cut)
+    assert Polygon(cut).is_valid and Polygon(cut).buffer(1e-6).contains(net)
+    assert (np.linalg.norm(np.diff(np.vstack([cut, cut[:1]]), axis=0), axis=1) > 0).all()  # no vertex twice

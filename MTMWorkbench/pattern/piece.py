@@ -253,12 +253,31 @@ def cut_line(where, net_polygon, seam_allowance, fold_points=None, edge_allowanc
     if fold_points is None:
         return cut
     scale = float(np.ptp(cut, axis=0).max())
+    for corner in (fold_points[0], fold_points[-1]):
+        cut = _through(cut, np.asarray(corner, dtype=float), FOLD_TOLERANCE * scale)
+        if cut is None:
+            raise GeometryError(where, "the cut line does not run through the fold's corners "
+                                "(a neighbouring stretch crosses the fold line?)")
     to_start = np.linalg.norm(cut - fold_points[0], axis=1)
-    to_end = np.linalg.norm(cut - fold_points[-1], axis=1)
-    if max(to_start.min(), to_end.min()) > FOLD_TOLERANCE * scale:
-        raise GeometryError(where, "the cut line does not run through the fold's corners "
-                            "(a neighbouring stretch crosses the fold line?)")
     return np.roll(cut, -int(np.argmin(to_start)), axis=0)
+
+
+def _through(ring, point, tolerance):
+    """The closed polyline ``ring`` (m, 2) with ``point`` as one of its vertices: where it
+    runs through the point between two vertices (the union of the allowance strips drops a
+    corner that lies on a straight run) the point is put in; None if the ring misses it by
+    more than ``tolerance``."""
+    ring = ring[np.linalg.norm(ring - np.roll(ring, 1, axis=0), axis=1) > 0]  # no repeated vertex
+    if np.linalg.norm(ring - point, axis=1).min() <= tolerance:
+        return ring
+    a, b = ring, np.roll(ring, -1, axis=0)
+    ab = b - a
+    t = np.clip(np.einsum("ij,ij->i", point - a, ab) / np.einsum("ij,ij->i", ab, ab), 0.0, 1.0)
+    gaps = np.linalg.norm(a + t[:, None] * ab - point, axis=1)
+    i = int(np.argmin(gaps))
+    if gaps[i] > tolerance:
+        return None
+    return np.insert(ring, i + 1, point, axis=0)
 
 
 def _clip_at_fold(where, net_polygon, grown, fold_points):

@@ -11,6 +11,8 @@ return nothing or 10,000-pole polylines); an empty or non-matching result is an 
 naming the line and its landmarks.
 """
 
+import json
+
 import numpy as np
 from scipy.spatial import cKDTree
 
@@ -445,7 +447,7 @@ def place_landmarks(geometry, body, measurements, rules=None, given=None, partia
             continue
         if partial and not needing(produced, rule_landmarks(rule, rules)):
             continue
-        attempt(produced, lambda: _construct(geometry, key, rule, points, rules))
+        attempt(produced, lambda: _construct_once(geometry, key, rule, points, rules, produced))
     if "SNP" in points:
         points["SNP_L"] = mirror(points["SNP"])
     return (points, missing) if partial else points
@@ -514,6 +516,25 @@ def _level_crossings(curves, level):
             p, q = samples[i], samples[i + 1]
             found.append(p + (level - p[2]) / (q[2] - p[2]) * (q - p))
     return np.array(found).reshape(-1, 3)
+
+
+#: Constructions a surface remembers (a landmark move recomputes only what it changes).
+CONSTRUCTIONS_KEPT = 256
+
+
+def _construct_once(geometry, key, rule, points, rules, produced):
+    """:func:`_construct`, remembered on ``geometry`` by the rule and the landmarks it reads:
+    moving BP leaves the armhole's constructions, which never read it, as they were."""
+    inputs = sorted(rule_landmarks(rule, rules) & set(points))
+    memo_key = json.dumps([key, rule, {n: [float(c) for c in points[n]] for n in inputs},
+                           rules.get("lines", []) if rule["rule"] == "along" else None], sort_keys=True)
+    memo = geometry.__dict__.setdefault("_constructions", {})
+    if memo_key not in memo:
+        _construct(geometry, key, rule, points, rules)
+        if len(memo) >= CONSTRUCTIONS_KEPT:
+            memo.clear()
+        memo[memo_key] = {name: np.array(points[name], dtype=float) for name in produced}
+    points.update({name: value.copy() for name, value in memo[memo_key].items()})
 
 
 def _construct(geometry, key, rule, points, rules):

@@ -145,6 +145,15 @@ def write_markdown(results, path, title="Population report", intro=()):
 def doc_intro(results, seconds):
     """The intro of docs/accuracy.md: how it is made, the tolerances and why."""
     stamp = results[0].get("run") or {} if results else {}
+    commits = {}
+    for r in results:
+        commits.setdefault((r.get("run") or {}).get("commit", "?"), []).append(r["id"])
+    if len(commits) > 1:  # a few cases run again after a fix: name them
+        main_commit = max(commits, key=lambda c: len(commits[c]))
+        commit_text = f"commit {main_commit}" + "".join(
+            f"; {', '.join(ids)} at {c}" for c, ids in commits.items() if c != main_commit)
+    else:
+        commit_text = f"commit {stamp.get('commit', '?')}"
     lines = [
         "Every body of `../shared/bodies-population/` (24 simulated people and scanners) and "
         "`../shared/bodies/` (3), from its point file and, where it has one, its scanner mesh, through "
@@ -157,8 +166,8 @@ def doc_intro(results, seconds):
         "",
         f"Regenerate with `make population` (or `/usr/bin/python3 bench/population.py --doc`; "
         f"`--only ID`, `--jobs N`, `--points-only`; the tables also go to `out/population/`). "
-        f"This one: {stamp.get('date', '?')}, commit {stamp.get('commit', '?')}, "
-        f"{len(results)} cases in {seconds / 60:.0f} min. `tests/test_population.py` asserts every row.",
+        f"This one: {stamp.get('date', '?')}, {commit_text}; {len(results)} cases, {seconds / 60:.0f} min of "
+        f"case time (the cases' own seconds added up). `tests/test_population.py` asserts every row.",
         "",
         "## Tolerances",
         "",

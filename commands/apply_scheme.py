@@ -48,6 +48,7 @@ def apply_scheme_in_active_document(scheme):
         result = run_in_transaction(doc, "Apply cutting scheme", work)
     if result is not None:
         parent, children = result
+        common.hide(parent.Landmarks.Surface)  # the pieces cover it
         areas = ", ".join(f"{c.Label} {c.SurfaceArea.Value / 100.0:.1f} cm2" for c in children)
         FreeCAD.Console.PrintMessage(f"{parent.Label}: {areas}\n")
     return result

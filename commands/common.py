@@ -128,6 +128,15 @@ def run_in_transaction(doc, title, work):
     return result
 
 
+def hide(*objects):
+    """Hide objects a command's result now covers (the next stage lies on them: a piece
+    on the torso surface, a mesh on its piece, would speckle through); GUI only."""
+    for obj in objects:
+        view = getattr(obj, "ViewObject", None) if FreeCAD.GuiUp else None
+        if view is not None:
+            view.Visibility = False
+
+
 class Progress:
     """FreeCAD's progress bar for a known number of steps (a no-op without a GUI)."""
 

@@ -32,6 +32,7 @@ def build_torso_model_in_active_document():
                                     lambda: add_torso_model(doc, sections_object(doc)))
     if result is not None:
         surface, landmarks, lines = result
+        common.hide(surface.Sections)  # the surface runs through them
         FreeCAD.Console.PrintMessage(
             f"Torso surface {surface.HalfArea.Value / 100.0:.1f} cm2 (half), {len(landmarks.Names)} landmarks, "
             f"{len(lines)} feature lines; scan median distance {surface.MedianDistance.Value:.2f} mm\n")

@@ -46,6 +46,8 @@ def triangulate(doc, part_objects, h=None, max_area_error=None):
         return pieces
 
     pieces = run_in_transaction(doc, "Triangulate pieces", work)
+    if pieces:
+        common.hide(*part_objects)  # each mesh lies on its piece
     for piece in pieces or ():
         FreeCAD.Console.PrintMessage(
             f"{piece.Label}: {piece.Triangles} triangles, min angle {piece.MinAngle.Value:.1f} deg, "

@@ -46,7 +46,7 @@ def record(doc):
             "box": box(obj),
             "invalid": "Invalid" in obj.State,
         })
-    return {"objects": objects, "modified": Gui.getDocument(doc.Name).Modified}
+    return {"objects": objects, "modified": Gui.getDocument(doc.Name).Modified, "label": doc.Label}
 
 
 def run():

@@ -40,6 +40,8 @@ def run():
     state["colours"] = sorted({tuple(round(c, 2) for c in o.ViewObject.ShapeColor[:3]) for o in pieces})
     state["undo"] = list(doc.UndoNames)
     state["command_error"] = last_command_error()
+    state["visible"] = {o.Name: bool(o.ViewObject.Visibility) for o in doc.Objects
+                        if o.Name.startswith(("TorsoSections", "TorsoSurface")) or hasattr(o, "PieceName")}
     for o in doc.Objects:
         if o.Name.startswith(("ScanPoints", "TorsoSections", "TorsoSurface")):
             o.ViewObject.Visibility = False

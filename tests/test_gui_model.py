@@ -57,6 +57,11 @@ def test_the_model_opens_finished_to_read(opened, which):
     for obj in objects:
         by_proxy.setdefault(obj["proxy"], []).append(obj)
 
+    # its tab says whose pattern and which scheme (not "model"); the pieces read as pieces
+    if which == "run_model":  # (Save As names the copy after its file)
+        assert model["label"] == "f01_avg_young_female_scan_points scheme A"
+    assert sorted(o["label"] for o in by_proxy["FlatPiece"]) == ["back flat", "front flat"]
+
     # nothing added, nothing broken, and opening is no change
     assert [o["name"] for o in objects] == saved_names
     assert not model["modified"]
@@ -65,7 +70,8 @@ def test_the_model_opens_finished_to_read(opened, which):
     # every workbench object has its view provider and icon
     for obj in objects:
         if obj["proxy"] in MTM_PROXIES:
-            assert obj["view_proxy"] in ("IconViewProvider", "FlatPieceViewProvider"), obj["label"]
+            assert obj["view_proxy"] in ("IconViewProvider", "FlatPieceViewProvider", "LabelledPointsViewProvider"), \
+                obj["label"]
             assert obj["icon"].endswith(".svg"), obj["label"]
 
     # the results are shown, the earlier stages hidden

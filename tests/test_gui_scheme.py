@@ -16,6 +16,10 @@ def test_apply_scheme_b_in_the_gui(tmp_path):
     assert sorted(state["pieces"]) == ["back-centre", "back-side", "front-centre", "front-side"]
     assert all(area > 10000.0 for area in state["pieces"].values())
     assert len(state["colours"]) == 4  # one colour per piece
+    # each stage hides what the next one covers: the sections under the surface, the surface under the pieces
+    visible = state["visible"]
+    assert not visible["TorsoSections"] and not visible["TorsoSurface"]
+    assert all(shown for name, shown in visible.items() if name.startswith("Piece"))
     assert state["undo"][0] == "Apply cutting scheme"
     assert shot.stat().st_size > 10000
     keep_screenshots(window_shot(shot))

@@ -317,7 +317,8 @@ def make_flat_piece(doc, source, name="FlatPiece", **params):
     """
     obj = doc.addObject("Mesh::FeaturePython", name)
     FlatPiece(obj)
-    obj.Label = f"{source.Label} flat"
+    base = source.Label[:-len(" mesh")] if source.Label.endswith(" mesh") else source.Label
+    obj.Label = f"{base} flat"  # "front flat", not "front mesh flat"
     obj.Source = source
     params = dict(pattern_piece_defaults(source), **params)
     for key, value in params.items():

@@ -1,14 +1,79 @@
 """Command "Apply cutting scheme": choose a scheme, cut the torso into coloured pieces."""
 
+import os
+
 import FreeCAD
 import FreeCADGui as Gui
 
 from . import common
-from .common import Progress, run_in_transaction
-from .common import QT_TRANSLATE_NOOP
+from .common import QT_TRANSLATE_NOOP, Progress, run_in_transaction
 from MTMWorkbench.cad.view_providers import icon
 
 OTHER = "Scheme file..."
+#: The picture of every built-in scheme's pieces (docs/figures/schemes.py draws it).
+FIGURE = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "docs", "figures", "schemes.png")
+
+
+def scheme_summary(name):
+    """What the chooser says of a built-in scheme: its own description, its pieces and darts."""
+    import json
+
+    from MTMWorkbench.core.schemes import scheme_path
+
+    with open(scheme_path(name)) as handle:
+        data = json.load(handle)
+    pieces = list(data.get("pieces", {}))
+    darts = [d.get("name", "") for d in data.get("darts", [])]
+    text = f"{data.get('about', '')}\n\nPieces ({len(pieces)} on the half torso): {', '.join(pieces)}."
+    return text + (f"\nDarts: {', '.join(darts)}." if darts else "")
+
+
+class SchemeChooser:
+    """The scheme chooser: the schemes in a list, the chosen one's description beside it and
+    the picture of every scheme's pieces below; ``form`` is the QDialog."""
+
+    def __init__(self, parent=None, first=None):
+        from PySide import QtCore, QtGui
+
+        from MTMWorkbench.core.schemes import list_schemes
+
+        self.form = QtGui.QDialog(parent)
+        self.form.setWindowTitle("Apply cutting scheme")
+        layout = QtGui.QVBoxLayout(self.form)
+        row = QtGui.QHBoxLayout()
+        self.schemes = QtGui.QListWidget()
+        self.schemes.setObjectName("MTM_Schemes")
+        self.schemes.addItems(list_schemes() + [OTHER])
+        self.schemes.setMaximumWidth(140)
+        row.addWidget(self.schemes)
+        self.about = QtGui.QLabel()
+        self.about.setObjectName("MTM_SchemeAbout")
+        self.about.setWordWrap(True)
+        self.about.setAlignment(QtCore.Qt.AlignTop | QtCore.Qt.AlignLeft)
+        self.about.setMinimumWidth(420)
+        row.addWidget(self.about, 1)
+        layout.addLayout(row)
+        if os.path.isfile(FIGURE):
+            picture = QtGui.QLabel()
+            picture.setPixmap(QtGui.QPixmap(FIGURE).scaledToWidth(560, QtCore.Qt.SmoothTransformation))
+            picture.setToolTip("Every built-in scheme's pieces on the sample body, the half torso unrolled")
+            layout.addWidget(picture)
+        buttons = QtGui.QDialogButtonBox(QtGui.QDialogButtonBox.Ok | QtGui.QDialogButtonBox.Cancel)
+        buttons.accepted.connect(self.form.accept)
+        buttons.rejected.connect(self.form.reject)
+        layout.addWidget(buttons)
+        self.schemes.currentTextChanged.connect(self.describe)
+        self.schemes.itemDoubleClicked.connect(lambda _: self.form.accept())
+        names = [self.schemes.item(i).text() for i in range(self.schemes.count())]
+        self.schemes.setCurrentRow(names.index(first) if first in names else 0)
+
+    def describe(self, name):
+        self.about.setText("A scheme of your own: a JSON file as docs/schemes.md describes (pieces as cycles of "
+                           "landmarks, seams, darts)." if name == OTHER else scheme_summary(name))
+
+    def choice(self):
+        item = self.schemes.currentItem()
+        return item.text() if item is not None else None
 
 
 def choose_scheme():
@@ -16,15 +81,11 @@ def choose_scheme():
     from PySide import QtGui
 
     from MTMWorkbench.cad import preferences
-    from MTMWorkbench.core.schemes import list_schemes
 
-    items = list_schemes() + [OTHER]
-    preferred = preferences.value("Scheme")
-    first = items.index(preferred) if preferred in items else 0
-    choice, ok = QtGui.QInputDialog.getItem(Gui.getMainWindow(), "Apply cutting scheme", "Scheme:", items, first,
-                                            False)
-    if not ok:
+    chooser = SchemeChooser(Gui.getMainWindow(), first=preferences.value("Scheme"))
+    if not chooser.form.exec_():
         return None
+    choice = chooser.choice()
     if choice == OTHER:
         path, _ = QtGui.QFileDialog.getOpenFileName(Gui.getMainWindow(), "Cutting scheme", "", "Schemes (*.json)")
         return path or None
@@ -56,9 +117,8 @@ def apply_scheme_in_active_document(scheme):
 
 class ApplySchemeCommand:
     def GetResources(self):
-        return {"Pixmap": icon("ApplyScheme.svg"), "MenuText": QT_TRANSLATE_NOOP(
-                                                       "MTM_ApplyScheme",
-                                                       "Apply cutting scheme"),
+        return {"Pixmap": icon("ApplyScheme.svg"),
+                "MenuText": QT_TRANSLATE_NOOP("MTM_ApplyScheme", "Apply cutting scheme"),
                 "ToolTip": QT_TRANSLATE_NOOP(
                     "MTM_ApplyScheme",
                     "Cut the half torso into the pattern pieces of a scheme (A, B, C or a scheme file)"),

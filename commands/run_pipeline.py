@@ -264,9 +264,8 @@ def _run_accepted(dialog):
 
 class RunPipelineCommand:
     def GetResources(self):
-        return {"Pixmap": icon("RunPipeline.svg"), "MenuText": QT_TRANSLATE_NOOP(
-                                                       "MTM_RunPipeline",
-                                                       "Run the whole pipeline"),
+        return {"Pixmap": icon("RunPipeline.svg"),
+                "MenuText": QT_TRANSLATE_NOOP("MTM_RunPipeline", "Run the whole pipeline"),
                 "ToolTip": QT_TRANSLATE_NOOP(
                     "MTM_RunPipeline",
                     "From a scan file to the pattern files (DXF, SVG, PDF), STEP, report and FreeCAD model of each "

@@ -41,9 +41,8 @@ def build_torso_model_in_active_document():
 
 class TorsoModelCommand:
     def GetResources(self):
-        return {"Pixmap": icon("TorsoSurface.svg"), "MenuText": QT_TRANSLATE_NOOP(
-                                                        "MTM_TorsoModel",
-                                                        "Torso surface and landmarks"),
+        return {"Pixmap": icon("TorsoSurface.svg"),
+                "MenuText": QT_TRANSLATE_NOOP("MTM_TorsoModel", "Torso surface and landmarks"),
                 "ToolTip": QT_TRANSLATE_NOOP(
                     "MTM_TorsoModel",
                     "Skin the torso sections, find the landmarks and cut the feature lines"),

@@ -1,7 +1,7 @@
 """Macro run by tests/test_gui_scheme.py in the FreeCAD GUI under Xvfb.
 
 Imports the sample, builds the torso model, runs "Apply cutting scheme" answering its
-scheme chooser with B (as a user would), checks the coloured pieces, saves a screenshot.
+scheme chooser with B (as a user would, after reading its description), checks the coloured pieces, saves a screenshot.
 Settings come from the environment: MTM_SCAN, MTM_SHOT, MTM_RESULT.
 """
 
@@ -20,8 +20,14 @@ SCAN = os.environ["MTM_SCAN"]
 
 
 def answer_chooser(dialog):
-    state["choices"] = [dialog.comboBoxItems()[i] for i in range(len(dialog.comboBoxItems()))]
-    dialog.setTextValue("B")
+    schemes = dialog.findChild(QtGui.QListWidget, "MTM_Schemes")
+    about = dialog.findChild(QtGui.QLabel, "MTM_SchemeAbout")
+    state["choices"] = [schemes.item(i).text() for i in range(schemes.count())]
+    state["first"] = schemes.currentItem().text()
+    schemes.setCurrentRow(state["choices"].index("B"))
+    state["about_b"] = about.text()
+    state["picture"] = any(label.pixmap() is not None and not label.pixmap().isNull()
+                           for label in dialog.findChildren(QtGui.QLabel))
     dialog.accept()
 
 
@@ -32,7 +38,7 @@ def run():
     FreeCAD.newDocument("Scheme")
     import_scan_into_active_document(SCAN)
     Gui.runCommand("MTM_TorsoModel")
-    answer_modal(QtGui.QInputDialog, answer_chooser)
+    answer_modal(QtGui.QDialog, answer_chooser)
     Gui.runCommand("MTM_ApplyScheme")
     doc = FreeCAD.ActiveDocument
     pieces = [o for o in doc.Objects if hasattr(o, "PieceName")]

@@ -12,7 +12,10 @@ def test_apply_scheme_b_in_the_gui(tmp_path):
     shot = tmp_path / "scheme.png"
     state = run_gui_macro("gui_scheme_macro.py", tmp_path, scan=SAMPLE, shot=shot)
     assert state["command_error"] is None
-    assert {"A", "B"} <= set(state["choices"])
+    assert {"A", "B"} <= set(state["choices"]) and state["choices"][-1] == "Scheme file..."
+    assert state["first"] == "A"  # the preferences' "all" is no single scheme: the first
+    assert "princess lines" in state["about_b"] and "front-centre" in state["about_b"]  # what B is, and its pieces
+    assert state["picture"]
     assert sorted(state["pieces"]) == ["back-centre", "back-side", "front-centre", "front-side"]
     assert all(area > 10000.0 for area in state["pieces"].values())
     assert len(state["colours"]) == 4  # one colour per piece

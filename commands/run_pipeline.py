@@ -1,15 +1,17 @@
 """Command "Run the whole pipeline": scan -> pattern files, report and model of each scheme.
 
 The command asks for four things in one small dialog (the scan, the schemes, the output
-folder, the seam allowance), then calls :func:`run_pipeline_command`, which calls the
-same function a script calls, :func:`MTMWorkbench.cad.pipeline.run_pipeline`. That works
-in its own document and writes ``out/<scheme>/``; the active document is not modified
+folder, the seam allowance; the rest come from Edit > Preferences > MTM), then runs the
+command line's ``run`` in a process of its own (:class:`BackgroundRun`): FreeCAD's window
+stays live, a progress dialog follows the stages and its Cancel stops the run, leaving no
+half-written folder. The run writes ``out/<scheme>/``; the active document is not modified
 (so there is no transaction to open or undo). When it is done, the first scheme's
 ``model.FCStd`` is opened.
 
-Scripts and tests call :func:`run_pipeline_command` directly; the dialog is opened with
-``QDialog.open()`` (modal, but without a nested event loop), so a macro can also fill in
-:data:`active_dialog` and accept it.
+Scripts call :func:`run_pipeline_command`, the same run in this process (it waits for the
+run); the dialog is opened with ``QDialog.open()`` (modal, but without a nested event
+loop), so a macro can also fill in :data:`active_dialog` and accept it, then follow
+:data:`active_run`.
 """
 
 import os
@@ -162,6 +164,142 @@ def run_pipeline_command(scan, out, schemes=None, seam_allowance=FROM_PREFERENCE
     return result
 
 
+#: The run going on in the background (:class:`BackgroundRun`), for macros and tests.
+active_run = None
+
+
+def python_executable():
+    """Debian's /usr/bin/python3 that FreeCAD itself runs on (``sys.executable`` is FreeCAD)."""
+    import sys
+
+    return os.path.join(sys.base_exec_prefix, "bin", "python3")
+
+
+def cli_arguments(scan, out, schemes, seam_allowance, ease, dxf_version):
+    """``python3 -m MTMWorkbench run ...`` arguments for these values (``ease`` None: the
+    default table; {}: none)."""
+    arguments = ["-m", "MTMWorkbench", "run", scan, "--scheme", schemes, "--out", out, "--json",
+                 "--dxf-version", dxf_version]
+    if seam_allowance is not None:
+        arguments += ["--seam-allowance", repr(float(seam_allowance))]
+    if ease is not None:
+        arguments += ["--ease", "none"] if not ease else [a for k, v in ease.items() for a in ("--ease", f"{k}={v}")]
+    return arguments
+
+
+class BackgroundRun:
+    """A run in a process of its own (the command line's run, ``--json``): FreeCAD's window
+    stays live, a progress dialog shows each stage as the run reports it, and Cancel stops
+    the run (and the scheme processes it forked) and removes its unfinished folders: the
+    run writes each scheme's folder whole or not at all. When it ends the first scheme's
+    model opens; a failure is one line in the report view and a message box."""
+
+    def __init__(self, scan, out, schemes, seam_allowance, ease, dxf_version):
+        from PySide import QtCore, QtGui
+
+        from MTMWorkbench.cad.pipeline import scheme_names
+
+        self.scan, self.out = scan, out
+        self.summary, self.error, self.cancelled, self.finished = None, None, False, False
+        self.lines, self.stdout, self.started = [], b"", time.perf_counter()
+        self.total = 2 + STAGES_PER_SCHEME * len(scheme_names(schemes)) + 1
+        self.before = set(os.listdir(out)) if os.path.isdir(out) else set()
+        self.dialog = QtGui.QProgressDialog(f"{TITLE}: {os.path.basename(scan)}", "Cancel", 0, self.total,
+                                            Gui.getMainWindow())
+        self.dialog.setWindowTitle(TITLE)
+        self.dialog.setWindowModality(QtCore.Qt.NonModal)  # FreeCAD stays usable while it runs
+        self.dialog.setMinimumDuration(0)
+        self.dialog.setMinimumWidth(480)
+        self.dialog.canceled.connect(self.cancel)
+        self.process = QtCore.QProcess()
+        root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+        environment = QtCore.QProcessEnvironment.systemEnvironment()
+        environment.insert("PYTHONPATH", root)
+        self.process.setProcessEnvironment(environment)
+        self.process.setWorkingDirectory(root)
+        self.process.readyReadStandardError.connect(self.read_progress)
+        self.process.readyReadStandardOutput.connect(self.read_summary)
+        self.process.finished.connect(self.done)
+        # setsid: the run leads a process group of its own, so Cancel stops its forked scheme runs too
+        self.process.start("setsid", [python_executable()] + cli_arguments(scan, out, schemes, seam_allowance,
+                                                                           ease, dxf_version))
+        self.dialog.show()
+
+    def read_progress(self):
+        text = bytes(self.process.readAllStandardError()).decode("utf-8", errors="replace")
+        for line in (line.strip() for line in text.splitlines()):
+            if not line:
+                continue
+            self.lines.append(line)
+            if line.startswith("["):  # "[ 12.3 s] scheme A: ..." a stage begins
+                self.dialog.setValue(min(self.dialog.value() + 1, self.total - 1))
+                self.dialog.setLabelText(f"{os.path.basename(self.scan)}\n{line}")
+                FreeCAD.Console.PrintMessage(line + "\n")
+
+    def read_summary(self):
+        self.stdout += bytes(self.process.readAllStandardOutput())
+
+    def cancel(self):
+        import signal
+
+        if self.finished or self.cancelled:
+            return
+        self.cancelled = True
+        pid = int(self.process.processId())
+        if pid > 0:
+            try:
+                os.killpg(pid, signal.SIGKILL)
+            except ProcessLookupError:
+                pass
+
+    def done(self, exit_code=0, exit_status=None):
+        import json
+        import shutil
+
+        global active_run
+        self.read_progress()
+        self.read_summary()
+        self.finished = True
+        active_run = None
+        self.dialog.reset()
+        self.dialog.hide()
+        if self.cancelled:
+            # the unfinished scheme folders the run was writing (".A-..."): never a partial result
+            for name in set(os.listdir(self.out) if os.path.isdir(self.out) else ()) - self.before:
+                if name.startswith("."):
+                    shutil.rmtree(os.path.join(self.out, name), ignore_errors=True)
+            if os.path.isdir(self.out) and not self.before and not os.listdir(self.out):
+                os.rmdir(self.out)
+            common.last_error = f"{TITLE}: cancelled; nothing written"
+            FreeCAD.Console.PrintWarning(common.last_error + "\n")
+            return
+        if exit_code != 0:
+            last = next((line for line in reversed(self.lines) if not line.startswith("[")), f"exit code {exit_code}")
+            self.error = last[len("error: "):] if last.startswith("error: ") else last
+            common.report_problem(TITLE, self.error)
+            return
+        self.summary = json.loads(self.stdout.decode("utf-8"))
+        common.last_error = None
+        first = next(iter(self.summary["schemes"].values()))
+        open_model(os.path.join(first["folder"], "model.FCStd"))
+        for name, scheme in self.summary["schemes"].items():
+            FreeCAD.Console.PrintMessage(f"Scheme {name}: {len(scheme['files'])} files in {scheme['folder']}\n")
+        _say(f"{TITLE}: done in {time.perf_counter() - self.started:.0f} s; schemes compared in "
+             f"{os.path.join(self.out, 'report.md')}")
+
+
+def start_background_run(scan, out, schemes=None, seam_allowance=FROM_PREFERENCES, ease=FROM_PREFERENCES,
+                         dxf_version=None):
+    """What the dialog's OK does: :class:`BackgroundRun` with these values (the rest from the
+    preferences, as :func:`run_pipeline_command` takes them); returns it."""
+    global active_run
+    schemes = schemes or preferences.value("Scheme")
+    seam_allowance = preferences.seam_allowance() if seam_allowance == FROM_PREFERENCES else seam_allowance
+    ease = preferences.ease() if ease == FROM_PREFERENCES else ease
+    active_run = BackgroundRun(scan, out, schemes, seam_allowance, ease, dxf_version or preferences.value("DxfVersion"))
+    return active_run
+
+
 class RunPipelineDialog:
     """The four fields of a run; ``form`` is the QDialog, ``values()`` what it holds."""
 
@@ -257,7 +395,7 @@ def _run_accepted(dialog):
     values = dialog.values()
     defaults.update(values)
     # the preferences' values written out, so that the recorded line repeats this run
-    common.run_recorded(__name__, f"run_pipeline_command({values['scan']!r}, {values['out']!r}, "
+    common.run_recorded(__name__, f"start_background_run({values['scan']!r}, {values['out']!r}, "
                                   f"schemes={values['schemes']!r}, seam_allowance={values['seam_allowance']!r}, "
                                   f"ease={preferences.ease()!r}, dxf_version={preferences.value('DxfVersion')!r})")
 
@@ -277,7 +415,7 @@ class RunPipelineCommand:
                     "values come from Edit > Preferences > MTM")}
 
     def IsActive(self):
-        return active_dialog is None
+        return active_dialog is None and active_run is None  # one run at a time
 
     def Activated(self):
         global active_dialog

@@ -20,6 +20,7 @@ from gui_support import (activate_workbench, finish, last_command_error, later, 
                          start, state)
 
 SCAN = os.environ["MTM_SCAN"]
+run_pipeline = None  # MTMWorkbench.commands.run_pipeline, once the workbench is active
 OUT = os.environ["MTM_OUT"]
 
 
@@ -40,6 +41,7 @@ def run():
     activate_workbench()
     toolbar = Gui.getMainWindow().findChild(QtGui.QToolBar, "MTM")
     state["toolbar"] = [a.text() for a in toolbar.actions()] if toolbar else []
+    global run_pipeline
     import MTMWorkbench.commands.run_pipeline as run_pipeline
 
     scan_doc = FreeCAD.newDocument("ScanDoc")
@@ -56,6 +58,42 @@ def run():
     state["bad_out"] = sorted(os.listdir(bad_out)) if os.path.isdir(bad_out) else None
     state["active_after_failure"] = [FreeCAD.ActiveDocument.Name, Gui.ActiveDocument.Document.Name]
     note("failing run done")
+    cancelled_out = os.path.join(OUT, "cancelled")
+    doomed = run_pipeline.start_background_run(SCAN, cancelled_out, schemes="A")
+    cancel_when_writing(doomed, lambda: wait_for(doomed, lambda: after_the_cancel(doomed, cancelled_out)))
+
+
+def cancel_when_writing(background, then, limit_s=200.0):
+    """Press Cancel once the run is writing its files (its half-written folder exists), as a
+    user changing their mind late; then ``then()``."""
+    deadline = time.perf_counter() + limit_s
+
+    def poll():
+        writing = any("DXF, SVG" in line for line in background.lines)
+        if writing or background.finished or time.perf_counter() > deadline:
+            state["cancel_while_writing"] = writing
+            state["partial_before_cancel"] = sorted(n for n in os.listdir(background.out) if n.startswith(".")) \
+                if os.path.isdir(background.out) else []
+            background.dialog.findChild(QtGui.QPushButton).click()  # the progress dialog's Cancel button
+            then()
+        else:
+            later(200, poll)
+
+    later(200, poll)
+
+
+def after_the_cancel(doomed, cancelled_out):
+    state["cancelled"] = {"finished": doomed.finished, "error": last_command_error(),
+                          "left": sorted(os.listdir(cancelled_out)) if os.path.isdir(cancelled_out) else None,
+                          "process_running": int(doomed.process.state()) != 0,
+                          "was_cancelled": doomed.cancelled, "last_lines": doomed.lines[-3:]}
+    note("cancelled run done")
+    scan_doc = FreeCAD.getDocument("ScanDoc")
+    FreeCAD.setActiveDocument(scan_doc.Name)
+    the_dialog(scan_doc)
+
+
+def the_dialog(scan_doc):
 
     Gui.runCommand("MTM_RunPipeline")
     dialog = run_pipeline.active_dialog
@@ -70,15 +108,39 @@ def run():
     dialog.seam_allowance.setValue(12.5)
     note("dialog filled")
     started = time.perf_counter()
-    ok_button(dialog).click()  # runs the pipeline, then opens the model
+    ok_button(dialog).click()  # starts the run in a process of its own; the window stays live
+    background = run_pipeline.active_run
+    state["dialog_gone"] = run_pipeline.active_dialog is None and not dialog.form.isVisible()
+    state["while_running"] = {"command_active": Gui.isCommandActive("MTM_RunPipeline"),
+                              "progress_visible": background is not None and background.dialog.isVisible(),
+                              "progress_modal": background is not None and background.dialog.isModal()}
+    note("run started")
+    wait_for(background, lambda: after_the_run(background, started, scan_doc))
+
+
+def wait_for(background, then, limit_s=240.0):
+    """Poll until the background run has finished (the event loop runs meanwhile), then ``then()``."""
+    deadline = time.perf_counter() + limit_s
+
+    def poll():
+        if background.finished or time.perf_counter() > deadline:
+            then()
+        else:
+            later(250, poll)
+
+    later(250, poll)
+
+
+def after_the_run(background, started, scan_doc):
     state["seconds"] = time.perf_counter() - started
     note("run done")
     state["command_error"] = last_command_error()
-    state["dialog_gone"] = run_pipeline.active_dialog is None and not dialog.form.isVisible()
-    result = run_pipeline.last_run
-    state["stages"] = list(result.seconds) if result else []
-    state["folders"] = {name: r.folder for name, r in result.schemes.items()} if result else {}
-    state["seam_allowances"] = [p.seam_allowance for p in result.schemes["A"].pattern.pieces] if result else []
+    state["progress_lines"] = len([line for line in background.lines if line.startswith("[")])
+    summary = background.summary or {}
+    state["stages"] = list(summary.get("seconds", {}))
+    state["folders"] = {name: r["folder"] for name, r in summary.get("schemes", {}).items()}
+    allowances = summary.get("schemes", {}).get("A", {}).get("seam_allowances", {})
+    state["seam_allowances"] = list(allowances.values())
     state["defaults"] = dict(run_pipeline.defaults)
     state["documents"] = sorted(FreeCAD.listDocuments())
     state["scan_doc_after"] = document_state(scan_doc)

@@ -19,7 +19,7 @@ def test_run_pipeline_command_writes_scheme_a_and_opens_its_model(tmp_path):
     from MTMWorkbench.cad.pipeline import FILES
 
     out, shot = tmp_path / "out", tmp_path / "run-model.png"
-    state = run_gui_macro("gui_run_macro.py", tmp_path, scan=SAMPLE, out=out, shot=shot)
+    state = run_gui_macro("gui_run_macro.py", tmp_path, timeout=900, scan=SAMPLE, out=out, shot=shot)
     assert state["workbench"] == "MTMWorkbenchGui"
     assert "Run the whole pipeline" in state["toolbar"]
 
@@ -30,6 +30,13 @@ def test_run_pipeline_command_writes_scheme_a_and_opens_its_model(tmp_path):
     assert state["bad_out"] is None
     assert state["active_after_failure"] == ["ScanDoc", "ScanDoc"]
 
+    # Cancelled while writing its files: the process (and its scheme processes) stopped, no folder left.
+    cancelled = state["cancelled"]
+    assert state["cancel_while_writing"] and state["partial_before_cancel"]  # it was half-way through writing
+    assert cancelled["finished"] and not cancelled["process_running"] and cancelled["was_cancelled"], cancelled
+    assert cancelled["error"] == "Run the whole pipeline: cancelled; nothing written"
+    assert cancelled["left"] is None  # the output folder it made is gone again
+
     # The dialog: open, modal, and its scan is the active document's Scan points file.
     dialog = state["dialog"]
     assert dialog["visible"] and dialog["modal"] and not dialog["command_active"]
@@ -38,8 +45,10 @@ def test_run_pipeline_command_writes_scheme_a_and_opens_its_model(tmp_path):
     assert dialog["values"]["schemes"] == "all" and dialog["values"]["seam_allowance"] is None  # by class
     assert state["empty_scan"]["visible"] and "scan file" in state["empty_scan"]["problem"]
 
-    # The run with the dialog's values.
+    # The run with the dialog's values, in a process of its own: the window stays live, one run at a time.
     assert state["command_error"] is None and state["dialog_gone"]
+    assert state["while_running"] == {"command_active": False, "progress_visible": True, "progress_modal": False}
+    assert state["progress_lines"] == len(state["stages"])  # a step of the bar per stage
     assert state["defaults"]["schemes"] == "A" and state["defaults"]["seam_allowance"] == 12.5
     folder = out / "run" / "A"
     assert state["folders"] == {"A": str(folder)}

@@ -90,7 +90,8 @@ def run(args):
                           **scan_overrides(args))
     summary = {"out": args.out, "seconds": {k: round(v, 2) for k, v in result.seconds.items()},
                "schemes": {name: {"folder": r.folder, "files": r.files,
-                                  "pieces": [p["name"] for p in r.report["pieces"]]}
+                                  "pieces": [p["name"] for p in r.report["pieces"]],
+                                  "seam_allowances": {p.name: p.seam_allowance for p in r.pattern.pieces}}
                            for name, r in result.schemes.items()}}
     if args.json:
         print(json.dumps(summary, indent=1))

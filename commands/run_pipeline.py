@@ -253,16 +253,22 @@ class BackgroundRun:
                 pass
 
     def done(self, exit_code=0, exit_status=None):
+        self.read_progress()
+        self.read_summary()
+        self.dialog.reset()
+        self.dialog.hide()
+        try:
+            self._conclude(exit_code)
+        finally:
+            # last: opening the model runs the event loop, and whoever waits must find it open
+            global active_run
+            active_run = None
+            self.finished = True
+
+    def _conclude(self, exit_code):
         import json
         import shutil
 
-        global active_run
-        self.read_progress()
-        self.read_summary()
-        self.finished = True
-        active_run = None
-        self.dialog.reset()
-        self.dialog.hide()
         if self.cancelled:
             # the unfinished scheme folders the run was writing (".A-..."): never a partial result
             for name in set(os.listdir(self.out) if os.path.isdir(self.out) else ()) - self.before:

@@ -145,6 +145,7 @@ def after_the_run(background, started, scan_doc):
     state["documents"] = sorted(FreeCAD.listDocuments())
     state["scan_doc_after"] = document_state(scan_doc)
     model_file = state["model_file"] = FreeCAD.ActiveDocument.FileName
+    state["model_modified"] = Gui.ActiveDocument.Modified
     # Opening it again (as a second run into the same folder does) reopens the clean copy...
     run_pipeline.open_model(model_file)
     model = FreeCAD.ActiveDocument

@@ -57,9 +57,7 @@ def test_the_model_opens_finished_to_read(opened, which):
     for obj in objects:
         by_proxy.setdefault(obj["proxy"], []).append(obj)
 
-    # its tab says whose pattern and which scheme (not "model"); the pieces read as pieces
-    if which == "run_model":  # (Save As names the copy after its file)
-        assert model["label"] == "f01_avg_young_female_scan_points scheme A"
+    # the pieces read as pieces
     assert sorted(o["label"] for o in by_proxy["FlatPiece"]) == ["back flat", "front flat"]
 
     # nothing added, nothing broken, and opening is no change

@@ -65,6 +65,7 @@ def test_run_pipeline_command_writes_scheme_a_and_opens_its_model(tmp_path):
 
     # The model is open; the run's own document is gone and the scan document is untouched.
     assert state["model_file"] == str(folder / "model.FCStd")
+    assert not state["model_modified"]  # opening it is no change
     assert "MTMRun" not in state["documents"]
     assert len(state["open_copies"]) == 1 and state["kept_modified"]
     assert state["scan_doc_after"] == state["scan_doc_before"]

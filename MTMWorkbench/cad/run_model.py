@@ -73,7 +73,6 @@ def save_run_model(doc, folder, landmarks_obj, scheme, pieces, results, pattern,
 
     before = {o.Name for o in doc.Objects}
     visible = {o.Name: o.Visibility for o in doc.Objects}
-    label = doc.Label
     try:
         areas = [results[name].mesh.stats["face_area"] for name in pieces]
         parent, children = make_pattern_pieces(doc, landmarks_obj, scheme.source, pieces=pieces, areas=areas)
@@ -107,7 +106,6 @@ def save_run_model(doc, folder, landmarks_obj, scheme, pieces, results, pattern,
         show_results_only(doc)
         doc.recompute()
         path = os.path.join(folder, "model.FCStd")
-        doc.Label = f"{pattern.body or 'body'} scheme {scheme.name}"  # the tab's name when it is opened
         doc.saveCopy(path)
         write_view_visibility(path, doc)
         return path
@@ -117,7 +115,6 @@ def save_run_model(doc, folder, landmarks_obj, scheme, pieces, results, pattern,
                 doc.removeObject(obj.Name)
         for obj in doc.Objects:  # the run's document goes on to the next scheme as it was
             obj.Visibility = visible[obj.Name]
-        doc.Label = label
 
 
 def write_view_visibility(path, doc):

@@ -267,12 +267,39 @@ def _sagittal_edge(geometry, a, b, side):
     return iso.toShape()
 
 
+#: Feature lines a surface remembers (the Landmarks' constructions, the Feature line objects
+#: and the Pattern pieces all cut the same lines; a landmark move changes a few).
+LINES_KEPT = 256
+
+
+def _strings_in(value):
+    if isinstance(value, str):
+        return {value}
+    if isinstance(value, dict):
+        return set().union(set(), *map(_strings_in, value.values()))
+    if isinstance(value, (list, tuple)):
+        return set().union(set(), *map(_strings_in, value))
+    return set()
+
+
 def feature_line(geometry, rule, points):
-    """The edge (or wire) of one feature line, shape in the body frame.
+    """The edge (or wire) of one feature line, shape in the body frame; remembered on
+    ``geometry`` by the rule and the landmarks it names (a copy each time).
 
     A rule with ``segments`` is a chain of sub-lines (each with its own plane) joined at
     their shared landmarks, e.g. a princess line P1-BP-P2.
     """
+    inputs = sorted(_strings_in(rule) & set(points))
+    key = json.dumps([rule, {n: [float(c) for c in points[n]] for n in inputs}], sort_keys=True)
+    memo = geometry.__dict__.setdefault("_lines", {})
+    if key not in memo:
+        if len(memo) >= LINES_KEPT:
+            memo.clear()
+        memo[key] = _cut_feature_line(geometry, rule, points)
+    return memo[key].copy()
+
+
+def _cut_feature_line(geometry, rule, points):
     if "segments" in rule:
         import Part
 

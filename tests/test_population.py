@@ -34,7 +34,7 @@ def population_test(test):
 #: Seconds from the first case on after which no further case starts: the ones left are
 #: skipped, named (keeps CI's 90 minutes whole on a slow machine, or if something makes every
 #: body hang until its own time limit; how fast a case runs is bench/'s business, not a test's).
-BUDGET_S = float(os.environ.get("MTM_POPULATION_BUDGET_S", 40 * 60))
+BUDGET_S = float(os.environ.get("MTM_POPULATION_BUDGET_S", 35 * 60))
 #: Cases run side by side (each in its own process): the stages before the schemes run on
 #: one core, so two cases keep two cores busy.
 JOBS = max(1, int(os.environ.get("MTM_POPULATION_JOBS", min(2, os.cpu_count() or 1))))

@@ -41,3 +41,15 @@ def test_a_back_pieces_notches_are_double():
     for notch in (first, second):
         np.testing.assert_allclose(notch.direction, one.direction, atol=1e-12)
     assert np.linalg.norm(second.point - first.point) == pytest.approx(DOUBLE_NOTCH_GAP)
+
+
+def test_a_seam_ends_double_notch_stays_on_its_seams_line():
+    # at corner B the net line turns: the pair straddles the seam end along the seam A-B,
+    # both square to it, and neither bends round the corner onto B-C
+    piece = rectangle_piece(notch_points=["B"], seams={"A-B"}, seam_allowance=10.0, double_notches=True)
+    first, second = piece.notches
+    np.testing.assert_allclose(sorted(n.point[0] for n in piece.notches),
+                               [100.0 - DOUBLE_NOTCH_GAP / 2, 100.0 + DOUBLE_NOTCH_GAP / 2], atol=1e-9)
+    segments = sorted(np.round(notch_segment(piece, n), 9).tolist() for n in piece.notches)
+    assert segments == [[[100.0 - DOUBLE_NOTCH_GAP / 2, -10.0], [100.0 - DOUBLE_NOTCH_GAP / 2, -10.0 + NOTCH_DEPTH]],
+                        [[100.0 + DOUBLE_NOTCH_GAP / 2, -10.0], [100.0 + DOUBLE_NOTCH_GAP / 2, -10.0 + NOTCH_DEPTH]]]

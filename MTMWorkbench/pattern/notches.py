@@ -7,8 +7,6 @@ seam it marks (:func:`notch_segment`); by convention a back piece's notches are 
 """
 
 import numpy as np
-from shapely.geometry import LinearRing, Point
-
 from MTMWorkbench.pattern.types import Notch
 
 #: How far a notch cuts into the piece from the cut line, mm (AAMA draws a notch as a line
@@ -60,14 +58,15 @@ def notch_segment(piece, notch, depth=NOTCH_DEPTH):
     return np.array([start, start - depth * direction])
 
 
-def doubled(notches, net, gap=DOUBLE_NOTCH_GAP):
-    """Each notch as two, ``gap`` apart along the net line (closed, (n, 2)), same name and
-    direction: the double notch of a back piece."""
-    ring = LinearRing(np.asarray(net, dtype=float))
+def doubled(notches, gap=DOUBLE_NOTCH_GAP):
+    """Each notch as two parallel lines ``gap`` apart, one either side of it across its
+    direction (along the seam it is square to), same name and direction: the double notch
+    of a back piece. Stepping across the direction, not along the net line, keeps a
+    seam end's pair on its own seam's line instead of bending one round the corner."""
     result = []
     for notch in notches:
-        at = ring.project(Point(notch.point))
+        direction = np.asarray(notch.direction, dtype=float)
+        across = np.array([-direction[1], direction[0]]) / np.linalg.norm(direction)
         for offset in (-0.5 * gap, 0.5 * gap):
-            point = np.array(ring.interpolate((at + offset) % ring.length).coords[0])
-            result.append(Notch(point, np.asarray(notch.direction, dtype=float), notch.name))
+            result.append(Notch(np.asarray(notch.point, dtype=float) + offset * across, direction, notch.name))
     return result

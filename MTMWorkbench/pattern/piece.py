@@ -532,7 +532,7 @@ def pattern_piece(name, uv, triangles, boundary_paths, corners, vertices_3d=None
         notches.append(Notch(point.copy(), outward_normal(net, point, 1e-9 * scale), mark))
 
     if double_notches:
-        notches = doubled(notches, net)
+        notches = doubled(notches)
     fold = _fold_name(fold)
     if fold is not None and fold not in stretches:
         raise GeometryError(where, f"the fold {fold} is not a stretch of the piece "

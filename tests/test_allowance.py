@@ -107,6 +107,8 @@ def test_the_command_lines_seam_allowance():
     assert parse_seam_allowance(["0"]) == 0.0  # the net prototype
     assert parse_seam_allowance(["neck=5", "side=18"]) == {"neck": 5.0, "side": 18.0}
     assert parse_seam_allowance(["8", "hem=30"]) == {**{c: 8.0 for c in SEAM_CLASSES}, "hem": 30.0}
+    # a pattern maker's names for two classes: a princess line is a panel seam, a waist seam the hem
+    assert parse_seam_allowance(["princess=10", "Waist=25"]) == {"panel": 10.0, "hem": 25.0}
     for bad, message in ((["nek=6"], "unknown seam class 'nek'"), (["-5"], "0 or more"), (["neck=x"], "CLASS=MM")):
         with pytest.raises(MTMError, match=message):
             parse_seam_allowance(bad)

@@ -286,3 +286,6 @@ def test_allowances_by_class_from_the_defaults_the_file_and_the_run():
     assert own["bust.m2-SWP"] == 18.0  # a stretch the side dart splits off keeps the side's class
     assert own["SXP-X"] == SEAM_ALLOWANCE_MM  # no class
     assert scheme.stretch_allowances("front", ["SXP-X", "SWP-SXP"], given=8.0) == {"SXP-X": 8.0, "SWP-SXP": 8.0}
+    # a princess line is a panel seam and a waist seam the hem, by either name
+    assert dict(as_scheme(_break(_set(["seam_allowance"], {"princess": 10, "waist": 25}))).seam_allowance) == {
+        "panel": 10.0, "hem": 25.0}

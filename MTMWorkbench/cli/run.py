@@ -6,7 +6,7 @@ import time
 
 from MTMWorkbench.cli._options import add_scan_arguments, scan_overrides
 from MTMWorkbench.core.ease import EASE_NAMES, parse_ease
-from MTMWorkbench.core.schemes import SEAM_CLASSES
+from MTMWorkbench.core.schemes import SEAM_CLASS_ALIASES, SEAM_CLASSES, canonical_seam_class
 from MTMWorkbench.defaults import DXF_VERSION, EASE_MM, MESH_SIZE_MM, SCHEMES, SEAM_ALLOWANCE_BY_CLASS_MM
 from MTMWorkbench.errors import MTMError
 
@@ -22,7 +22,8 @@ def add_arguments(parser):
                         help="JSON landmarks (mm, scan axes) overriding the detected ones")
     parser.add_argument("--seam-allowance", action="append", metavar="MM|CLASS=MM",
                         help="seam allowance, mm: one number for every seam (0: the net prototype), or per seam "
-                             f"class, repeatable ({', '.join(SEAM_CLASSES)}); default by class: "
+                             f"class, repeatable ({', '.join(SEAM_CLASSES)}; "
+                             f"{', '.join(f'{a} = {c}' for a, c in SEAM_CLASS_ALIASES.items())}); default by class: "
                              f"{', '.join(f'{k} {v:g}' for k, v in SEAM_ALLOWANCE_BY_CLASS_MM.items())}")
     parser.add_argument("--ease", action="append", metavar="NAME=MM",
                         help=f"wearing ease on the whole body's measure, repeatable: {', '.join(EASE_NAMES)} "
@@ -56,8 +57,8 @@ def parse_seam_allowance(values):
             raise MTMError("--seam-allowance", f"must be 0 or more mm, got {value!r}")
         if not name:
             everywhere = number
-        elif name.strip() in SEAM_CLASSES:
-            by_class[name.strip()] = number
+        elif canonical_seam_class(name) is not None:
+            by_class[canonical_seam_class(name)] = number
         else:
             raise MTMError("--seam-allowance", f"unknown seam class {name!r} (known: {', '.join(SEAM_CLASSES)})")
     if not by_class:

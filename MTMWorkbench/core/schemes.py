@@ -38,6 +38,18 @@ VERSION = 1
 #: side panels).
 SEAM_CLASSES = ("centre", "neck", "shoulder", "armhole", "side", "hem", "panel")
 
+#: Other names pattern makers give seam classes: a princess line is a panel seam, and
+#: a bodice's waist seam its hem.
+SEAM_CLASS_ALIASES = {"princess": "panel", "waist": "hem"}
+
+
+def canonical_seam_class(name):
+    """The :data:`SEAM_CLASSES` name of a class or of an alias of one, None if neither."""
+    name = str(name).strip().lower()
+    name = SEAM_CLASS_ALIASES.get(name, name)
+    return name if name in SEAM_CLASSES else None
+
+
 _TOP_KEYS = ("version", "name", "about", "pieces", "seams", "classes", "darts", "seam_allowance")
 _PIECE_KEYS = ("boundary", "lines", "grain", "fold", "cut")
 _SEAM_KEYS = ("name", "a", "b", "from", "to")
@@ -520,11 +532,11 @@ class _Checker:
         if not isinstance(table, dict):
             self.fail(None, "'seam_allowance' must map seam classes to millimetres ({\"neck\": 6})")
         for seam_class, mm in table.items():
-            if seam_class not in SEAM_CLASSES:
+            if canonical_seam_class(seam_class) is None:
                 self.fail("seam_allowance", f"unknown seam class {seam_class!r} (known: {_listed(SEAM_CLASSES)})")
             if isinstance(mm, bool) or not isinstance(mm, (int, float)) or not (mm >= 0 and mm < 1e3):
                 self.fail("seam_allowance", f"{seam_class}: {json.dumps(mm)} is not a length in mm (0 or more)")
-        return tuple((c, float(mm)) for c, mm in table.items())
+        return tuple((canonical_seam_class(c), float(mm)) for c, mm in table.items())
 
     def darts(self, darts, pieces):
         if not isinstance(darts, list):

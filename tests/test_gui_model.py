@@ -99,3 +99,22 @@ def test_the_model_opens_finished_to_read(opened, which):
     red, blue = coloured_pixels(picture)
     assert red > 300 and blue > 100, (red, blue)
     keep_screenshots(picture)
+
+
+def test_freecads_step_importer_shows_each_piece_by_name(opened, tmp_path):
+    """FreeCAD's own STEP import (ImportGui, the File > Import path) of a run's pieces.step:
+    one Part feature per piece, labelled with the piece's name and holding its area, inside
+    an App::Part named after the scan and scheme (headless, Import.insert of such a file
+    crashes FreeCAD 0.20, see the FreeCAD notes)."""
+    import json
+
+    _, _, shot = opened
+    out = shot.parent / "out" / "A"
+    report = json.loads((out / "report.json").read_text())
+    state = run_gui_macro("gui_step_macro.py", tmp_path, timeout=200, step=out / "pieces.step")
+    features = {label: area for kind, label, area in state["objects"] if kind == "Part::Feature"}
+    assert set(features) == {p["name"] for p in report["pieces"]}
+    for piece in report["pieces"]:
+        assert features[piece["name"]] == pytest.approx(piece["area_body_mm2"], rel=1e-3), piece["name"]
+    assert [label for kind, label, _ in state["objects"] if kind == "App::Part"] == [
+        f"{SAMPLE.name.split('.')[0]} scheme A"]

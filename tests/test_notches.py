@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from MTMWorkbench.pattern.notches import DOUBLE_NOTCH_GAP, NOTCH_DEPTH, notch_segment
+from MTMWorkbench.pattern.notches import DOUBLE_NOTCH_GAP, NOTCH_DEPTH, drawn_notches, notch_segment
 from tests.test_pattern_piece import rectangle_piece
 
 # The 100 x 50 rectangle of test_pattern_piece: A (0, 0), B (100, 0), C (100, 50), D (0, 50).
@@ -34,7 +34,8 @@ def test_a_back_pieces_notches_are_double():
     single = rectangle_piece(notch_points=[("mid", np.array([50.0, 0.0, 0.0]))])
     double = rectangle_piece(notch_points=[("mid", np.array([50.0, 0.0, 0.0]))], double_notches=True)
     (one,) = single.notches
-    first, second = double.notches
+    assert len(double.notches) == 1 and double.double_notches  # one mark, drawn as two
+    first, second = drawn_notches(double)
     assert first.name == second.name == "mid"
     np.testing.assert_allclose([first.point, second.point], [(50.0 - DOUBLE_NOTCH_GAP / 2, 0.0),
                                                              (50.0 + DOUBLE_NOTCH_GAP / 2, 0.0)], atol=1e-9)
@@ -47,9 +48,17 @@ def test_a_seam_ends_double_notch_stays_on_its_seams_line():
     # at corner B the net line turns: the pair straddles the seam end along the seam A-B,
     # both square to it, and neither bends round the corner onto B-C
     piece = rectangle_piece(notch_points=["B"], seams={"A-B"}, seam_allowance=10.0, double_notches=True)
-    first, second = piece.notches
-    np.testing.assert_allclose(sorted(n.point[0] for n in piece.notches),
+    first, second = drawn_notches(piece)
+    np.testing.assert_allclose(sorted(n.point[0] for n in (first, second)),
                                [100.0 - DOUBLE_NOTCH_GAP / 2, 100.0 + DOUBLE_NOTCH_GAP / 2], atol=1e-9)
-    segments = sorted(np.round(notch_segment(piece, n), 9).tolist() for n in piece.notches)
+    segments = sorted(np.round(notch_segment(piece, n), 9).tolist() for n in (first, second))
     assert segments == [[[100.0 - DOUBLE_NOTCH_GAP / 2, -10.0], [100.0 - DOUBLE_NOTCH_GAP / 2, -10.0 + NOTCH_DEPTH]],
                         [[100.0 + DOUBLE_NOTCH_GAP / 2, -10.0], [100.0 + DOUBLE_NOTCH_GAP / 2, -10.0 + NOTCH_DEPTH]]]
+
+
+def test_the_bust_point_inside_a_piece_is_drilled_and_on_its_seam_notched():
+    inside = rectangle_piece(notch_points=[("BP", np.array([40.0, 20.0, 0.0])), ("X", np.array([60.0, 30.0, 0.0]))])
+    np.testing.assert_allclose(inside.drill_holes, [(40.0, 20.0)], atol=1e-9)  # X is no drilled landmark
+    assert inside.notches == []
+    on_seam = rectangle_piece(notch_points=[("BP", np.array([40.0, 0.0, 0.0]))])
+    assert len(on_seam.drill_holes) == 0 and [n.name for n in on_seam.notches] == ["BP"]

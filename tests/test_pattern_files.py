@@ -8,6 +8,7 @@ triangle with no allowance.
 
 import math
 import os
+import pathlib
 import re
 import shutil
 import subprocess
@@ -411,6 +412,8 @@ def test_svg_grain_notches_internal_lines(svg_text, pattern):
 
 def test_size_and_customer_name_the_pattern():
     assert make_pattern().size_name == "f01"  # the body's short id
+    assert Pattern(make_pattern().pieces, body="f01_avg_young_female_scan_points").size_name == "f01"
+    assert Pattern(make_pattern().pieces, body="customer 4711.scan").size_name == "customer"
     with_customer = Pattern(make_pattern().pieces, scheme="B", body="f01", customer="A. Smith")
     assert with_customer.size_name == "A. Smith"  # made to measure: the size is the customer
     assert Pattern(make_pattern().pieces, body="f01", size="38", customer="A. Smith").size_name == "38"
@@ -452,6 +455,28 @@ def _along(polygon, step=2.0):
     return np.array(points)
 
 
+LIBRECAD_SHEET_MM = (420.0, 297.0)  # A3 landscape: dxf2pdf's paper (it ignores --paper)
+
+
+def librecad_ink(dxf, columns, rows, px_per_mm):
+    """Where LibreCAD's ``dxf2pdf -s 1`` on ``columns`` x ``rows`` A3 sheets puts ink, the
+    sheets stitched into one image (row 0 at the top). LibreCAD tiles from the drawing's
+    origin and numbers the sheets row by row from the bottom left."""
+    import matplotlib.image
+
+    folder = pathlib.Path(dxf).parent
+    env = dict(os.environ, QT_QPA_PLATFORM="offscreen", XDG_RUNTIME_DIR=str(folder))
+    subprocess.run(["librecad", "dxf2pdf", "-s", "1", "-z", f"{columns}x{rows}", "-f", "0,0,0,0",
+                    pathlib.Path(dxf).name], cwd=folder, env=env, check=True, capture_output=True, timeout=180)
+    subprocess.run(["pdftoppm", "-r", str(round(25.4 * px_per_mm, 3)), "-png", pathlib.Path(dxf).stem + ".pdf",
+                    "sheet"], cwd=folder, check=True, capture_output=True, timeout=180)
+    pages = sorted(folder.glob("sheet-*.png"), key=lambda p: int(p.stem.split("-")[1]))
+    assert len(pages) == columns * rows
+    sheets = [matplotlib.image.imread(p)[..., :3].min(axis=2) < 0.7 for p in pages]  # any colour on white
+    assert all(abs(s.shape[0] - LIBRECAD_SHEET_MM[1] * px_per_mm) <= 1 for s in sheets)
+    return np.vstack([np.hstack(sheets[r * columns:(r + 1) * columns]) for r in reversed(range(rows))])
+
+
 @pytest.mark.skipif(shutil.which("librecad") is None or shutil.which("pdftoppm") is None,
                     reason="needs Debian's librecad and poppler-utils (make deps)")
 @pytest.mark.parametrize("version", sorted(DXF_VERSIONS))
@@ -459,21 +484,12 @@ def test_librecad_prints_every_piece_at_one_to_one(tmp_path, pattern, version):
     """LibreCAD's ``dxf2pdf`` at scale 1 on A3 sheets (its default paper): each piece's cut and
     sew lines come out where the layout put them, to the pixel (0.2 mm)."""
     write_dxf(pattern, tmp_path / "pattern.dxf", version=version)
-    sheet_w, sheet_h = 420.0, 297.0  # A3 landscape, mm
+    sheet_w, sheet_h = LIBRECAD_SHEET_MM
     xmin, ymin, xmax, ymax = pattern.bounds()
     assert xmin > 0 and ymin > 0 and ymax < sheet_h  # the sheets below tile from the origin
     columns = int(math.ceil(xmax / sheet_w))
-    env = dict(os.environ, QT_QPA_PLATFORM="offscreen", XDG_RUNTIME_DIR=str(tmp_path))
-    subprocess.run(["librecad", "dxf2pdf", "-s", "1", "-z", f"{columns}x1", "-f", "0,0,0,0", "pattern.dxf"],
-                   cwd=tmp_path, env=env, check=True, capture_output=True, timeout=120)
     px_per_mm = 5
-    subprocess.run(["pdftoppm", "-r", str(round(25.4 * px_per_mm, 3)), "-png", "pattern.pdf", "page"],
-                   cwd=tmp_path, check=True, capture_output=True, timeout=120)
-    import matplotlib.image
-
-    pages = [matplotlib.image.imread(tmp_path / f"page-{i + 1}.png") for i in range(columns)]
-    assert all(abs(page.shape[0] - sheet_h * px_per_mm) <= 1 for page in pages)
-    ink = np.hstack([page[..., :3].min(axis=2) < 0.7 for page in pages])  # any colour on white
+    ink = librecad_ink(tmp_path / "pattern.dxf", columns, 1, px_per_mm)
     for piece in pattern.pieces:
         for line in (piece.cut, piece.net):
             assert _on_ink(ink, _along(np.asarray(line, dtype=float)), px_per_mm, sheet_h) > 0.97, piece.name

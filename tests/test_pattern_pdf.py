@@ -20,7 +20,7 @@ from shapely.geometry import Polygon, box
 from shapely.ops import unary_union
 
 from MTMWorkbench.errors import GeometryError, MTMError
-from MTMWorkbench.pattern.pdf import tile_grid, write_tiled_pdf
+from MTMWorkbench.pattern.pdf import TITLE_BLOCK_MM, tile_grid, write_tiled_pdf
 from MTMWorkbench.pattern.strain_map import (
     STRAIN_COLOURMAP, layout_size_px, strain_figure, triangle_strain_pct, write_layout_png, write_strain_png)
 from MTMWorkbench.pattern.types import Notch, Pattern, PatternPiece
@@ -313,6 +313,13 @@ def test_test_squares_keep_clear_of_pieces_when_there_is_room(tmp_path, pieces):
         assert not squares[-1].intersects(cut)
         assert box(*tile.region()).contains(squares[-1])
     assert not squares[0].intersects(squares[1])
+    # the title block too: clear of the pieces and of both squares
+    (x, y, w, h), = [b for b in axis_aligned_boxes(paths)
+                     if (b[2], b[3]) == pytest.approx(tuple(v * PT_PER_MM for v in TITLE_BLOCK_MM), abs=0.5)]
+    x_mm, y_mm = x / PT_PER_MM - 10 + tile.x0, y / PT_PER_MM - 10 + tile.y0
+    title = box(x_mm, y_mm, x_mm + w / PT_PER_MM, y_mm + h / PT_PER_MM)
+    assert not title.intersects(cut) and not any(title.intersects(q) for q in squares)
+    assert any(t.startswith("scheme") for t in pages[0][3])  # the pattern's title, in it
 
 
 # pieces filling 3 x 2 tiles to within a few mm: the first tile has no free corner
@@ -325,8 +332,9 @@ def test_a_full_first_page_puts_the_test_squares_on_a_page_of_their_own(tmp_path
     assert any("10 cm x 10 cm" in t for t in texts) and f"page 1 of {len(pages)}" in texts
     # nothing of the pattern on it: its only ink (past the white page) is the two squares
     assert not any(t.startswith("R1 C1") for t in texts)
-    assert len([b for b in axis_aligned_boxes(paths) if b[2] < mediabox[2] - 1.0]) == 2
-    assert sum(len(p["subpaths"]) for p in paths) == 3
+    # and the title block
+    assert len([b for b in axis_aligned_boxes(paths) if b[2] < mediabox[2] - 1.0]) == 3
+    assert sum(len(p["subpaths"]) for p in paths) == 4
     for index, (_, tile_paths, _, tile_texts) in enumerate(pages[1:], start=2):
         assert not squares_with_side(tile_paths, 100 * PT_PER_MM, tolerance=3.0)
         assert f"page {index} of {len(pages)}" in tile_texts

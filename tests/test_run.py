@@ -4,6 +4,7 @@ import importlib.util
 import json
 import os
 import re
+import shutil
 import subprocess
 import sys
 import textwrap
@@ -410,10 +411,12 @@ def test_scheme_a_has_its_darts_opened_drawn_and_drilled(run_all):
             assert dart["intake_mm"] == 0.0 and "would not open" in dart["dropped"]
     doc = ezdxf.readfile(out / "A" / "pattern.dxf")
     holes = [e for piece in ("front", "back") for e in doc.blocks.get(piece) if e.dxf.layer == "13"]
-    assert len(holes) == len(cut) and all(e.dxftype() == "POINT" for e in holes)
+    # one at each cut dart's end, and one at BP, inside the front
+    assert len(holes) == len(cut) + 1 and all(e.dxftype() == "POINT" for e in holes)
+    assert sum(e.dxf.layer == "13" for e in doc.blocks.get("front")) == 1 + sum(d["piece"] == "front" for d in cut)
     svg = ET.parse(out / "A" / "pattern.svg").getroot()
     texts = [(t.get("class"), t.text) for t in svg.iter("{http://www.w3.org/2000/svg}text")]
-    assert sum(1 for t in svg.iter("{http://www.w3.org/2000/svg}circle") if t.get("class") == "drill") == len(cut)
+    assert sum(1 for t in svg.iter("{http://www.w3.org/2000/svg}circle") if t.get("class") == "drill") == len(cut) + 1
     # the SVG carries what the PDF does: the fold, every landmark's name
     assert texts.count(("fold-text", "place on fold")) == 2
     assert {"SNP", "SP", "SXP", "SWP", "FNP", "BNP", "bust.apex"} <= {n for c, n in texts if c == "landmark-name"}
@@ -422,3 +425,128 @@ def test_scheme_a_has_its_darts_opened_drawn_and_drilled(run_all):
         if level["name"] in ("bust", "waist"):
             meant = level["length_3d_mm"] + 0.5 * level["ease_target_mm"]
             assert level["length_2d_mm"] == pytest.approx(meant, rel=0.015), level
+
+
+def _laid_out_cut_lines(doc):
+    """piece name -> its cut line (layer 1) where the layout put it, mm (k, 2)."""
+    lines = {}
+    for insert in doc.modelspace().query("INSERT"):
+        for entity in insert.virtual_entities():
+            if entity.dxftype() == "POLYLINE" and entity.dxf.layer == "1":
+                lines[insert.dxf.name] = np.array([tuple(v.dxf.location)[:2] for v in entity.vertices])
+    return lines
+
+
+@pytest.mark.skipif(not (shutil.which("librecad") and shutil.which("pdftoppm")),
+                    reason="needs Debian's librecad and poppler-utils (make deps)")
+def test_librecad_prints_a_runs_pattern_at_one_to_one(run_all, tmp_path):
+    """LibreCAD's dxf2pdf at scale 1 on A3 sheets (its paper; it ignores --paper), as many
+    as the drawing needs: every piece's cut line comes out where the DXF's layout put it (a
+    real run's R12 file, blocks, inserts, texts and all)."""
+    import ezdxf
+
+    from tests.test_pattern_files import LIBRECAD_SHEET_MM, _along, _on_ink, librecad_ink
+
+    out, _ = run_all
+    source = out / "B" / "pattern.dxf"
+    doc = ezdxf.readfile(source)
+    assert (np.array(doc.header["$EXTMIN"])[:2] > -1e-6).all()  # LibreCAD's sheets start at the origin
+    sheet_w, sheet_h = LIBRECAD_SHEET_MM
+    columns, rows = (int(np.ceil(v)) for v in np.array(doc.header["$EXTMAX"])[:2] / (sheet_w, sheet_h))
+    (tmp_path / "pattern.dxf").write_bytes(source.read_bytes())
+    px_per_mm = 4
+    ink = librecad_ink(tmp_path / "pattern.dxf", columns, rows, px_per_mm)
+    height = rows * sheet_h
+    cut_lines = _laid_out_cut_lines(doc)
+    assert set(cut_lines) == {p["name"] for p in json.loads((out / "B" / "report.json").read_text())["pieces"]}
+    for name, line in cut_lines.items():
+        assert _on_ink(ink, _along(line), px_per_mm, height) > 0.97, name
+    assert ink.mean() < 0.05  # lines on white, not a page flooded with ink that any point would hit
+
+
+@pytest.mark.skipif(not os.path.isfile("/usr/share/inkscape/extensions/dxf_input.py"),
+                    reason="needs Debian's inkscape (make deps)")
+def test_inkscape_reads_a_runs_pattern_scaled_from_its_extents(run_all):
+    import ezdxf
+
+    from tests.test_pattern_files import INKSCAPE_DXF_INPUT, SVG, path_points
+
+    out, _ = run_all
+    source = out / "B" / "pattern.dxf"
+    doc = ezdxf.readfile(source)
+    low, high = np.array(doc.header["$EXTMIN"])[:2], np.array(doc.header["$EXTMAX"])[:2]
+    done = subprocess.run([sys.executable, INKSCAPE_DXF_INPUT, "--scalemethod=auto", str(source)],
+                          cwd=os.path.dirname(INKSCAPE_DXF_INPUT), check=True, capture_output=True, timeout=180)
+    root = ET.fromstring(done.stdout)
+    scale = float(re.search(r"scale = ([\d.e+-]+)", root.find(f"{SVG}desc").text).group(1))
+    assert scale == pytest.approx(210.0 / (high[0] - low[0]), rel=1e-5)
+    px = 96.0 / 25.4 * scale
+    symbols = {s.get("id"): s for s in root.iter(f"{SVG}symbol")}
+    for name, line in _laid_out_cut_lines(doc).items():
+        drawn = path_points(next(iter(symbols[name].iter(f"{SVG}path"))))
+        assert np.ptp(drawn, axis=0) == pytest.approx(px * np.ptp(line, axis=0), rel=1e-4), name
+
+
+def test_dxf_names_the_size_and_doubles_the_back_pieces_notches(run_all):
+    import ezdxf
+
+    from MTMWorkbench.pattern.notches import DOUBLE_NOTCH_GAP, NOTCH_DEPTH
+
+    out, _ = run_all
+    doc = ezdxf.readfile(out / "B" / "pattern.dxf")
+    for piece in json.loads((out / "B" / "report.json").read_text())["pieces"]:
+        block = doc.blocks.get(piece["name"])
+        texts = [e.dxf.text for e in block if e.dxftype() == "TEXT"]
+        assert "Size: " + SAMPLE.name.split("_")[0] in texts, texts  # the scan's short id
+        notches = [np.array([tuple(e.dxf.start)[:2], tuple(e.dxf.end)[:2]]) for e in block
+                   if e.dxftype() == "LINE" and e.dxf.layer == "4"]
+        assert len(notches) >= 4, piece["name"]
+        for notch in notches:
+            assert np.linalg.norm(notch[1] - notch[0]) == pytest.approx(NOTCH_DEPTH, abs=1e-6)
+        # a back piece's notches come in pairs of parallel lines DOUBLE_NOTCH_GAP apart; the front's alone
+        starts = np.array([n[0] for n in notches])
+        along = np.array([(n[1] - n[0]) / NOTCH_DEPTH for n in notches])
+        across = np.abs(along[:, None, 0] * (starts[None, :, 1] - starts[:, None, 1])
+                        - along[:, None, 1] * (starts[None, :, 0] - starts[:, None, 0]))
+        parallel = np.abs(along[:, None, 0] * along[None, :, 1] - along[:, None, 1] * along[None, :, 0]) < 1e-6
+        paired = (parallel & np.isclose(across, DOUBLE_NOTCH_GAP, atol=1e-6)).any(axis=1)
+        if piece["name"].startswith("back"):
+            assert paired.all(), piece["name"]
+        else:
+            assert not paired.all(), piece["name"]
+
+
+def test_every_output_file_is_readable_by_all(run_all):
+    out, _ = run_all
+    files = [p for p in out.rglob("*") if p.is_file()]
+    assert len(files) > 3 * len(PER_SCHEME)
+    for path in files:
+        assert oct(path.stat().st_mode & 0o777) == oct(0o666 & ~_umask()), path
+
+
+@pytest.mark.skipif(not shutil.which("pdftoppm"), reason="needs poppler-utils (make deps)")
+@pytest.mark.parametrize("paper", ["A4", "Letter"])
+def test_page_one_shows_both_test_squares_at_size_with_no_piece_under_them(run_all, tmp_path, paper):
+    """Page 1 rendered as a printer would: the two test squares (the only blue ink) measure
+    100 mm and 4 in, and no black (piece) ink lies inside either."""
+    import matplotlib.colors
+    import matplotlib.image
+    from scipy import ndimage
+
+    from MTMWorkbench.pattern.pdf import TEST_SQUARE_COLOUR, TEST_SQUARES_MM
+
+    out, _ = run_all
+    px_per_mm = 4
+    subprocess.run(["pdftoppm", "-r", str(round(25.4 * px_per_mm, 3)), "-f", "1", "-l", "1", "-png", "-singlefile",
+                    str(out / "B" / f"pattern-{paper}.pdf"), str(tmp_path / "page")],
+                   check=True, capture_output=True, timeout=120)
+    rgb = matplotlib.image.imread(tmp_path / "page.png")[..., :3]
+    blue = np.linalg.norm(rgb - matplotlib.colors.to_rgb(TEST_SQUARE_COLOUR), axis=2) < 0.25
+    black = rgb.max(axis=2) < 0.35
+    labels, count = ndimage.label(blue, structure=np.ones((3, 3)))
+    boxes = sorted(ndimage.find_objects(labels), key=lambda b: -(b[0].stop - b[0].start) * (b[1].stop - b[1].start))
+    squares = boxes[:2]
+    sizes = sorted((b[0].stop - b[0].start) / px_per_mm for b in squares)
+    assert sizes == pytest.approx(sorted(side for side, _ in TEST_SQUARES_MM), abs=1.0)
+    for rows, cols in squares:
+        assert not black[rows, cols].any(), (paper, rows, cols)

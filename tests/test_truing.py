@@ -77,6 +77,8 @@ def test_seams_folds_and_corners_do_not_move_and_the_cut_line_follows(pieces):
         grown = Polygon(new.cut)
         assert grown.contains(net) and grown.area > net.area
         assert new.notches[0].point == pytest.approx(old.notches[0].point)
+        # a corner's notch stays square to the seam it marks, not the corner's bisector
+        assert new.notches[0].direction == pytest.approx(old.notches[0].direction)
 
 
 def test_a_turned_line_leaves_its_corner_at_the_turn_and_rejoins_itself():

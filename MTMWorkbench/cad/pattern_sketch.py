@@ -263,6 +263,7 @@ def make_pattern_sketch(doc, piece, name=None, source=None, scheme="", body="", 
         then.
     """
     from MTMWorkbench.pattern.dxf import notch_segment
+    from MTMWorkbench.pattern.notches import drawn_notches
 
     where = f"pattern sketch {piece.name}"
     net = _distinct(piece.net, closed=True)
@@ -287,9 +288,10 @@ def make_pattern_sketch(doc, piece, name=None, source=None, scheme="", body="", 
     else:
         layout["cut"], layout["cut_fold"] = _construction_cut(builder, piece, net, layout["net"][0], cut)
     notch_start = len(builder.geometry)
-    for notch in piece.notches:
+    notches = drawn_notches(piece)
+    for notch in notches:
         builder.polyline(notch_segment(piece, notch), closed=False, construction=True)
-    layout["notches"] = [[notch.name, notch_start + i] for i, notch in enumerate(piece.notches)]
+    layout["notches"] = [[notch.name, notch_start + i] for i, notch in enumerate(notches)]
     layout["internal_lines"] = {}
     for line, points in piece.internal_lines.items():
         layout["internal_lines"][line] = _internal_line(builder, net, layout["net"][0], points)

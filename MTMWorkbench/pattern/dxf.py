@@ -26,7 +26,7 @@ from MTMWorkbench import __version__
 from MTMWorkbench.core.atomic import atomic_write
 from MTMWorkbench.defaults import DXF_VERSION
 from MTMWorkbench.errors import GeometryError
-from MTMWorkbench.pattern.notches import NOTCH_DEPTH, cross as _cross, notch_segment  # noqa: F401 (shared)
+from MTMWorkbench.pattern.notches import NOTCH_DEPTH, cross as _cross, drawn_notches, notch_segment  # noqa: F401
 
 #: Role -> AAMA layer name. Keyed piece text goes on layer 1 with the cut line, as the
 #: standard and Seamly2D's AAMA export do; free label lines are annotation text (15).
@@ -286,7 +286,7 @@ def _add_piece_block(doc, piece, pattern):
         block.add_line(start, end, dxfattribs={"layer": AAMA_LAYERS["fold"]})
     for line in piece.internal_lines.values():
         block.add_polyline2d(_points(line, base), dxfattribs={"layer": AAMA_LAYERS["internal"]})
-    for notch in piece.notches:
+    for notch in drawn_notches(piece):
         start, end = _points(notch_segment(piece, notch), base)
         block.add_line(start, end, dxfattribs={"layer": AAMA_LAYERS["notch"]})
     for hole in np.asarray(piece.drill_holes, dtype=float).reshape(-1, 2):

@@ -3,7 +3,8 @@
 A notch marks a point of the seam line to match when sewing: a landmark on a seam, a seam's
 end, a dart's legs. It is drawn as a short line from the cut line inwards, square to the
 seam it marks (:func:`notch_segment`); by convention a back piece's notches are double
-(:func:`doubled`), so that front and back are never sewn the wrong way round.
+(:func:`doubled`), so that front and back are never sewn the wrong way round. A piece keeps
+one notch per mark; the files draw :func:`drawn_notches`.
 """
 
 import numpy as np
@@ -70,3 +71,8 @@ def doubled(notches, gap=DOUBLE_NOTCH_GAP):
         for offset in (-0.5 * gap, 0.5 * gap):
             result.append(Notch(np.asarray(notch.point, dtype=float) + offset * across, direction, notch.name))
     return result
+
+
+def drawn_notches(piece):
+    """The notches as the files draw them: doubled on a piece with ``double_notches``."""
+    return doubled(piece.notches) if piece.double_notches else list(piece.notches)

@@ -28,13 +28,14 @@ from shapely.prepared import prep
 
 from MTMWorkbench.core.atomic import atomic_write
 from MTMWorkbench.errors import MTMError
-from MTMWorkbench.pattern.notches import notch_segment
+from MTMWorkbench.pattern.notches import drawn_notches, notch_segment
 from MTMWorkbench.pattern.types import Pattern
 
 MM_PER_INCH = 25.4
 PAPER_SIZES_MM = {"A4": (210.0, 297.0), "Letter": (215.9, 279.4)}  # portrait (width, height)
 TEST_SQUARES_MM = ((100.0, "10 cm x 10 cm"), (4 * MM_PER_INCH, "4 in x 4 in"))
 TEST_SQUARE_COLOUR = "tab:blue"
+TITLE_BLOCK_MM = (95.0, 16.0)  # width, height of page 1's title block (pattern, paper, pieces)
 MARK_ARM_MM = 5.0  # half length of a registration cross
 MARK_RADIUS_MM = 2.5
 # Room the page furniture takes inside the region: tile label on top, page line at the bottom.
@@ -183,7 +184,7 @@ def draw_pattern(ax, pattern, font_size=8.0, line_width=0.8):
         if np.linalg.norm(grain[1] - grain[0]) > 0:
             ax.add_patch(FancyArrowPatch(grain[0], grain[1], arrowstyle="<|-|>", mutation_scale=1.5 * font_size,
                                          lw=0.8 * line_width, color="black", shrinkA=0, shrinkB=0, zorder=3))
-        for notch in piece.notches:
+        for notch in drawn_notches(piece):
             # across the allowance, from the seam line to the cut line (as far as the
             # allowance reaches there), or a short stroke inwards where there is none
             point, direction = np.asarray(notch.point, float), np.asarray(notch.direction, float)
@@ -229,26 +230,29 @@ def _test_square_area(tile):
 
 
 def _stacked_spots(area):
-    """The squares one above the other at the top left of ``area`` (it always has the room)."""
+    """The squares and the title block one above the other at the top left of ``area`` (it
+    always has the room)."""
     left, top, spots = area[0], area[3], {}
-    for index, (side, _) in enumerate(TEST_SQUARES_MM):
-        spots[index] = (left, top - side)
-        top -= side + PIECE_CLEARANCE_MM
+    for index, (_, height) in enumerate(_page_one_boxes()):
+        spots[index] = (left, top - height)
+        top -= height + PIECE_CLEARANCE_MM
     return spots
 
 
-def _least_covered_spot(side, pieces, placed, area):
-    """Lower left corner of a ``side`` square in ``area`` covering the least of ``pieces``.
+def _least_covered_spot(size, pieces, placed, area):
+    """Lower left corner of a box of ``size`` (width, height), mm, in ``area`` covering the
+    least of ``pieces``.
 
     Scans from the top left on a :data:`PLACEMENT_STEP_MM` grid; the first spot clear of
-    every piece wins. The square never overlaps a ``placed`` one; None if it cannot avoid it.
+    every piece wins. The box never overlaps a ``placed`` one; None if it cannot avoid it.
     """
     left, bottom, right, top = area
+    width, height = size
     pieces_prepared, placed_prepared = prep(pieces), prep(placed)
     best, best_cover = None, math.inf
-    for y in np.arange(top - side, bottom - 1e-9, -PLACEMENT_STEP_MM):
-        for x in np.arange(left, right - side + 1e-9, PLACEMENT_STEP_MM):
-            square = box(x, y, x + side, y + side)
+    for y in np.arange(top - height, bottom - 1e-9, -PLACEMENT_STEP_MM):
+        for x in np.arange(left, right - width + 1e-9, PLACEMENT_STEP_MM):
+            square = box(x, y, x + width, y + height)
             if placed_prepared.intersects(square):
                 continue
             if not pieces_prepared.intersects(square):
@@ -259,24 +263,45 @@ def _least_covered_spot(side, pieces, placed, area):
     return best
 
 
+def _page_one_boxes():
+    """(width, height) of what page 1 places clear of the pieces: the test squares in
+    :data:`TEST_SQUARES_MM` order, then the title block."""
+    return [(side, side) for side, _ in TEST_SQUARES_MM] + [TITLE_BLOCK_MM]
+
+
 def _test_square_spots(tile, pattern):
-    """Lower left corners (mm) of the test squares on ``tile``, in :data:`TEST_SQUARES_MM`
-    order, each clear of every piece (the larger placed first, it is the harder to fit);
-    None when the tile has no room for both."""
+    """Lower left corners (mm) on ``tile`` of the test squares, in :data:`TEST_SQUARES_MM`
+    order, and of the title block after them, each clear of every piece (the largest placed
+    first, it is the hardest to fit); None when the tile has no room for all three."""
     area = _test_square_area(tile)
     pieces = unary_union([Polygon(p.cut).buffer(PIECE_CLEARANCE_MM) for p in pattern.pieces])
+    sizes = _page_one_boxes()
     placed, spots = Polygon(), {}
-    for index in sorted(range(len(TEST_SQUARES_MM)), key=lambda i: -TEST_SQUARES_MM[i][0]):
-        side = TEST_SQUARES_MM[index][0]
-        spot = _least_covered_spot(side, pieces, placed, area)
-        if spot is None or pieces.intersects(box(spot[0], spot[1], spot[0] + side, spot[1] + side)):
+    for index in sorted(range(len(sizes)), key=lambda i: -sizes[i][0] * sizes[i][1]):
+        width, height = sizes[index]
+        spot = _least_covered_spot(sizes[index], pieces, placed, area)
+        if spot is None or pieces.intersects(box(spot[0], spot[1], spot[0] + width, spot[1] + height)):
             return None
         spots[index] = spot
-        placed = placed.union(box(spot[0], spot[1], spot[0] + side, spot[1] + side).buffer(PIECE_CLEARANCE_MM))
-    return [spots[index] for index in range(len(TEST_SQUARES_MM))]
+        placed = placed.union(box(spot[0], spot[1], spot[0] + width, spot[1] + height).buffer(PIECE_CLEARANCE_MM))
+    return [spots[index] for index in range(len(sizes))]
 
 
-def _scale_page(paper_mm, margin_mm, page, pages, title):
+def _draw_title_block(ax, spot, pattern, paper, pages):
+    """The pattern's title block: what it is, for whom, how to print it and what to cut."""
+    x, y = spot
+    width, height = TITLE_BLOCK_MM
+    ax.add_patch(Rectangle((x, y), width, height, fill=False, color="black", lw=0.4, zorder=6))
+    cut = sum(int(p.cut_count) for p in pattern.pieces)
+    lines = [pattern_title(pattern),
+             f"{paper}, {pages} page{'s' if pages != 1 else ''}, print at 100 % (1:1)",
+             f"{len(pattern.pieces)} pieces, {cut} to cut; units mm; MTM Workbench"]
+    ax.text(x + 2, y + height - 2, lines[0], ha="left", va="top", fontsize=8, weight="bold", zorder=6,
+            wrap=False, clip_on=True)
+    ax.text(x + 2, y + 2, "\n".join(lines[1:]), ha="left", va="bottom", fontsize=7, zorder=6, linespacing=1.4)
+
+
+def _scale_page(pattern, paper, paper_mm, margin_mm, page, pages, title):
     """A page of its own for the test squares (the first tile had no room clear of the pieces)."""
     paper_width, paper_height = paper_mm
     width, height = paper_width - 2 * margin_mm, paper_height - 2 * margin_mm
@@ -287,6 +312,7 @@ def _scale_page(paper_mm, margin_mm, page, pages, title):
     area = _test_square_area(Tile(0, 0, 0.0, 0.0, width, height, 0.0))
     spots = [(sx, sy) for sx, sy in _stacked_spots(area).values()]
     _draw_test_squares(ax, spots)
+    _draw_title_block(ax, spots[-1], pattern, paper, pages)
     ax.text(area[2], area[3], "Scale check:\nmeasure both squares,\nthen print the\npattern pages\nat the same scale",
             ha="right", va="top", fontsize=10, zorder=6)
     ax.text(area[0], 2, f"page {page} of {pages}", ha="left", va="bottom", fontsize=8, zorder=6)
@@ -297,7 +323,7 @@ def _scale_page(paper_mm, margin_mm, page, pages, title):
 
 
 def _draw_test_squares(ax, spots):
-    for (x, y), (side, name) in zip(spots, TEST_SQUARES_MM):
+    for (x, y), (side, name) in zip(spots[: len(TEST_SQUARES_MM)], TEST_SQUARES_MM):
         ax.add_patch(Rectangle((x, y), side, side, fill=False, color=TEST_SQUARE_COLOUR, lw=0.5, zorder=6))
         ax.text(x + side / 2, y + side / 2, f"{name}\ntest square\nprint at 100 % (actual size)\n"
                 f"and measure it before cutting", ha="center", va="center", multialignment="center",
@@ -373,8 +399,9 @@ def write_tiled_pdf(pattern, path, paper="A4", margin_mm=10.0, overlap_mm=10.0, 
     paper_mm = paper_size_mm(paper)
     tiles = tile_grid(pattern.bounds(), paper, margin_mm, overlap_mm)
     left, bottom, right, top = _test_square_area(tiles[0])
-    sides = [side for side, _ in TEST_SQUARES_MM]
-    if right - left < max(sides) or top - bottom < sum(sides) + PIECE_CLEARANCE_MM:
+    sizes = _page_one_boxes()
+    if right - left < max(w for w, _ in sizes) or \
+            top - bottom < sum(h for _, h in sizes) + (len(sizes) - 1) * PIECE_CLEARANCE_MM:
         raise MTMError("paper", f"margin {margin_mm} mm and overlap {overlap_mm} mm on {paper} leave no room "
                        "for the test squares")
     title = f"{pattern_title(pattern)} - {paper} at 1:1"
@@ -386,12 +413,13 @@ def write_tiled_pdf(pattern, path, paper="A4", margin_mm=10.0, overlap_mm=10.0, 
     with matplotlib.rc_context({"pdf.compression": 6 if compress else 0}):
         with PdfPages(buffer, metadata=metadata) as pdf:
             if spots is None:
-                pdf.savefig(_scale_page(paper_mm, margin_mm, 1, pages, title))
+                pdf.savefig(_scale_page(pattern, paper, paper_mm, margin_mm, 1, pages, title))
             for page, tile in enumerate(tiles, start=pages - len(tiles) + 1):
                 figure, ax = _page_figure(pattern, tile, paper_mm, margin_mm)
                 _draw_furniture(ax, tile, page, pages, title)
                 if page == 1:
                     _draw_test_squares(ax, spots)
+                    _draw_title_block(ax, spots[-1], pattern, paper, pages)
                 pdf.savefig(figure)
     write_bytes(path, buffer.getvalue())
     return tiles

@@ -17,7 +17,6 @@ from MTMWorkbench.core.schemes import cycle_stretches, stretch_name
 from MTMWorkbench.defaults import SEAM_ALLOWANCE_MM
 from MTMWorkbench.errors import GeometryError
 from MTMWorkbench.pattern.allowance import MITRE_LIMIT, edge_allowances, grow_by_edges
-from MTMWorkbench.pattern.notches import doubled
 from MTMWorkbench.pattern.types import Notch, PatternPiece
 from MTMWorkbench.core.triangles import triangle_areas
 
@@ -182,6 +181,11 @@ def _grain_line(net_polygon, direction):
     part = min((g for g in parts if g.length > 0), key=lambda g: g.distance(anchor))
     ends = np.asarray(part.coords)[[0, -1]]
     return ends if (ends[1] - ends[0]) @ direction > 0 else ends[::-1]
+
+
+#: Landmarks marked by a drill hole where they lie inside a piece (on a seam they are
+#: notched): the bust point, which the fitter needs on a dartless or darted front.
+DRILLED_LANDMARKS = ("BP",)
 
 
 def outward_normal(net, point, tolerance):
@@ -433,7 +437,8 @@ def pattern_piece(name, uv, triangles, boundary_paths, corners, vertices_3d=None
         point), or, with no seam there, to the one stretch there that is not a dart leg;
         without ``seams`` it bisects the corner.
     double_notches : bool
-        Every notch doubled (:func:`MTMWorkbench.pattern.notches.doubled`): a back piece.
+        Every notch drawn doubled (:func:`MTMWorkbench.pattern.notches.drawn_notches`): a
+        back piece.
 
     Returns
     -------
@@ -508,7 +513,7 @@ def pattern_piece(name, uv, triangles, boundary_paths, corners, vertices_3d=None
              for line, points in (internal_lines or {}).items()}
 
     scale = float(np.ptp(net, axis=0).max())
-    notches = []
+    notches, drilled = [], []
     for mark, spec in _notch_specs(notch_points):
         if isinstance(spec, str):
             if spec not in corner_vertex:
@@ -525,14 +530,14 @@ def pattern_piece(name, uv, triangles, boundary_paths, corners, vertices_3d=None
             if on_net.distance(Point(point)) > NOTCH_TOLERANCE:
                 if mark:
                     landmarks[mark] = point
+                    if mark in DRILLED_LANDMARKS:
+                        drilled.append(point)
                 continue
             point = np.array(on_net.interpolate(on_net.project(Point(point))).coords[0])
             if mark:
                 landmarks[mark] = point
         notches.append(Notch(point.copy(), outward_normal(net, point, 1e-9 * scale), mark))
 
-    if double_notches:
-        notches = doubled(notches)
     fold = _fold_name(fold)
     if fold is not None and fold not in stretches:
         raise GeometryError(where, f"the fold {fold} is not a stretch of the piece "
@@ -544,4 +549,5 @@ def pattern_piece(name, uv, triangles, boundary_paths, corners, vertices_3d=None
         seam_allowance=float(seam_allowance), stretches=stretches, internal_lines=lines,
         landmarks=landmarks, grain=_grain_line(net_polygon, direction), notches=notches,
         fold=fold, cut_count=int(cut_count), label=list(label),
-        drill_holes=np.array([landmarks[apex] for _, apex, _ in darts]).reshape(-1, 2))
+        drill_holes=np.array([landmarks[apex] for _, apex, _ in darts] + drilled).reshape(-1, 2),
+        double_notches=bool(double_notches))

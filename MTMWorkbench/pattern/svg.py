@@ -17,6 +17,7 @@ import numpy as np
 
 from MTMWorkbench.core.atomic import atomic_write
 from MTMWorkbench.pattern.dxf import TEXT_HEIGHT, label_anchor, notch_segment, validate_pattern
+from MTMWorkbench.pattern.notches import drawn_notches
 
 SVG_NAMESPACE = "http://www.w3.org/2000/svg"
 
@@ -105,7 +106,7 @@ def _piece_group(root, piece, page, xml_id):
     grain = np.asarray(piece.grain, dtype=float)
     if np.linalg.norm(grain[1] - grain[0]) > 0:
         _line(group, "grain", page, grain)
-    for notch in piece.notches:
+    for notch in drawn_notches(piece):
         _line(group, "notch", page, notch_segment(piece, notch))
     for line in piece.internal_lines.values():
         _line(group, "internal", page, line)

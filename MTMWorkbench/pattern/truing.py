@@ -106,7 +106,13 @@ def _rebuilt(piece, changed):
     notches = []
     scale = float(np.ptp(net, axis=0).max())
     for notch in piece.notches:
-        point = np.asarray(moved.get(tuple(notch.point), notch.point), dtype=float)
+        if tuple(notch.point) in index:
+            # a corner's notch follows its corner and stays square to the seam it marks (of
+            # two seams ending there, each has its own): the corner's bisector is neither
+            point = np.asarray(moved.get(tuple(notch.point), notch.point), dtype=float)
+            notches.append(Notch(point, np.asarray(notch.direction, dtype=float), notch.name))
+            continue
+        point = np.asarray(notch.point, dtype=float)
         if polygon.exterior.distance(Point(point)) > NOTCH_TOLERANCE:
             point = np.array(polygon.exterior.interpolate(polygon.exterior.project(Point(point))).coords[0])
         notches.append(Notch(point, outward_normal(net, point, 1e-9 * scale), notch.name))

@@ -58,6 +58,10 @@ class PatternPiece:
     grain : ndarray, shape (2, 2)
         The grain line, from its first to its second point.
     notches : list of Notch
+        One per mark of the seam line; see `double_notches` for how they are drawn.
+    double_notches : bool
+        Each notch is drawn as two (a back piece, by convention; see
+        :func:`MTMWorkbench.pattern.notches.drawn_notches`).
     fold : str or None
         The stretch laid on the fold of the fabric (centre front / centre back), if any.
     cut_count : int
@@ -65,7 +69,8 @@ class PatternPiece:
     label : list of str
         Text lines: piece name, scheme, body, size data.
     drill_holes : ndarray, shape (k, 2)
-        Where a dart's stitching ends (its apex as cut), marked by a drill hole.
+        Where a dart's stitching ends (its apex as cut) and the bust point where it lies
+        inside the piece, each marked by a drill hole, mm.
     """
 
     name: str
@@ -82,6 +87,7 @@ class PatternPiece:
     label: List[str] = field(default_factory=list)
     drill_holes: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
     allowances: Dict[str, float] = field(default_factory=dict)
+    double_notches: bool = False
 
     def transformed(self, rotation, offset):
         """A copy moved by ``p -> rotation @ p + offset`` (rotation (2, 2), offset (2,))."""
@@ -101,7 +107,7 @@ class PatternPiece:
                      for n in self.notches],
             fold=self.fold, cut_count=self.cut_count, label=list(self.label),
             drill_holes=move(np.asarray(self.drill_holes, dtype=float).reshape(-1, 2)),
-            allowances=dict(self.allowances))
+            allowances=dict(self.allowances), double_notches=self.double_notches)
 
     def bounds(self):
         """(xmin, ymin, xmax, ymax) of the cut line, mm."""

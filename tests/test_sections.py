@@ -172,3 +172,27 @@ def test_ray_exits_measure_the_distance_to_a_polygon_edge():
     assert _ray_exits(np.zeros(2), rays, square) == pytest.approx([1.0, 1.0, np.sqrt(2.0)])
     assert _ray_exits(np.array([0.5, 0.0]), rays, square) == pytest.approx([0.5, 1.0, np.sqrt(0.5)])
     assert np.isinf(_ray_exits(np.array([5.0, 0.0]), rays, square)).all()
+
+
+def test_a_neck_hole_is_filled_from_below_no_wider_than_the_neck():
+    """Above the shoulders a slab's unseen stretch takes the points of a slab below that
+    sees it, held within the slab's own farthest point: the shoulders below (twice as
+    wide here) must not widen the neck's section."""
+    from MTMWorkbench.core.sections import _fill_unseen
+
+    angles = np.linspace(-np.pi, np.pi, 360, endpoint=False)
+    ring = np.stack([np.cos(angles), np.sin(angles)], axis=1)
+    seen = np.abs(angles - 0.5) > 0.6  # a 70-degree hole on the right front
+    neck = np.column_stack([60.0 * ring[seen], np.full(seen.sum(), 200.0)])
+    shoulders = np.column_stack([120.0 * ring, np.full(len(ring), 190.0)])
+
+    def below(height):
+        return shoulders if height < 200.0 else np.zeros((0, 3))
+
+    held = _fill_unseen(neck, below, 200.0, 10.0, narrowing=True)
+    lent = held[len(neck):]
+    assert len(lent) > 0 and np.all(lent[:, 2] == 200.0)
+    # (held about the seen points' box centre, 0.3 mm off the circle's by the hole)
+    assert np.linalg.norm(lent[:, :2], axis=1) == pytest.approx(np.full(len(lent), 60.0), abs=0.5)
+    loose = _fill_unseen(neck, below, 200.0, 10.0)  # below the shoulders the torso may widen
+    assert np.linalg.norm(loose[len(neck):, :2], axis=1).max() == pytest.approx(120.0)

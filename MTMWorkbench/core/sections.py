@@ -75,7 +75,8 @@ def torso_slab(slicer, levels, height, half=None):
             return np.zeros((0, 3))
         return _torso_points(slicer, levels, other, half)
 
-    return _fill_unseen(points, lender, height, 2.0 * slicer.sampling.slab_half if half is None else 2.0 * half)
+    return _fill_unseen(points, lender, height, 2.0 * slicer.sampling.slab_half if half is None else 2.0 * half,
+                        narrowing=neck)
 
 
 #: A run of at least this many empty angular bins is a hole, not sampling sparsity.
@@ -109,15 +110,21 @@ def _empty_bins(points_xy, centre, bins=SORT_BINS):
     return index, np.roll(hole, start)
 
 
-def _fill_unseen(points, points_at, height, step):
+def _fill_unseen(points, points_at, height, step, narrowing=False):
     """Add, for the angular bins a slab leaves unseen, the points of the nearest slab above
-    and the nearest below that see them, moved to ``height``."""
+    and the nearest below that see them, moved to ``height``.
+
+    ``narrowing``: the body only narrows upwards here (above the shoulder points), so a
+    point lent from below reaches no farther from the centre than the slab's own farthest
+    point: from 50 mm down a neck's hole would take in the shoulders, and the surface
+    through such a section folds over the shoulder line."""
     if len(points) < 8:
         return points
     centre = 0.5 * (points[:, :2].min(axis=0) + points[:, :2].max(axis=0))
     _, hole = _empty_bins(points[:, :2], centre)
     if not hole.any():
         return points
+    reach = np.linalg.norm(points[:, :2] - centre, axis=1).max() if narrowing else np.inf
     lent = []
     for direction in (+1.0, -1.0):
         wanted = hole.copy()
@@ -128,7 +135,10 @@ def _fill_unseen(points, points_at, height, step):
             index, _ = _empty_bins(other[:, :2], centre)
             take = wanted[index]
             if take.any():
-                lent.append(np.column_stack([other[take, :2], np.full(int(take.sum()), height)]))
+                offset = other[take, :2] - centre
+                radius = np.linalg.norm(offset, axis=1)
+                moved = centre + offset * np.minimum(1.0, reach / np.maximum(radius, 1e-9))[:, None]
+                lent.append(np.column_stack([moved, np.full(int(take.sum()), height)]))
                 wanted[index[take]] = False
             if not wanted.any():
                 break

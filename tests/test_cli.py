@@ -6,7 +6,7 @@ import json
 import numpy as np
 import pytest
 
-from conftest import SAMPLE, SAMPLE_META, prepared_body, run_cli
+from conftest import SAMPLE, SAMPLE_META, freecad_available, prepared_body, run_cli
 
 
 def assert_clean_failure(result, *words):
@@ -175,3 +175,33 @@ def test_info_of_a_body_says_it_found_one():
     assert info["body_found"] is True
     assert not any(w.startswith("no body found") for w in info["warnings"])
     assert 1600.0 < info["stature_mm"] < 1660.0
+
+
+def test_runs_file_options_reach_the_pipeline(monkeypatch, tmp_path):
+    """``run``'s options for the pattern files arrive in run_pipeline as given (the pipeline
+    itself is tested with them in test_run): size, customer, DXF version, seam allowance
+    by class (under a pattern maker's names too) and ease."""
+    if not freecad_available():
+        pytest.skip("FreeCAD not importable")
+    from types import SimpleNamespace
+
+    from MTMWorkbench.cad import pipeline
+    from MTMWorkbench.cli import main
+    from MTMWorkbench.defaults import EASE_MM, SEAM_ALLOWANCE_BY_CLASS_MM
+
+    called = {}
+
+    def recorder(scan, out, **options):
+        called.update(options, scan=scan, out=out)
+        return SimpleNamespace(seconds={}, schemes={})
+
+    monkeypatch.setattr(pipeline, "run_pipeline", recorder)
+    code = main(["run", str(SAMPLE), "--out", str(tmp_path / "out"), "--scheme", "A", "--size", "38",
+                 "--customer", "A. Smith", "--dxf-version", "R2000", "--seam-allowance", "neck=5",
+                 "--seam-allowance", "princess=9", "--ease", "bust=60"])
+    assert code == 0
+    assert (called["schemes"], called["size"], called["customer"], called["dxf_version"]) == (
+        "A", "38", "A. Smith", "R2000")
+    assert called["seam_allowance"] == {"neck": 5.0, "panel": 9.0}  # the other classes keep their defaults
+    assert set(called["seam_allowance"]) < set(SEAM_ALLOWANCE_BY_CLASS_MM)
+    assert called["ease"] == {**EASE_MM, "bust": 60.0}

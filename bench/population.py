@@ -131,11 +131,35 @@ def failure_lines(results):
     return lines
 
 
+def aligned_lines(results):
+    """Per landmark: the median and largest distance from the meta's point after a rigid
+    alignment of each case's landmarks to the meta's (``ps.aligned_landmark_errors``)."""
+    per = {}
+    for result in results:
+        for name, error in ps.aligned_landmark_errors(result).items():
+            per.setdefault(name, []).append((error, result["id"]))
+    if not per:
+        return []
+    lines = ["## Landmarks after a rigid alignment", "",
+             "Each case's landmarks laid onto the meta's by the best rotation and translation (least "
+             "squares, no scaling): what remains is the rules' own error, free of where the frames put the "
+             "body. Tolerances as above.", "",
+             "| landmark | median, mm | largest, mm | where | tolerance, mm |", "|---|---|---|---|---|"]
+    for name in sorted(per):
+        errors = sorted(per[name])
+        median = errors[len(errors) // 2][0] if len(errors) % 2 else 0.5 * (
+            errors[len(errors) // 2 - 1][0] + errors[len(errors) // 2][0])
+        tolerance = ps.LANDMARK_TOLERANCE_MM.get(name, (None, None))[1]
+        lines.append(f"| {name} | {median:.1f} | {errors[-1][0]:.1f} | `{errors[-1][1]}` | "
+                     f"{'' if tolerance is None else f'{tolerance:g}'} |")
+    return lines + [""]
+
+
 def write_markdown(results, path, title="Population report", intro=()):
     lines = [f"# {title}", "", *intro, "", "Errors are ours minus the truth, mm; the worst line is the largest "
              "structure-line length error (2-D vs 3-D) over schemes A, B and C and the worst seam the largest "
              "difference between a seam's two flat sides (the letter is the scheme).", "",
-             *table_lines(results), "", *summary_lines(results), ""]
+             *table_lines(results), "", *summary_lines(results), "", *aligned_lines(results)]
     failures = failure_lines(results)
     if failures:
         lines += ["## What fails", "", *failures, ""]

@@ -417,6 +417,27 @@ def verdict(result):
     return "pass" if not failed else "FAIL: " + ", ".join(failed)
 
 
+def aligned_landmark_errors(result):
+    """name -> distance (mm) from the meta's point after the rigid motion (rotation and
+    translation, no scaling; Kabsch's least squares) that best lays this case's landmarks
+    onto the meta's: what is left once the two frames' placement is taken out (the meta
+    says how approximate its own points are). Empty with fewer than three landmarks."""
+    import numpy as np
+
+    landmarks = {n: r for n, r in (result.get("landmarks") or {}).items() if "truth" in r}
+    if len(landmarks) < 3:
+        return {}
+    names = sorted(landmarks)
+    ours = np.array([landmarks[n]["point"] for n in names], dtype=float)
+    truth = np.array([landmarks[n]["truth"] for n in names], dtype=float)
+    ours_mean, truth_mean = ours.mean(axis=0), truth.mean(axis=0)
+    u, _, vt = np.linalg.svd((ours - ours_mean).T @ (truth - truth_mean))
+    flip = np.diag([1.0, 1.0, np.sign(np.linalg.det(vt.T @ u.T))])
+    rotation = vt.T @ flip @ u.T
+    moved = (ours - ours_mean) @ rotation.T + truth_mean
+    return {n: float(d) for n, d in zip(names, np.linalg.norm(moved - truth, axis=1))}
+
+
 def median_abs_girth_errors(results):
     """girth -> (median |error| over the results that measured it, how many), mm."""
     import statistics

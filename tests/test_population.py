@@ -13,6 +13,7 @@ import pathlib
 import time
 import warnings
 
+import numpy as np
 import pytest
 
 import population_support as ps
@@ -182,3 +183,19 @@ def test_checks_and_verdict_of_a_made_up_result():
     result["landmarks"]["SXP"]["point"] = [200, 0, 1250]  # outside the shoulder point
     assert "armpit inside the shoulder point" in ps.verdict(result)
     assert ps.verdict(dict(result, stage="landmarks", schemes={})).startswith("FAIL: stage landmarks")
+
+
+def test_landmark_errors_after_a_rigid_alignment_of_made_up_points():
+    """A rotated and moved copy of the truth aligns back exactly; one point moved by 5 mm
+    along x shows about that much, shared out by the least squares."""
+    truth = np.array([[70, -40, 1400], [180, -30, 1350], [150, -20, 1250], [90, 100, 1200], [0, 60, 1380]], float)
+    names = ["SNP", "SP", "SXP", "BP", "FNP"]
+    angle = np.radians(7.0)
+    rotation = np.array([[np.cos(angle), -np.sin(angle), 0], [np.sin(angle), np.cos(angle), 0], [0, 0, 1]])
+    ours = truth @ rotation.T + [12.0, -30.0, 4.0]
+    result = {"landmarks": {n: {"point": p.tolist(), "truth": t.tolist()} for n, p, t in zip(names, ours, truth)}}
+    assert max(ps.aligned_landmark_errors(result).values()) < 1e-9
+    result["landmarks"]["BP"]["point"] = (ours[3] + rotation @ [5.0, 0.0, 0.0]).tolist()
+    errors = ps.aligned_landmark_errors(result)
+    assert max(errors, key=errors.get) == "BP" and 1.5 < errors["BP"] < 5.0
+    assert ps.aligned_landmark_errors({"landmarks": {"SNP": result["landmarks"]["SNP"]}}) == {}

@@ -102,7 +102,11 @@ def apply_scheme_in_active_document(scheme):
     def work():
         parent, children = make_pattern_pieces(doc, landmarks_object(doc), scheme)
         if not children:
-            raise MTMError(f"scheme {scheme}", "the pieces could not be cut (see the report view)")
+            # the Pattern pieces' own error says which piece and why (FreeCAD keeps it as
+            # the object's status); the report view has only the recompute's traceback
+            why = parent.getStatusString()
+            raise MTMError(f"scheme {scheme}", f"the pieces could not be cut: {why}" if why and why != "Valid"
+                           else "the pieces could not be cut (see the report view)")
         return parent, children
 
     with Progress(f"Cutting scheme {scheme}", 1):

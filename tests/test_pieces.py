@@ -242,3 +242,28 @@ def test_another_scheme_takes_the_meshes_and_flat_pieces_of_the_pieces_it_drops_
         assert not [o.Name for o in doc.Objects if hasattr(o, "TargetEdgeLength") or hasattr(o, "StrainRange")]
         assert not [o.Name for o in doc.Objects if getattr(o, "PieceName", "") == "front-side"]
         assert not [o.Label for o in doc.Objects if "Invalid" in o.State or "Error" in o.State]
+
+
+def test_apply_cutting_scheme_names_why_the_pieces_could_not_be_cut(monkeypatch):
+    """The GUI command's failure (no GUI needed: the same function the button runs) names the
+    piece and why, from the Pattern pieces' own status, and leaves nothing behind."""
+    from MTMWorkbench.cad import pieces
+    from MTMWorkbench.commands_package import load as load_commands
+    from MTMWorkbench.errors import GeometryError
+
+    load_commands()
+    import FreeCAD
+    import MTMWorkbench.commands.common as common
+    from MTMWorkbench.commands.apply_scheme import apply_scheme_in_active_document
+
+    def no_face(self, boundaries, scheme_name, sew=True):
+        raise GeometryError(f"scheme {scheme_name}, piece front", "its boundary does not enclose a valid face")
+
+    monkeypatch.setattr(pieces.PieceBuilder, "faces", no_face)
+    with torso_document("SchemeFailure") as (doc, landmarks):
+        FreeCAD.setActiveDocument(doc.Name)
+        doc.UndoMode = 1  # as in the GUI
+        before = [o.Name for o in doc.Objects]
+        assert apply_scheme_in_active_document("A") is None
+        assert "piece front: its boundary does not enclose a valid face" in common.last_error, common.last_error
+        assert [o.Name for o in doc.Objects] == before  # undone

@@ -7,6 +7,14 @@
   <maintainer email="mtm-workbench@users.noreply.github.com">MTM Workbench developers</maintainer>
   <license file="LICENSE">LGPL-2.1-or-later</license>
   <url type="repository" branch="main">https://github.com/mtm-workbench/MTMWorkbench</url>
+  <url type="bugtracker">https://github.com/mtm-workbench/MTMWorkbench/issues</url>
+  <url type="documentation">https://github.com/mtm-workbench/MTMWorkbench/blob/main/README.md</url>
+  <tag>garment</tag>
+  <tag>pattern</tag>
+  <tag>made-to-measure</tag>
+  <tag>body scan</tag>
+  <tag>flattening</tag>
+  <tag>DXF</tag>
   <icon>icons/MTMWorkbench.svg</icon>
   <content>
     <workbench>

@@ -78,6 +78,9 @@ class LandmarkPanel:
         # an undo or redo (Ctrl+Z in the window, Edit > Undo) changes the landmarks under the table
         self.observer = _RefreshOnUndo(self)
         FreeCAD.addDocumentObserver(self.observer)
+        # a landmark picked in the 3D view (or the tree) selects its row
+        self.selection = _RowFollowsSelection(self)
+        Gui.Selection.addObserver(self.selection)
 
     # --- table -------------------------------------------------------------------------
     def refresh(self):
@@ -197,6 +200,7 @@ class LandmarkPanel:
         global active_panel
         self.toggle_picking(False)
         FreeCAD.removeDocumentObserver(self.observer)
+        Gui.Selection.removeObserver(self.selection)
         Gui.Control.closeDialog()
         active_panel = None
         return True
@@ -217,6 +221,22 @@ class _RefreshOnUndo:
     def _later(self, doc):
         if doc is self.panel.doc or getattr(doc, "Name", None) == self.panel.doc.Name:
             QtCore.QTimer.singleShot(0, self.panel.refresh_keeping_selection)
+
+
+class _RowFollowsSelection:
+    """Selection observer: a landmark's vertex selected in the 3D view selects its row."""
+
+    def __init__(self, panel):
+        self.panel = panel
+
+    def addSelection(self, doc, obj, sub, pnt):  # noqa: N802 (FreeCAD's name)
+        panel = self.panel
+        if doc != panel.doc.Name or obj != panel.landmarks.Name or not sub.startswith("Vertex"):
+            return
+        index = int(sub[len("Vertex"):]) - 1
+        names = list(panel.landmarks.Names)
+        if 0 <= index < len(names) and panel.selected_name() != names[index]:
+            panel.select(names[index])
 
 
 class EditLandmarksCommand:

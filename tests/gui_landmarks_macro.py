@@ -11,6 +11,7 @@ import sys
 
 import FreeCAD
 import FreeCADGui as Gui
+from PySide import QtGui
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))  # gui_support (see there)
 from gui_support import activate_workbench, finish, later, screenshot, start, state  # noqa: E402
@@ -87,6 +88,12 @@ def after_undo(panel, bp_before):
     state["table_z_after_undo"] = float(panel.table.item(row, 3).text())
     state["bp_z_before"] = bp_before.z
     state["set_by_after_undo"] = panel.table.item(row, 4).text()
+    # a point picked in the 3D view selects its row
+    names = list(panel.landmarks.Names)
+    Gui.Selection.clearSelection()
+    Gui.Selection.addSelection(panel.doc.Name, panel.landmarks.Name, f"Vertex{names.index('SNP') + 1}")
+    QtGui.QApplication.processEvents()
+    state["row_of_picked_point"] = panel.selected_name()
     finish(0)
 
 

@@ -26,6 +26,7 @@ def test_pick_a_landmark_and_the_lines_move(tmp_path):
     # the table follows an undo without a recompute
     assert state["table_z_after_undo"] == pytest.approx(state["bp_z_before"], abs=0.06)
     assert state["set_by_after_undo"] == "detected"
+    assert state["row_of_picked_point"] == "SNP"  # and a point picked in 3D selects its row
     assert abs(state["after"] - state["before"]) > 1.0  # the princess line through BP moved
     assert state["shoulder_after"] == pytest.approx(state["shoulder_before"], abs=1e-6)
     assert state["undo"][:2] == ["Move landmark BP", "Torso surface and landmarks"]

@@ -196,3 +196,38 @@ def test_a_neck_hole_is_filled_from_below_no_wider_than_the_neck():
     assert np.linalg.norm(lent[:, :2], axis=1) == pytest.approx(np.full(len(lent), 60.0), abs=0.5)
     loose = _fill_unseen(neck, below, 200.0, 10.0)  # below the shoulders the torso may widen
     assert np.linalg.norm(loose[len(neck):, :2], axis=1).max() == pytest.approx(120.0)
+
+
+class _RingSlicer:
+    """A torso of elliptic rings (150 x 100 mm) at every height, one of them with a hole."""
+
+    def __init__(self, hole_height, hole_degrees):
+        self.sampling = type("Sampling", (), {"slab_half": 2.0})()
+        self.hole_height, self.hole = hole_height, np.radians(hole_degrees)
+
+    def slab(self, height, half=None):
+        t = np.linspace(-np.pi, np.pi, 720, endpoint=False)
+        if abs(height - self.hole_height) < 1e-9:
+            t = t[np.abs(t - 1.0) > self.hole / 2]  # unseen on the right front
+        return np.column_stack([150.0 * np.cos(t), 100.0 * np.sin(t), np.full(len(t), height)])
+
+
+class _Levels:
+    crotch_z, armpit_z = 700.0, 1200.0
+    armpit = {"right": np.array([160.0, 0.0, 1200.0]), "left": np.array([-160.0, 0.0, 1200.0])}
+    shoulder = {"right": np.array([200.0, 0.0, 1350.0]), "left": np.array([-200.0, 0.0, 1350.0])}
+
+    def arm_cut_x(self, side, height):
+        return 1e9  # no arms
+
+
+def test_a_hole_too_wide_to_bridge_below_the_armpits_borrows_from_the_slabs_beside_it():
+    from MTMWorkbench.core.sections import MAX_UNSEEN_DEGREES, torso_slab
+
+    bridged = torso_slab(_RingSlicer(900.0, MAX_UNSEEN_DEGREES - 30), _Levels(), 900.0)
+    assert len(bridged) < 720  # a hole a tape bridges: left as it is
+    filled = torso_slab(_RingSlicer(900.0, MAX_UNSEEN_DEGREES + 30), _Levels(), 900.0)
+    assert len(filled) > len(_RingSlicer(900.0, MAX_UNSEEN_DEGREES + 30).slab(900.0))
+    assert np.all(filled[:, 2] == 900.0)
+    _, _, curve = process_section(filled[:, :2], m=64, convex_hull=False)
+    assert hull_perimeter(curve) == pytest.approx(ellipse_perimeter(150.0, 100.0), rel=2e-3)

@@ -59,11 +59,22 @@ def torso_slab(slicer, levels, height, half=None):
     """
     points = _torso_points(slicer, levels, height, half)
     armpit = levels.armpit_z
+    step = 2.0 * slicer.sampling.slab_half if half is None else 2.0 * half
     if height < armpit:
         # Below the armpits a hole is bridged by the section's fit, as a tape bridges it;
         # the flank just under the arm, which scanners rarely see, is narrower than the
-        # flank lower down that would lend its points.
-        return points
+        # flank lower down that would lend its points. Only a hole too wide to bridge
+        # borrows from the nearest slabs that see it (never across the armpit or the crotch).
+        if len(points) < 8 or _widest_unseen_degrees(_bin_by_angle(points[:, :2], _bounding_centre(
+                points[:, :2])), _bounding_centre(points[:, :2])) <= MAX_UNSEEN_DEGREES:
+            return points
+
+        def below_armpit(other):
+            if not levels.crotch_z < other < armpit:
+                return np.zeros((0, 3))
+            return _torso_points(slicer, levels, other, half)
+
+        return _fill_unseen(points, below_armpit, height, step)
 
     neck = height > max(p[2] for p in levels.shoulder.values())
 
@@ -75,8 +86,7 @@ def torso_slab(slicer, levels, height, half=None):
             return np.zeros((0, 3))
         return _torso_points(slicer, levels, other, half)
 
-    return _fill_unseen(points, lender, height, 2.0 * slicer.sampling.slab_half if half is None else 2.0 * half,
-                        narrowing=neck)
+    return _fill_unseen(points, lender, height, step, narrowing=neck)
 
 
 #: A run of at least this many empty angular bins is a hole, not sampling sparsity.

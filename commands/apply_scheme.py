@@ -132,7 +132,11 @@ class ApplySchemeCommand:
                     "(princess lines), C (11 pieces) or your own scheme file")}
 
     def IsActive(self):
-        return FreeCAD.ActiveDocument is not None
+        # greyed out until the document has landmarks to cut along
+        from .landmarks_panel import landmarks_objects
+
+        doc = FreeCAD.ActiveDocument
+        return doc is not None and bool(landmarks_objects(doc))
 
     def Activated(self):
         scheme = choose_scheme()

@@ -19,12 +19,12 @@ from MTMWorkbench.errors import MTMError
 active_panel = None
 
 
-def _landmarks_objects(doc):
+def landmarks_objects(doc):
     return [o for o in doc.Objects if getattr(o, "Proxy", None).__class__.__name__ == "Landmarks"]
 
 
 def landmarks_object(doc):
-    found = _landmarks_objects(doc)
+    found = landmarks_objects(doc)
     if not found:
         raise MTMError(doc.Label, "no Landmarks object: run 'Torso surface and landmarks' first")
     return found[0]
@@ -36,13 +36,18 @@ def surface_points_under(view, position, surface_obj):
     picking reports on the object (they hold for a perspective camera too)."""
     import Part
 
-    points = [FreeCAD.Vector(h["x"], h["y"], h["z"]) for h in (view.getObjectsInfo(tuple(position)) or [])
-              if h.get("Object") == surface_obj.Name]
+    from MTMWorkbench.cad.body_container import to_body
+
+    # the view works in the document's frame, the surface's shape in the body frame (its
+    # Body container is turned to face the Front view)
+    points = [to_body(surface_obj, FreeCAD.Vector(h["x"], h["y"], h["z"]))
+              for h in (view.getObjectsInfo(tuple(position)) or [])
+              if h.get("Object") == surface_obj.Name or f"{surface_obj.Name}." in (h.get("SubName") or "")]
     shape = surface_obj.Shape
     if view.getCameraType() == "Orthographic" and not shape.isNull():
-        through = view.getPoint(*[int(c) for c in position])
+        through = to_body(surface_obj, view.getPoint(*[int(c) for c in position]))
         reach = 10.0 * shape.BoundBox.DiagonalLength + (through - shape.BoundBox.Center).Length
-        direction = view.getViewDirection()
+        direction = to_body(surface_obj, view.getViewDirection(), direction=True)
         sight = Part.LineSegment(through - direction * reach, through + direction * reach).toShape()
         points += [v.Point for v in shape.section(sight).Vertexes]
     return points
@@ -231,9 +236,12 @@ class _RowFollowsSelection:
 
     def addSelection(self, doc, obj, sub, pnt):  # noqa: N802 (FreeCAD's name)
         panel = self.panel
-        if doc != panel.doc.Name or obj != panel.landmarks.Name or not sub.startswith("Vertex"):
+        # picked in the 3D view, the object may come as its container with a path to it
+        *path, element = (sub or "").split(".")
+        owner = path[-1] if path else obj
+        if doc != panel.doc.Name or owner != panel.landmarks.Name or not element.startswith("Vertex"):
             return
-        index = int(sub[len("Vertex"):]) - 1
+        index = int(element[len("Vertex"):]) - 1
         names = list(panel.landmarks.Names)
         if 0 <= index < len(names) and panel.selected_name() != names[index]:
             panel.select(names[index])
@@ -253,7 +261,7 @@ class EditLandmarksCommand:
     def IsActive(self):
         # greyed out until the document has landmarks to edit
         doc = FreeCAD.ActiveDocument
-        return doc is not None and not Gui.Control.activeDialog() and bool(_landmarks_objects(doc))
+        return doc is not None and not Gui.Control.activeDialog() and bool(landmarks_objects(doc))
 
     def Activated(self):
         global active_panel

@@ -52,7 +52,10 @@ class TorsoModelCommand:
                     "SXP, the waist and bust points and cuts the feature lines between them")}
 
     def IsActive(self):
-        return FreeCAD.ActiveDocument is not None
+        # greyed out until there are sections to skin
+        doc = FreeCAD.ActiveDocument
+        return doc is not None and any(getattr(o, "Proxy", None).__class__.__name__ == "TorsoSections"
+                                       for o in doc.Objects)
 
     def Activated(self):
         common.run_recorded(__name__, "build_torso_model_in_active_document()")

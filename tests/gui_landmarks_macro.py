@@ -52,8 +52,12 @@ def pick():
     panel = panel_module.active_panel
     state["panel_open"] = panel is not None and Gui.Control.activeDialog() and panel.landmarks == landmarks
     points = dict(zip(landmarks.Names, landmarks.Points))
+    from MTMWorkbench.cad.body_container import to_world
+
     target = points["BP"] + FreeCAD.Vector(0, 0, 30)  # 3 cm up the bust, seen from the front
-    position = Gui.ActiveDocument.ActiveView.getPointOnScreen(target)
+    # the landmarks are body-frame points; the view shows them turned with their Body container
+    state["body_turned"] = (to_world(landmarks, FreeCAD.Vector(1, 0, 0)) - FreeCAD.Vector(-1, 0, 0)).Length < 1e-9
+    position = Gui.ActiveDocument.ActiveView.getPointOnScreen(to_world(landmarks, target))
     panel.select("BP")
     panel.pick_button.setChecked(True)
     state["picked"] = panel.pick_at(position)
@@ -63,7 +67,7 @@ def pick():
     state["shoulder_after"] = lines["SNP-SP"].Length.Value
     moved = dict(zip(landmarks.Names, landmarks.Points))["BP"]
     state["bp_rise"] = moved.z - points["BP"].z
-    state["bp_forward"] = moved.y - points["BP"].y  # FreeCAD's Front view looks at the back first
+    state["bp_forward"] = moved.y - points["BP"].y  # the front of the bust, which the Front view shows
     state["given"] = sorted(dict(landmarks.Given))
     state["undo"] = list(doc.UndoNames)
     selected = Gui.Selection.getSelectionEx()

@@ -18,14 +18,13 @@ from gui_support import activate_workbench, finish, later, note, screenshot, sta
 
 
 def box(obj):
-    if hasattr(obj, "Mesh"):
-        b = obj.Mesh.BoundBox
-    elif obj.TypeId == "Sketcher::SketchObject":
-        b = obj.Shape.BoundBox  # straight lines: exact
-    elif getattr(obj, "Shape", None) is not None and not obj.Shape.isNull():
-        b = obj.Shape.optimalBoundingBox(False)  # a B-spline face's BoundBox holds its control points
-    else:
+    """In the document's frame (the body's objects are turned with their Body container)."""
+    from MTMWorkbench.cad.body_container import world_box
+
+    if not (obj.isDerivedFrom("Mesh::Feature") or obj.isDerivedFrom("Points::Feature") or (
+            obj.TypeId != "App::Part" and getattr(obj, "Shape", None) is not None and not obj.Shape.isNull())):
         return None
+    b = world_box(obj)  # a B-spline face's own BoundBox holds its control points: its tight one
     return [b.XMin, b.YMin, b.ZMin, b.XMax, b.YMax, b.ZMax]
 
 

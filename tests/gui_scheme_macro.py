@@ -52,7 +52,7 @@ def run():
         if o.Name.startswith(("ScanPoints", "TorsoSections", "TorsoSurface")):
             o.ViewObject.Visibility = False
     view = Gui.ActiveDocument.ActiveView
-    view.viewRear()  # the subject faces +Y: the rear view shows the front
+    view.viewFront()  # the Body container turns the subject to face FreeCAD's Front view
     Gui.SendMsgToActiveView("ViewFit")
     later(600, shoot)
 

@@ -17,6 +17,7 @@ def test_pick_a_landmark_and_the_lines_move(tmp_path):
     assert not state["edit_active_before"] and state["edit_active_after"]  # greyed out until there are landmarks
     assert state["double_click"] is True and state["panel_open"]  # double-click opens Edit landmarks
     assert state["picked"] is True
+    assert state["body_turned"]  # the Body container turns the subject to face the Front view
     assert state["given"] == ["BP"]
     assert state["bp_rise"] > 15.0  # BP went up the bust, onto the surface
     assert abs(state["bp_forward"]) < 20.0  # on the front of the bust, not through to the back

@@ -259,9 +259,18 @@ def test_apply_cutting_scheme_names_why_the_pieces_could_not_be_cut(monkeypatch)
     def no_face(self, boundaries, scheme_name, sew=True):
         raise GeometryError(f"scheme {scheme_name}, piece front", "its boundary does not enclose a valid face")
 
+    from MTMWorkbench.commands.apply_scheme import ApplySchemeCommand
+    from MTMWorkbench.commands.torso_model import TorsoModelCommand
+
+    empty = FreeCAD.newDocument("NothingYet")
+    FreeCAD.setActiveDocument(empty.Name)
+    # greyed out until the document has what each works on: sections, landmarks
+    assert not TorsoModelCommand().IsActive() and not ApplySchemeCommand().IsActive()
+    FreeCAD.closeDocument(empty.Name)
     monkeypatch.setattr(pieces.PieceBuilder, "faces", no_face)
     with torso_document("SchemeFailure") as (doc, landmarks):
         FreeCAD.setActiveDocument(doc.Name)
+        assert TorsoModelCommand().IsActive() and ApplySchemeCommand().IsActive()
         doc.UndoMode = 1  # as in the GUI
         before = [o.Name for o in doc.Objects]
         assert apply_scheme_in_active_document("A") is None

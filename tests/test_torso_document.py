@@ -145,3 +145,23 @@ def test_document_reopens_and_recomputes_in_a_fresh_process(model_doc, tmp_path)
     assert set(result["saved"]) == {rule["name"] for rule in load_line_rules()["lines"]}
     for name, length in result["saved"].items():
         assert result["after"][name] == pytest.approx(length, rel=0.03), name
+
+
+def test_the_body_faces_freecads_front_view_and_keeps_body_frame_shapes(model_doc):
+    """The body-frame objects sit in one Body container turned half round Z: their shapes
+    stay body-frame mm (the subject faces +Y), and in the document the subject faces -Y,
+    where FreeCAD's Front view looks from."""
+    from MTMWorkbench.cad.body_container import body_container, to_body, world_box
+
+    doc, sections, surface, landmarks, lines = model_doc
+    body = body_container(doc, create=False)
+    assert body is not None and body.Placement.Rotation.Angle == pytest.approx(np.pi)
+    assert abs(body.Placement.Rotation.Axis.z) == pytest.approx(1.0)
+    for obj in (doc.getObject("ScanPoints"), sections, surface, landmarks, *lines):
+        assert obj.getParentGeoFeatureGroup() == body, obj.Label
+    local, world = surface.Shape.optimalBoundingBox(False), world_box(surface)
+    assert (world.XMin, world.XMax, world.YMin, world.YMax) == pytest.approx(
+        (-local.XMax, -local.XMin, -local.YMax, -local.YMin), abs=1e-6)
+    bp = dict(zip(landmarks.Names, landmarks.Points))["BP"]
+    assert bp.y > 50.0  # body frame: the bust in front, +Y
+    assert to_body(landmarks, body.Placement.multVec(bp)).isEqual(bp, 1e-9)

@@ -80,7 +80,9 @@ def make_feature_lines(doc, landmarks_obj, names=None):
     """One Feature line object per rule (or per name in ``names``); returns them in order."""
     rules = load_line_rules(landmarks_obj.RulesFile or LINES_FILE)
     objects = []
-    group = doc.addObject("App::DocumentObjectGroup", "FeatureLines")
+    from MTMWorkbench.cad.body_container import place_like
+
+    group = place_like(doc.addObject("App::DocumentObjectGroup", "FeatureLines"), landmarks_obj)
     group.Label = "Feature lines"
     for rule in rules["lines"]:
         if names and rule["name"] not in names:

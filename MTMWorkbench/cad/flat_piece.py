@@ -349,7 +349,9 @@ def pattern_piece_defaults(mesh_obj):
 
 def _layout_start(doc, sources):
     """Where the next row of flat pieces starts: right of the sources and earlier pieces."""
-    boxes = [s.Mesh.BoundBox for s in sources]
+    from MTMWorkbench.cad.body_container import world_box
+
+    boxes = [world_box(s) for s in sources]  # the body's meshes are turned: their boxes in the document
     earlier = [o.Mesh.BoundBox for o in doc.Objects
                if isinstance(getattr(o, "Proxy", None), FlatPiece) and o.Mesh.CountPoints]
     x = max(b.XMax for b in boxes + earlier) + LAYOUT_GAP

@@ -109,7 +109,9 @@ def set_landmark(obj, name, point):
 
 
 def make_landmarks(doc, surface_obj, given=None, name="Landmarks"):
-    obj = doc.addObject("Part::FeaturePython", name)
+    from MTMWorkbench.cad.body_container import place_like
+
+    obj = place_like(doc.addObject("Part::FeaturePython", name), surface_obj)
     Landmarks(obj)
     obj.Label = "Landmarks"
     obj.Surface = surface_obj

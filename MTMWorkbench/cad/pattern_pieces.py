@@ -7,6 +7,7 @@ sections or choosing another scheme recomputes the pieces.
 
 import json
 
+from MTMWorkbench.cad.body_container import place_like
 from MTMWorkbench.cad.feature_lines import load_line_rules
 from MTMWorkbench.cad.pieces import build_pieces, seam_lengths, surface_area
 from MTMWorkbench.cad.proxies import StatelessProxy, property_adder, restoring
@@ -227,7 +228,7 @@ def _sync_children(parent, names):
     for i, name in enumerate(names):
         child = existing.get(name)
         if child is None:
-            child = doc.addObject("Part::FeaturePython", "Piece")
+            child = place_like(doc.addObject("Part::FeaturePython", "Piece"), parent)
             TorsoPiece(child)
             child.Pieces = parent
             child.PieceName = name
@@ -260,7 +261,7 @@ def make_pattern_pieces(doc, landmarks_obj, scheme="A", pieces=None, areas=None)
     ``pieces`` (from :func:`build_pieces` on the same landmarks) and their ``areas`` are
     stored as the object's result instead of building them again.
     """
-    parent = doc.addObject("Part::FeaturePython", "PatternPieces")
+    parent = place_like(doc.addObject("Part::FeaturePython", "PatternPieces"), landmarks_obj)
     PatternPieces(parent)
     parent.Landmarks = landmarks_obj
     set_scheme(parent, scheme)
@@ -274,7 +275,7 @@ def make_pattern_pieces(doc, landmarks_obj, scheme="A", pieces=None, areas=None)
         parent.purgeTouched()
     if "Invalid" in parent.State:
         return parent, []
-    group = doc.addObject("App::DocumentObjectGroup", "Pieces")
+    group = place_like(doc.addObject("App::DocumentObjectGroup", "Pieces"), parent)
     group.Label = f"Pieces {checked.name}"
     parent.PiecesGroup = group.Name
     children = _sync_children(parent, list(parent.PieceNames))

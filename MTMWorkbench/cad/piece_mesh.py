@@ -159,7 +159,9 @@ def make_piece_mesh(doc, source, h=MESH_SIZE_MM, sizing="curvature", faces=(), n
                     max_area_error=MESH_MAX_AREA_ERROR):
     """Add a Piece mesh of ``source`` (a Part object; ``faces`` e.g. ["Face2"], default all):
     ``h`` the largest edge, mm, ``max_area_error`` the curvature sizing's bound."""
-    obj = doc.addObject("Mesh::FeaturePython", name)
+    from MTMWorkbench.cad.body_container import place_like
+
+    obj = place_like(doc.addObject("Mesh::FeaturePython", name), source)
     PieceMesh(obj)
     obj.Label = f"{source.Label} mesh"
     obj.Source = (source, list(faces))

@@ -26,10 +26,11 @@ def _box(objects):
     it holds the control points)."""
     import FreeCAD
 
+    from MTMWorkbench.cad.body_container import world_box
+
     box = FreeCAD.BoundBox()
     for obj in objects:
-        mesh = getattr(obj, "Mesh", None)
-        box.add(mesh.BoundBox if mesh is not None else obj.Shape.optimalBoundingBox(False))
+        box.add(world_box(obj))  # in the document's frame: the body's objects are turned
     return box
 
 
@@ -52,7 +53,9 @@ def show_results_only(doc):
     the Flat pieces and their strain scale, the pattern sketches and their texts."""
     shown = (TorsoPiece, FlatPiece, StrainLegend)
     for obj in doc.Objects:
-        if obj.TypeId in ("App::DocumentObjectGroup", "Spreadsheet::Sheet"):
+        # groups and the Body container show what they hold (hidden, they would hide it all)
+        if obj.TypeId in ("App::DocumentObjectGroup", "Spreadsheet::Sheet", "App::Part", "App::Origin",
+                          "App::Line", "App::Plane"):
             continue
         keep = isinstance(getattr(obj, "Proxy", None), shown) or obj.TypeId in (
             "Sketcher::SketchObject", "App::Annotation")

@@ -26,7 +26,9 @@ def make_scan_points(doc, body, name="ScanPoints"):
     """
     import Points
 
-    obj = doc.addObject("Points::Feature", name)
+    from MTMWorkbench.cad.body_container import add_to_body
+
+    obj = add_to_body(doc.addObject("Points::Feature", name))
     cloud = Points.Points()
     cloud.addPoints([tuple(p) for p in body.points.tolist()])
     obj.Points = cloud

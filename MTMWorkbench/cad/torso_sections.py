@@ -95,7 +95,9 @@ def stack_of(obj):
 def make_torso_sections(doc, scan_obj, spacing=SECTION_SPACING_MM, samples=SECTION_SAMPLES, symmetrise=True,
                         convex_hull=True, name="TorsoSections"):
     """Add a parametric Torso sections object cut from a Scan points object, and compute it."""
-    obj = doc.addObject("Part::FeaturePython", name)
+    from MTMWorkbench.cad.body_container import place_like
+
+    obj = place_like(doc.addObject("Part::FeaturePython", name), scan_obj)
     TorsoSections(obj)
     obj.Label = "Torso sections"
     obj.Scan = scan_obj

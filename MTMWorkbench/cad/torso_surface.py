@@ -190,8 +190,9 @@ class TorsoSurface(StatelessProxy):
 
 def make_torso_surface(doc, sections_obj, side="right", name="TorsoSurface"):
     """Add a parametric Torso surface object skinned through a Torso sections object."""
+    from MTMWorkbench.cad.body_container import place_like
 
-    obj = doc.addObject("Part::FeaturePython", name)
+    obj = place_like(doc.addObject("Part::FeaturePython", name), sections_obj)
     TorsoSurface(obj)
     obj.Label = "Torso surface"
     obj.Sections = sections_obj

@@ -119,6 +119,7 @@ def track_gap(image, row, run, step, last_row, narrowing=False):
     """
     trail = [(row, run[0], run[1])]
     narrowest = 0
+    widened = None  # where the gap first widened past its narrowest, near the apex
     while row != last_row:
         following = _overlapping(empty_runs(image.occupied[row + step]), *run)
         if following is None:
@@ -126,9 +127,17 @@ def track_gap(image, row, run, step, last_row, narrowing=False):
         row, run = row + step, following
         trail.append((row, run[0], run[1]))
         width = run[1] - run[0]
-        if width <= trail[narrowest][2] - trail[narrowest][1]:
-            narrowest = len(trail) - 1
-        elif narrowing and width > trail[narrowest][2] - trail[narrowest][1] + 2 \
-                and trail[narrowest][2] - trail[narrowest][1] <= 0.25 * (trail[0][2] - trail[0][1]):
-            return trail[: narrowest + 1]
+        least = trail[narrowest][2] - trail[narrowest][1]
+        if width <= least:
+            narrowest, widened = len(trail) - 1, None
+        elif narrowing and width > least + 2 and least <= 0.25 * (trail[0][2] - trail[0][1]):
+            # a hole in the arm's or the torso's wall widens the gap for a few rows and it
+            # narrows on; one the gap runs into keeps it open: give it as many rows as
+            # the gap is wide to come back
+            if widened is None:
+                widened = len(trail) - 1
+            if len(trail) - 1 - widened > least:
+                return trail[: narrowest + 1]
+    if widened is not None:
+        return trail[: narrowest + 1]
     return trail

@@ -1,0 +1,35 @@
+"""Gaps tracked through the front view's occupancy image (core/silhouette.py), exact images."""
+
+import numpy as np
+
+from MTMWorkbench.core.silhouette import CoronalImage, track_gap
+
+
+def wedge(rows=60, cols=80, top=50, bulge=None):
+    """An image with an empty wedge closing upward to an apex at row ``top``; ``bulge``:
+    (first row, last row, extra cells) where the gap is wider, as a hole in its wall makes it."""
+    occupied = np.ones((rows, cols), dtype=bool)
+    for r in range(top):
+        half = (top - r) // 2
+        extra = bulge[2] if bulge and bulge[0] <= r <= bulge[1] else 0
+        occupied[r, 40 - half: 40 + half + 1 + extra] = False
+    return CoronalImage(occupied=occupied, cell=1.0, x0=0.0, z0=0.0)
+
+
+def test_a_wedge_is_followed_to_its_apex():
+    image = wedge()
+    trail = track_gap(image, 0, (15, 66), +1, 58, narrowing=True)
+    assert trail[-1][0] == 49
+
+
+def test_a_hole_in_a_wall_that_the_gap_narrows_past_does_not_end_it():
+    image = wedge(bulge=(40, 43, 6))  # four rows six cells wider, near the apex
+    trail = track_gap(image, 0, (15, 66), +1, 58, narrowing=True)
+    assert trail[-1][0] == 49
+
+
+def test_a_gap_that_stays_open_past_its_narrowest_ends_there():
+    image = wedge(bulge=(40, 49, 12))
+    image.occupied[50:58, 38:55] = False  # and runs on into a hole of the torso above
+    trail = track_gap(image, 0, (15, 66), +1, 58, narrowing=True)
+    assert trail[-1][0] < 40

@@ -265,24 +265,8 @@ def _shoulder_and_neck_on_grid(slicer, side, armpit, stature, step, phase):
     sign = SIDES[side]
     start = (np.ceil((armpit[2] + 10.0) / step - phase) + phase) * step
     heights = np.arange(start, 0.95 * stature, step)
-    # Both sides' outlines, the wider at each level: a hole in the scan narrows one side's
-    # outline, never widens it (stray points are gone), and the torso is symmetrised.
-    extent = np.full(len(heights), np.nan)
-    for i, h in enumerate(heights):
-        x = slicer.slab(h)[:, 0]
-        for lateral in (x[x > 0], -x[x < 0]):
-            if len(lateral) >= 5:
-                extent[i] = np.fmax(extent[i], np.percentile(lateral, 99.0))
-    valid = np.isfinite(extent)
-    extent = np.interp(heights, heights[valid], extent[valid])
-    extent = _smooth(extent, 5)
-    # The neck: the first level above the shoulders where the outline stops narrowing.
-    window = int(20.0 / step)
-    neck_index = None
-    for i in range(window, len(heights) - window):
-        if extent[i] <= extent[i - window : i + window + 1].min() + 1e-9 and extent[i] < 0.6 * extent[0]:
-            neck_index = i
-            break
+    extent = _outline_extent(slicer, heights)
+    neck_index = _neck_index(extent, step)
     if neck_index is None:
         raise GeometryError("torso", f"no neck found above the {side} shoulder " + give_hint("SP", "SNP"))
     angle = np.degrees(np.arctan2(step, -np.gradient(extent)))  # 90 = vertical outline
@@ -292,8 +276,7 @@ def _shoulder_and_neck_on_grid(slicer, side, armpit, stature, step, phase):
     neck_angle = float(np.median(angle[max(flattest, neck_index - int(10.0 / step)) : neck_index + 1]))
     corner_low = (arm_angle + shoulder_angle) / 2.0
     # The silhouette's neck side leans less than a coronal section through the neck (the
-    # trapezius behind fills it out), so the side neck corner is taken 10 degrees earlier;
-    # this puts SNP within about 10 mm of the shared bodies' reference points.
+    # trapezius behind fills it out), so the side neck corner is taken 10 degrees earlier.
     corner_high = (shoulder_angle + neck_angle) / 2.0 - 10.0
     # A bump on the shoulder (a muscular deltoid, the acromion's edge) steepens the
     # outline for a few millimetres: the arm begins only where it stays steep.
@@ -318,7 +301,58 @@ def _shoulder_and_neck_on_grid(slicer, side, armpit, stature, step, phase):
         y = float(np.mean(np.percentile(rim[:, 1], [10.0, 90.0]))) if len(rim) else 0.0
         return np.array([sign * extent[index], y, h])
 
-    return outline_point(sp_index), outline_point(snp_index), float(heights[neck_index])
+    snp = outline_point(snp_index)
+    # SNP is where the neck's side meets the shoulder at the neck's own depth. Behind it the
+    # trapezius rises above that corner, on heavy and muscular bodies by 15-30 mm, and fills
+    # out the whole silhouette's corner: the corner is read again on the silhouette of the
+    # body in front of the first SNP's depth, which the trapezius does not reach.
+    front = _outline_extent(slicer, heights, in_front_of=snp[1])
+    front_neck = _neck_index(front, step)
+    if front_neck is not None and front_neck > sp_index:
+        front_angle = np.degrees(np.arctan2(step, -np.gradient(front)))
+        front_flattest = sp_index + int(np.argmin(front_angle[sp_index:front_neck]))
+        front_neck_angle = float(np.median(front_angle[max(front_flattest, front_neck - int(10.0 / step)):
+                                                       front_neck + 1]))
+        corner_front = (float(front_angle[front_flattest]) + front_neck_angle) / 2.0 - FRONT_CORNER_OFFSET_DEG
+        index = front_flattest
+        while index < front_neck and front_angle[index] < corner_front:
+            index += 1
+        snp = np.array([sign * front[index], snp[1], heights[index]])
+    return outline_point(sp_index), snp, float(heights[neck_index])
+
+
+def _outline_extent(slicer, heights, in_front_of=None):
+    """The coronal upper outline: lateral extent (mm) of each slab at ``heights``, the wider
+    of the two sides' (a hole in the scan narrows one side's outline, never widens it: stray
+    points are gone, and the torso is symmetrised), smoothed; only of the points in front of
+    ``in_front_of`` (y, mm) when given."""
+    extent = np.full(len(heights), np.nan)
+    for i, h in enumerate(heights):
+        slab = slicer.slab(h)
+        x = slab[:, 0] if in_front_of is None else slab[slab[:, 1] > in_front_of, 0]
+        for lateral in (x[x > 0], -x[x < 0]):
+            if len(lateral) >= 5:
+                extent[i] = np.fmax(extent[i], np.percentile(lateral, 99.0))
+    valid = np.isfinite(extent)
+    if not valid.any():
+        return np.zeros(len(heights))
+    return _smooth(np.interp(heights, heights[valid], extent[valid]), 5)
+
+
+def _neck_index(extent, step):
+    """The neck: the first level above the shoulders where the outline stops narrowing."""
+    window = int(20.0 / step)
+    for i in range(window, len(extent) - window):
+        if extent[i] <= extent[i - window : i + window + 1].min() + 1e-9 and extent[i] < 0.6 * extent[0]:
+            return i
+    return None
+
+
+#: On the outline of the body in front of the neck's depth, SNP is this many degrees before
+#: the mean of the shoulder's and the neck's slope angles: the front's neck side still
+#: leans a little where the shoulder's front slopes into it (of 0, 5 and 10 degrees, 5 puts
+#: SNP nearest the 27 reference bodies' points: median 4 mm, 17 at most).
+FRONT_CORNER_OFFSET_DEG = 5.0
 
 
 #: The landmarks that give body preparation's levels by hand (the subject's right; the

@@ -232,7 +232,7 @@ def _choose_arc(curves, a, b, via, points, what):
                     raise GeometryError(what, f"landmark {via} is not defined")
                 score = float(np.min(np.linalg.norm(arc - points[via], axis=1)))
             if arc[:, 0].min() < -1.0:
-                score += 1e6  # the half torso is the subject's right: never cross to the left
+                continue  # the half torso is the subject's right: a line never crosses to the left
             if best is None or score < best[0]:
                 best = (score, arc)
     if best is None:

@@ -348,6 +348,12 @@ def _neck_index(extent, step):
     return None
 
 
+#: The torso surface reaches this far up the neck above the side neck points (the narrowest
+#: neck permitting): the back neckline's normal section rises above SNP where it crosses a
+#: trapezius that slopes up behind the neck (on a heavy man 10 mm above SNP was not enough).
+NECK_ABOVE_SNP_MM = 30.0
+
+
 #: On the outline of the body in front of the neck's depth, SNP is this many degrees before
 #: the mean of the shoulder's and the neck's slope angles: the front's neck side still
 #: leans a little where the shoulder's front slopes into it (of 0, 5 and 10 degrees, 5 puts
@@ -471,7 +477,7 @@ def find_levels(points, stature=None, given=None):
     # Sections stop on the neck column: above both side neck points (so that the
     # neckline through FNP, SNP and BNP lies on the surface) and below the narrowest neck.
     snp_top = max(p[2] for p in side_neck.values())
-    neck_top = min([snp_top + 15.0] + neck_levels)
+    neck_top = min([snp_top + NECK_ABOVE_SNP_MM] + neck_levels)
     return BodyLevels(
         stature=float(stature),
         crotch_z=crotch,

@@ -43,3 +43,18 @@ def test_inner_middle_of_an_ellipse_and_of_one_with_its_inner_side_unseen():
     # The scanner leaves the side facing the torso unseen: the hull bridges it.
     seen = arm[np.cos(t) > -0.3]
     assert _inner_middle(seen, 0.25) == pytest.approx(-30.0, abs=1e-6)
+
+
+def test_an_armpit_a_little_outside_a_sloping_shoulder_point_is_accepted_one_far_outside_is_not():
+    from MTMWorkbench.core.torso import check_order
+    from MTMWorkbench.errors import GeometryError
+
+    shoulder, side_neck = np.array([150.0, 0.0, 1300.0]), np.array([60.0, 0.0, 1350.0])
+    # 100 mm below the shoulder point: up to 25 mm outside it is a lean a slim sloping
+    # shoulder can give, 26 mm is not.
+    check_order("right", np.array([175.0, 0.0, 1200.0]), shoulder, side_neck)
+    check_order("left", np.array([-175.0, 0.0, 1200.0]), shoulder * [-1, 1, 1], side_neck * [-1, 1, 1])
+    for side, sign in (("right", 1.0), ("left", -1.0)):
+        with pytest.raises(GeometryError, match=f"the {side} armpit .* lies outside the {side} shoulder point"):
+            check_order(side, np.array([sign * 176.0, 0.0, 1200.0]), shoulder * [sign, 1, 1],
+                        side_neck * [sign, 1, 1])

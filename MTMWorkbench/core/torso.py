@@ -562,13 +562,20 @@ def _armpit_of(slicer, side, crotch_z, stature, given):
     return point, np.vstack([cut[cut[:, 0] < point[2]], [[point[2], abs(point[0])]]])
 
 
+#: How far the armpit may lie outside the shoulder point, as a fraction of the height between
+#: them (about 14 degrees of lean outwards): on slim sloping shoulders the acromion is only
+#: 10 mm outside the armpit and each is found within about 12 mm, while an armpit found on
+#: the arm lies 40 mm and more outside.
+ARMHOLE_LEAN_MAX = 0.25
+
+
 def check_order(side, armpit, shoulder, side_neck):
     """Levels and points that contradict each other stop the run, naming both."""
     sign = SIDES[side]
     if armpit[2] >= shoulder[2]:
         raise _contradiction(f"the {side} armpit ({armpit[2]:.0f} mm) is not below the {side} shoulder "
                              f"point ({shoulder[2]:.0f} mm)", "SXP", "SP")
-    if armpit[0] * sign >= shoulder[0] * sign:
+    if armpit[0] * sign - shoulder[0] * sign > ARMHOLE_LEAN_MAX * (shoulder[2] - armpit[2]):
         raise _contradiction(f"the {side} armpit (|x| {abs(armpit[0]):.0f} mm) lies outside the {side} "
                              f"shoulder point (|x| {abs(shoulder[0]):.0f} mm)", "SXP", "SP")
     if side_neck[2] <= shoulder[2]:

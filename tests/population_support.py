@@ -335,13 +335,21 @@ def _waist_spread(p):
     return max(heights) - min(heights)
 
 
+def _armhole_leans_little(armpit, shoulder):
+    """The armpit lies inside the shoulder point or outside it by no more than body
+    preparation allows (a slim sloping shoulder's acromion is only 10 mm outside it)."""
+    from MTMWorkbench.core.torso import ARMHOLE_LEAN_MAX
+
+    return armpit[0] - shoulder[0] <= ARMHOLE_LEAN_MAX * (shoulder[2] - armpit[2])
+
+
 #: Anatomical order of landmarks ``p``, levels ``v`` (BodyLevels.to_dict) and measurements
 #: ``m``, in the body frame (+Z up, +Y anterior, +X the subject's right): name -> test.
 ORDER_CHECKS = {
     "armpit below the shoulder point": lambda p, v, m: p["SXP"][2] < p["SP"][2]
     and v["armpit"]["right"][2] < v["shoulder"]["right"][2],
-    "armpit inside the shoulder point": lambda p, v, m: p["SXP"][0] < p["SP"][0]
-    and v["armpit"]["right"][0] < v["shoulder"]["right"][0],
+    "armpit inside the shoulder point or a little outside": lambda p, v, m: _armhole_leans_little(p["SXP"], p["SP"])
+    and _armhole_leans_little(v["armpit"]["right"], v["shoulder"]["right"]),
     "SNP above SP": lambda p, v, m: p["SNP"][2] > p["SP"][2],
     "SP lateral of SNP lateral of the centre": lambda p, v, m: p["SP"][0] > p["SNP"][0] > 0.0,
     "SNP > SP > SXP in height": lambda p, v, m: p["SNP"][2] > p["SP"][2] > p["SXP"][2],

@@ -180,8 +180,10 @@ def test_checks_and_verdict_of_a_made_up_result():
     result["schemes"]["B"]["worst_seam_mm"] = 1.2
     assert ps.verdict(result) == "FAIL: waist, B seam"
     assert ps.failures(result, ["girths"]) == ["waist girth -9.5 mm (<= 9)"]
-    result["landmarks"]["SXP"]["point"] = [200, 0, 1250]  # outside the shoulder point
-    assert "armpit inside the shoulder point" in ps.verdict(result)
+    result["landmarks"]["SXP"]["point"] = [200, 0, 1250]  # 20 mm outside, 100 mm below: a sloping shoulder
+    assert "armpit inside the shoulder point" not in ps.verdict(result)
+    result["landmarks"]["SXP"]["point"] = [210, 0, 1250]  # 30 mm outside
+    assert "armpit inside the shoulder point or a little outside" in ps.verdict(result)
     assert ps.verdict(dict(result, stage="landmarks", schemes={})).startswith("FAIL: stage landmarks")
 
 

@@ -21,6 +21,7 @@ import json
 import math
 import os
 import pathlib
+import statistics
 import subprocess
 import sys
 import time
@@ -155,11 +156,58 @@ def aligned_lines(results):
     return lines + [""]
 
 
+def fit_lines(results):
+    """Per scheme: how the patterns fit over the cases run through (issue 13's targets:
+    levels within 1 % of the girth plus its ease, junctions at 180 +- 5 degrees, side seams
+    within 10 degrees of the grain, scheme A's largest strain at most scheme B's); reported,
+    not part of a case's verdict."""
+    rows = {}
+    for result in results:
+        for scheme, summary in (result.get("schemes") or {}).items():
+            if summary.get("worst_level_pct") is not None:
+                rows.setdefault(scheme, []).append((result["id"], summary))
+    if not rows:
+        return []
+
+    def worst(cases, key, name):
+        case, summary = max(cases, key=lambda c: abs(c[1][key] if c[1][key] is not None else 0.0))
+        value = summary[key]
+        return "-" if value is None else f"{value:+.1f} ({summary[name]}, `{case}`)"
+
+    def median(values):
+        values = [abs(v) for v in values if v is not None]
+        return "-" if not values else f"{statistics.median(values):.1f}"
+
+    lines = ["## How the patterns fit", "",
+             "Per scheme over the cases run through: the body level furthest from its girth plus the ease "
+             "(pattern vs body, %; target within 1), the seam junction furthest from running on straight "
+             "(degrees off 180; target 5), the side seam furthest off the grain (degrees; target 10), the "
+             "largest edge strain of the flattening (%), and how many cases the report flags. Medians are "
+             "of each case's worst. Reported here, not part of a case's verdict.", "",
+             "| scheme | cases | level, median | level, worst | junction, median | junction, worst | "
+             "side grain, median | side grain, worst | max strain, median | max strain, worst | cases flagged |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
+    for scheme in sorted(rows):
+        cases = rows[scheme]
+        flagged = sum(1 for _, s in cases if s.get("fit_flags"))
+        lines.append(
+            f"| {scheme} | {len(cases)} | {median(s['worst_level_pct'] for _, s in cases)} | "
+            f"{worst(cases, 'worst_level_pct', 'worst_level')} | "
+            f"{median(s['worst_junction_deg'] for _, s in cases)} | "
+            f"{worst(cases, 'worst_junction_deg', 'worst_junction')} | "
+            f"{median(s['worst_side_grain_deg'] for _, s in cases)} | "
+            f"{worst(cases, 'worst_side_grain_deg', 'worst_side_grain')} | "
+            f"{median(s['max_strain_pct'] for _, s in cases)} | "
+            f"{max(s['max_strain_pct'] for _, s in cases):.1f} | {flagged} of {len(cases)} |")
+    return lines + [""]
+
+
 def write_markdown(results, path, title="Population report", intro=()):
     lines = [f"# {title}", "", *intro, "", "Errors are ours minus the truth, mm; the worst line is the largest "
              "structure-line length error (2-D vs 3-D) over schemes A, B and C and the worst seam the largest "
              "difference between a seam's two flat sides (the letter is the scheme).", "",
-             *table_lines(results), "", *summary_lines(results), "", *aligned_lines(results)]
+             *table_lines(results), "", *summary_lines(results), "", *aligned_lines(results),
+             *fit_lines(results)]
     failures = failure_lines(results)
     if failures:
         lines += ["## What fails", "", *failures, ""]

@@ -187,7 +187,29 @@ def _scheme_summary(run, expected_files):
     return {"files": names, "missing": missing, "pieces": len(report["pieces"]),
             "bounds": {"area": bounds.get("area"), "line": bounds.get("line")},
             "worst_area_pct": areas[worst_area], "worst_area_piece": report["pieces"][worst_area]["name"],
-            "worst_line_pct": line, "worst_line": line_name, "worst_seam_mm": seam, "worst_seam": seam_name}
+            "worst_line_pct": line, "worst_line": line_name, "worst_seam_mm": seam, "worst_seam": seam_name,
+            **fit_summary(report)}
+
+
+def fit_summary(report):
+    """How the pattern fits, as a pattern maker reads the report (issue 13's targets): the
+    level furthest from the body's girth plus its ease (signed %), the seam junction
+    furthest from running on straight (degrees off 180), the side seam furthest off the
+    grain (degrees), the largest edge strain (%), and the report's own fit flags."""
+    from MTMWorkbench.pattern.report import fit_flags, level_error_pct
+
+    levels = [(level_error_pct(row), row["name"]) for row in report.get("levels", [])]
+    junctions = [(row["angle_deg"] - 180.0, f"{row['at']} {'+'.join(row['pieces'])}")
+                 for row in report.get("junctions", [])]
+    sides = [(row["angle_deg"], row["piece"]) for row in report.get("grain", []) if row.get("class") == "side"]
+    level = max(levels, key=lambda v: abs(v[0]), default=(None, None))
+    junction = max(junctions, key=lambda v: abs(v[0]), default=(None, None))
+    side = max(sides, default=(None, None))
+    return {"worst_level_pct": level[0], "worst_level": level[1],
+            "worst_junction_deg": junction[0], "worst_junction": junction[1],
+            "worst_side_grain_deg": side[0], "worst_side_grain": side[1],
+            "max_strain_pct": max((p["strain_max_pct"] for p in report["pieces"]), default=None),
+            "fit_flags": [f"{table} {what}: {why}" for table, what, why in fit_flags(report)]}
 
 
 def evaluate_case(case, out_dir=None, schemes="all", progress=None):

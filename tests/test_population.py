@@ -201,3 +201,37 @@ def test_landmark_errors_after_a_rigid_alignment_of_made_up_points():
     errors = ps.aligned_landmark_errors(result)
     assert max(errors, key=errors.get) == "BP" and 1.5 < errors["BP"] < 5.0
     assert ps.aligned_landmark_errors({"landmarks": {"SNP": result["landmarks"]["SNP"]}}) == {}
+
+
+def test_fit_summary_and_fit_table_of_made_up_reports():
+    """A level 2 % long with its ease, a junction 7 degrees off, a side seam 12 degrees off
+    the grain: each is the worst of its kind, the report flags all three, and the
+    population's fit table shows them per scheme."""
+    import importlib.util
+
+    report = {
+        "pieces": [{"name": "front", "strain_max_pct": 4.0}, {"name": "back", "strain_max_pct": 6.5}],
+        "levels": [{"name": "waist", "length_3d_mm": 300.0, "length_2d_mm": 315.0, "ease_target_mm": 30.0},
+                   {"name": "bust", "length_3d_mm": 450.0, "length_2d_mm": 459.0}],
+        "junctions": [{"at": "SNP", "pieces": ["front", "back"], "angle_deg": 173.0},
+                      {"at": "SP", "pieces": ["front", "back"], "angle_deg": 182.0}],
+        "grain": [{"piece": "front", "seam": "side", "class": "side", "angle_deg": 12.0},
+                  {"piece": "back", "seam": "side", "class": "side", "angle_deg": 3.0},
+                  {"piece": "front", "seam": "shoulder", "class": "shoulder", "angle_deg": 50.0}]}
+    summary = ps.fit_summary(report)
+    assert summary["worst_level"] == "bust" and summary["worst_level_pct"] == pytest.approx(2.0)
+    assert summary["worst_junction"] == "SNP front+back" and summary["worst_junction_deg"] == pytest.approx(-7.0)
+    assert summary["worst_side_grain"] == "front" and summary["worst_side_grain_deg"] == pytest.approx(12.0)
+    assert summary["max_strain_pct"] == pytest.approx(6.5) and len(summary["fit_flags"]) == 3
+    # The waist is 315 against 300 + 30 / 2: exactly its ease, not flagged.
+    assert not any(flag.startswith("levels waist") for flag in summary["fit_flags"])
+
+    spec = importlib.util.spec_from_file_location("population_bench", ps.ROOT / "bench" / "population.py")
+    bench = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(bench)
+    quiet = dict(summary, worst_level_pct=0.5, worst_junction_deg=1.0, worst_side_grain_deg=2.0,
+                 max_strain_pct=3.0, fit_flags=[])
+    results = [{"id": "a-points", "schemes": {"A": summary}}, {"id": "b-points", "schemes": {"A": quiet}}]
+    table = "\n".join(bench.fit_lines(results))
+    assert "| A | 2 | 1.2 | +2.0 (bust, `a-points`) | 4.0 | -7.0 (SNP front+back, `a-points`) |" in table
+    assert "| 7.0 | +12.0 (front, `a-points`) | 4.8 | 6.5 | 1 of 2 |" in table

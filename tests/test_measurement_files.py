@@ -146,7 +146,10 @@ def _valentina_block(vit, folder):
     out = folder / "out"
     out.mkdir()
     env = dict(os.environ, QT_QPA_PLATFORM="offscreen", XDG_RUNTIME_DIR=str(folder))
-    done = subprocess.run(["valentina", "-b", "block", "-d", str(out), "-f", "7", "-m", str(vit), str(pattern)],
+    # --exportOnlyDetails: the piece as drafted; the layout's nesting may turn it a quarter
+    # turn, and did on one machine and not on another.
+    done = subprocess.run(["valentina", "-b", "block", "-d", str(out), "-f", "7", "--exportOnlyDetails", "-m", str(vit),
+                           str(pattern)],
                           capture_output=True, text=True, env=env, timeout=180)
     files = list(out.glob("block*.dxf"))
     if not files:

@@ -64,10 +64,11 @@ LANDMARK_TOLERANCE_MM = {
            "upper arm's middle"),
     "FNP": ("front_neck_point", 20.0,
             "meta: suprasternal notch from the clavicle joints, +-15 mm; ours 20 mm below SP (the hull "
-            "bridges the notch)"),
+            "bridges the notch); compared on our centre front line at the meta's height"),
     "BNP": ("back_neck_point", 20.0,
-            "meta: cervicale from the neck joint height, +-15 mm; ours the side neck level, capped by the "
-            "stature's expected cervicale (soft tissue hides the vertebra)"),
+            "meta: cervicale from the neck joint height, +-15 mm, on the skin; ours the side neck level, capped "
+            "by the stature's expected cervicale (soft tissue hides the vertebra), on the hull, which bridges the "
+            "spine's groove: compared on our centre back line at the meta's height"),
     "SXP": ("armpit_right", 20.0,
             "meta: midpoint of the arm-torso gap where the arm joins; ours on the torso's side under the "
             "middle of the arm's inner quarter"),
@@ -75,9 +76,9 @@ LANDMARK_TOLERANCE_MM = {
            "meta: most anterior point of the bust section at the girth's maximum; ours at the bust's most "
            "prominent level near it (the girth is flat over centimetres), the middle of a flat front"),
     "FWP": ("waist_front", 15.0, "meta: waist section at x = 0, front; the same rule at our waist level "
-            "(a flat minimum: +-10 mm of level)"),
+            "(a flat minimum: +-10 mm of level); compared on our centre front line at the meta's height"),
     "BWP": ("waist_back", 15.0, "meta: waist section at x = 0, back; the same rule at our waist level "
-            "(a flat minimum: +-10 mm of level)"),
+            "(a flat minimum: +-10 mm of level); compared on our centre back line at the meta's height"),
     "SWP": ("waist_side_right", 15.0, "meta: widest point of the waist section; the same rule at our waist "
             "level (a flat minimum: +-10 mm of level)"),
 }
@@ -165,6 +166,31 @@ def _truth_landmarks(meta, frame, names):
     names = [n for n in names if n in landmarks]
     points = _truth_to_body(meta, frame, [landmarks[n]["xyz"] for n in names]) if names else []
     return dict(zip(names, points))
+
+
+#: The landmarks on the torso surface's centre front or back line. The surface is the
+#: tape-measure body (each section's convex hull), which bridges the grooves a tape does:
+#: the spine's between the trapezius humps of a heavy or muscular man is 20-30 mm deep at
+#: the cervicale, while the meta's points lie on the skin at x = 0. Each is compared with
+#: the meta's point carried along the depth axis onto the surface's centre line at its
+#: height (``truth``; ``truth_skin`` the meta's own, ``bridge_mm`` how far it was carried):
+#: what the rule decides, the height, is what is checked.
+CENTRE_LINE_LANDMARKS = {"FNP": "front", "FWP": "front", "BNP": "back", "BWP": "back"}
+
+
+def on_centre_line(geometry, side, point):
+    """(``point`` carried along y onto the surface's centre ``side`` line at its height,
+    how far it moved, mm); the point itself where its height is off the surface."""
+    import numpy as np
+
+    from MTMWorkbench.errors import GeometryError
+
+    try:
+        carried, _ = geometry.centre_point(side, float(point[2]))
+    except GeometryError:
+        return np.asarray(point, dtype=float), 0.0
+    carried = np.array([float(point[0]), float(carried[1]), float(point[2])])
+    return carried, float(abs(carried[1] - point[1]))
 
 
 def _scheme_summary(run, expected_files):
@@ -277,8 +303,12 @@ def evaluate_case(case, out_dir=None, schemes="all", progress=None):
                 row = {"point": [float(c) for c in point]}
                 reference = LANDMARK_TOLERANCE_MM.get(name, (None,))[0]
                 if reference in references:
-                    row["truth"] = [float(c) for c in references[reference]]
-                    row["error_mm"] = float(np.linalg.norm(np.asarray(point) - references[reference]))
+                    truth = references[reference]
+                    if name in CENTRE_LINE_LANDMARKS:
+                        row["truth_skin"] = [float(c) for c in truth]
+                        truth, row["bridge_mm"] = on_centre_line(model.geometry, CENTRE_LINE_LANDMARKS[name], truth)
+                    row["truth"] = [float(c) for c in truth]
+                    row["error_mm"] = float(np.linalg.norm(np.asarray(point) - truth))
                 result["landmarks"][name] = row
 
         from MTMWorkbench.cad.pipeline import FILES, run_pipeline

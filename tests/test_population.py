@@ -235,3 +235,24 @@ def test_fit_summary_and_fit_table_of_made_up_reports():
     table = "\n".join(bench.fit_lines(results))
     assert "| A | 2 | 1.2 | +2.0 (bust, `a-points`) | 4.0 | -7.0 (SNP front+back, `a-points`) |" in table
     assert "| 7.0 | +12.0 (front, `a-points`) | 4.8 | 6.5 | 1 of 2 |" in table
+
+
+def test_a_centre_line_reference_is_carried_onto_the_surface_along_the_depth_axis_made_up():
+    """The meta's BNP on the skin, 30 mm in front of the hull's centre back (the spine's
+    groove between the trapezius humps), is compared where it meets the surface at its
+    height; off the surface's heights it stays as it is."""
+    from MTMWorkbench.errors import GeometryError
+
+    class Hull:
+        def centre_point(self, side, height):
+            if not 1000.0 <= height <= 1500.0:
+                raise GeometryError("landmarks", f"height {height:.0f} mm is outside the torso surface")
+            return np.array([0.0, -130.0 if side == "back" else 90.0, height]), (0.0, 0.5)
+
+    carried, bridge = ps.on_centre_line(Hull(), "back", np.array([0.2, -100.0, 1441.0]))
+    assert carried.tolist() == [0.2, -130.0, 1441.0] and bridge == pytest.approx(30.0)
+    carried, bridge = ps.on_centre_line(Hull(), "front", np.array([0.0, 80.0, 1200.0]))
+    assert carried.tolist() == [0.0, 90.0, 1200.0] and bridge == pytest.approx(10.0)
+    above, bridge = ps.on_centre_line(Hull(), "back", np.array([0.0, -90.0, 1600.0]))
+    assert above.tolist() == [0.0, -90.0, 1600.0] and bridge == 0.0
+    assert set(ps.CENTRE_LINE_LANDMARKS) == {"FNP", "FWP", "BNP", "BWP"}

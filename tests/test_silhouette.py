@@ -33,3 +33,21 @@ def test_a_gap_that_stays_open_past_its_narrowest_ends_there():
     image.occupied[50:58, 38:55] = False  # and runs on into a hole of the torso above
     trail = track_gap(image, 0, (15, 66), +1, 58, narrowing=True)
     assert trail[-1][0] < 40
+
+
+def test_a_slit_that_stalls_right_after_the_wedge_narrowed_into_it_ends_where_it_began():
+    # The wedge narrows a cell a row to three cells at row 47, then an unseen crease keeps a
+    # three-cell slit open for 12 rows (10 mm of stall at 1 mm cells ends it).
+    image = wedge(rows=75, top=50)
+    image.occupied[48:61, 39:42] = False
+    trail = track_gap(image, 0, (15, 66), +1, 73, narrowing=True)
+    assert trail[-1][0] == 47 and trail[-1][2] - trail[-1][1] == 3
+
+
+def test_a_gap_with_parallel_walls_is_followed_to_its_end():
+    # Three cells wide from the start: no narrowing into it, so no stall ends it.
+    occupied = np.ones((60, 80), dtype=bool)
+    occupied[0:41, 39:42] = False
+    trail = track_gap(CoronalImage(occupied=occupied, cell=1.0, x0=0.0, z0=0.0), 0, (39, 42), +1, 58,
+                      narrowing=True)
+    assert trail[-1][0] == 40

@@ -92,6 +92,24 @@ def _overlapping(runs, start, stop):
     return best
 
 
+#: A gap this many cells wide or narrower is a slit at the apex of the arm gap.
+SLIT_CELLS = 4
+#: A slit that stops narrowing for this long, mm, right after the wedge narrowed steadily
+#: into it, is the crease between arm and torso above their join, out of the sensors'
+#: sight (on a heavy man's point scan it stayed open 3-5 cells wide for 15 mm above the
+#: join and put the armpit that much high).
+SLIT_STALL_MM = 10.0
+
+
+def _crease_above(trail, first, stall, width_at):
+    """The trail has reached the join at ``first``: the gap narrowed into a slit there at
+    half a cell a row or faster and has not got narrower for ``stall`` rows since (a gap
+    whose walls run parallel narrows slowly all along and is followed on)."""
+    least = width_at(first)
+    return (least <= SLIT_CELLS and len(trail) - 1 - first >= stall and first >= stall
+            and width_at(first - stall) >= least + 0.5 * stall)
+
+
 def track_gap(image, row, run, step, last_row, narrowing=False):
     """Follow an empty run row by row while it stays continuous.
 
@@ -110,7 +128,9 @@ def track_gap(image, row, run, step, last_row, narrowing=False):
         The gap is a wedge closing in this direction (arm and torso towards the
         armpit): where, near its apex (a quarter of its first width or less), it widens
         again by more than two cells (sampling noise at each edge), it has run into a
-        hole of the scan, and the trail ends where it was narrowest.
+        hole of the scan, and the trail ends where it was narrowest; where it stalls as
+        a slit right after narrowing steadily into it (`_crease_above`), it has reached
+        the join and the trail ends where the slit began.
 
     Returns
     -------
@@ -119,7 +139,13 @@ def track_gap(image, row, run, step, last_row, narrowing=False):
     """
     trail = [(row, run[0], run[1])]
     narrowest = 0
+    first = 0  # where the gap first became as narrow as it is at its narrowest
     widened = None  # where the gap first widened past its narrowest, near the apex
+    stall = max(3, int(np.ceil(SLIT_STALL_MM / image.cell)))
+
+    def width_at(i):
+        return trail[i][2] - trail[i][1]
+
     while row != last_row:
         following = _overlapping(empty_runs(image.occupied[row + step]), *run)
         if following is None:
@@ -127,7 +153,11 @@ def track_gap(image, row, run, step, last_row, narrowing=False):
         row, run = row + step, following
         trail.append((row, run[0], run[1]))
         width = run[1] - run[0]
-        least = trail[narrowest][2] - trail[narrowest][1]
+        least = width_at(narrowest)
+        if width < least:
+            first = len(trail) - 1
+        if narrowing and _crease_above(trail, first, stall, width_at):
+            return trail[: first + 1]
         if width <= least:
             narrowest, widened = len(trail) - 1, None
         elif narrowing and width > least + 2 and least <= 0.25 * (trail[0][2] - trail[0][1]):

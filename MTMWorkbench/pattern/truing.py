@@ -10,8 +10,13 @@ it takes the pieces' inside angles there (:func:`MTMWorkbench.pattern.fit.outlin
 shares what is missing to 180 degrees between the pieces whose line there is free (not a
 seam or a fold itself), and turns the start of each free line about the corner by its
 share: rigidly for :data:`HOLD_MM`, then blending back to the line as flattened by
-:data:`BLEND_MM` along it (a smoothstep). Seams and folds are never touched, so every seam
-keeps its length exactly; a corner whose two lines are both seams is left as it is.
+:data:`BLEND_MM` along it (a smoothstep). Where no line at a seam end is free (four pieces
+meet: scheme B's and C's princess seams cross the shoulder seam at P1), the seam that
+crosses the junction turns instead, both its sides by the same blend, one opening its
+piece's angle and the other closing its own, so its sides stay alike; the four angles there
+add up to 360 degrees less the body's curvature, shared evenly by the two junctions across
+from each other. Folds are never touched, nor seams elsewhere: those keep their lengths
+exactly.
 
 Pure numpy and shapely (for the cut line, through :func:`MTMWorkbench.pattern.piece.cut_line`).
 """
@@ -72,7 +77,13 @@ def turned(points, turn_deg):
     angle = np.radians(turn_deg) * _blend_weights(points)
     c, s = np.cos(angle), np.sin(angle)
     d = points - points[0]
-    return points[0] + np.c_[c * d[:, 0] - s * d[:, 1], s * d[:, 0] + c * d[:, 1]]
+    new = points[0] + np.c_[c * d[:, 0] - s * d[:, 1], s * d[:, 0] + c * d[:, 1]]
+    # Points past the blend keep their coordinates bit for bit (a + (b - a) need not be b):
+    # the far corner is shared with the next stretch, and pieces find stretches by them.
+    still = angle == 0.0
+    still[0] = True
+    new[still] = points[still]
+    return new
 
 
 def _free_line(piece, corner, fixed):
@@ -161,13 +172,14 @@ def true_pattern(pieces, scheme):
         fixed[fold.piece].add(fold.stretch.name)
         ends += [(end, [fold.piece]) for end in (fold.stretch.start, fold.stretch.end)]
     pieces = list(pieces)
-    done = {}  # (piece, corner) -> Truing
+    done = {}  # (piece, corner, line) -> Truing
+    crossing = _crossing_seams(scheme)
     for _ in range(PASSES):
-        turns = _turns(pieces, ends, fixed)
+        turns = _turns(pieces, ends, fixed, crossing)
         if not turns:
             break
         for k, piece in enumerate(pieces):
-            for (name, corner), (line, share) in turns.items():
+            for (name, corner, line), share in turns.items():
                 if name != piece.name:
                     continue
                 points, forward = _stretch_from(pieces[k], line, corner)
@@ -178,9 +190,9 @@ def true_pattern(pieces, scheme):
                 if trued is None:
                     continue
                 change = _length(new) - _length(points)
-                before = done.get((name, corner), Truing(name, corner, line, 0.0, 0.0))
-                done[(name, corner)] = Truing(name, corner, line, before.turned_deg + float(share),
-                                              before.length_change_mm + change)
+                before = done.get((name, corner, line), Truing(name, corner, line, 0.0, 0.0))
+                done[(name, corner, line)] = Truing(name, corner, line, before.turned_deg + float(share),
+                                                    before.length_change_mm + change)
                 pieces[k] = trued
     return pieces, list(done.values())
 
@@ -189,11 +201,37 @@ def _length(points):
     return float(np.linalg.norm(np.diff(points, axis=0), axis=1).sum())
 
 
-def _turns(pieces, ends, fixed):
-    """(piece, corner) -> (free line, degrees to open its inside angle by) for every seam or
-    fold end that is off 180 degrees and has a free line."""
+def _crossing_seams(scheme):
+    """(piece, stretch) -> (partner piece, partner's stretch) for every seam's stretch: the
+    two sides of a seam, which turn together where another seam crosses them."""
+    partners = {}
+    for seam in scheme.seams:
+        a, b = seam.sides
+        for sa, sb in zip(a.stretches, b.stretches):
+            partners[(a.piece, sa)] = (b.piece, sb)
+            partners[(b.piece, sb)] = (a.piece, sa)
+    return partners
+
+
+def _touching(piece, corner):
+    at = piece.landmarks[corner]
+    return [name for name, pts in piece.stretches.items()
+            if min(np.linalg.norm(pts[0] - at), np.linalg.norm(pts[-1] - at)) < 1e-6]
+
+
+def _turns(pieces, ends, fixed, crossing):
+    """(piece, corner, line) -> degrees to open the piece's inside angle there by, for every
+    seam or fold end that is off 180 degrees: its free lines turn; where a seam end has none
+    (four pieces meet: the princess seams cross the shoulder seam), the seam that crosses it
+    turns, both its sides together, one opening its piece's angle as the other closes its
+    own, so the crossing seam keeps its two sides alike."""
     by_name = {p.name: p for p in pieces}
     turns = {}
+
+    def add(key, share):
+        if key not in turns and abs(share) <= MAX_TURN_DEG:
+            turns[key] = share
+
     for corner, names in ends:
         if any(corner not in by_name[n].landmarks for n in names):
             continue
@@ -203,10 +241,39 @@ def _turns(pieces, ends, fixed):
             continue
         free = [(n, _free_line(by_name[n], corner, fixed[n])) for n in names]
         free = [(n, line) for n, line in free if line is not None]
-        if not free:
+        if free:
+            share = (180.0 - sewn) / (2.0 if len(names) == 1 else len(free))
+            for n, line in free:
+                add((n, corner, line), share)
             continue
-        share = (180.0 - sewn) / (2.0 if len(names) == 1 else len(free))
-        for n, line in free:
-            if (n, corner) not in turns and abs(share) <= MAX_TURN_DEG:
-                turns[(n, corner)] = (line, share)
+        across = _lines_across(by_name, names, corner, crossing)
+        if across:
+            # The four angles there add up to 360 degrees less what the body's curvature
+            # takes; this junction and the one across from it share that evenly.
+            opposite = [by_name[partner] for _, (partner, _) in across]
+            total = sewn + sum(outline_angle(p.net, p.landmarks[corner]) for p in opposite)
+            share = (0.5 * total - sewn) / len(across)
+            for (n, line), (partner, partner_line) in across:
+                add((n, corner, line), share)
+                add((partner, corner, partner_line), -share)
     return turns
+
+
+def _lines_across(by_name, names, corner, crossing):
+    """For a seam end between two pieces with no free line: per piece, its other line at
+    the corner and that line's other side, when it is a seam to a piece meeting there too
+    (no darts, no folds); empty unless both pieces have one."""
+    if len(names) != 2:
+        return []
+    touching = {n: _touching(by_name[n], corner) for n in names}
+    shared = set(touching[names[0]]) & set(touching[names[1]])
+    across = []
+    for n in names:
+        others = [line for line in touching[n] if line not in shared]
+        if len(touching[n]) != 2 or len(others) != 1 or any(map(dart_corner, others[0].split("-"))):
+            return []
+        partner = crossing.get((n, others[0]))
+        if partner is None or partner[0] in names or corner not in by_name[partner[0]].landmarks:
+            return []
+        across.append(((n, others[0]), partner))
+    return across

@@ -290,11 +290,12 @@ def _shoulder_and_neck_on_grid(slicer, side, armpit, stature, step, phase):
 
     def outline_point(index):
         h = heights[index]
-        slab = slicer.slab(h, half=2.0)
-        lateral = slab[:, 0] * sign
-        # This side's own rim (its outline may lie inside the wider side's).
-        own = lateral[lateral > 0]
-        edge = min(extent[index], np.percentile(own, 99.0)) if len(own) >= 5 else extent[index]
+        slab = slicer.slab(h, half=max(2.0, slicer.sampling.slab_half))  # a row at least
+        # The rim of both sides together, as the outline is the wider side's: a hole in the
+        # scan on one side (60 mm across behind one side of a slim neck) leaves that side's
+        # rim only its front, and the neck's depth with it.
+        lateral = np.abs(slab[:, 0])
+        edge = min(extent[index], np.percentile(lateral, 99.0)) if len(lateral) >= 5 else extent[index]
         rim = slab[lateral > edge - 6.0]
         # The middle of the rim from front to back: scanners see one side of a shoulder's
         # top better than the other, which pulls a median that way.

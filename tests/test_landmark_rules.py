@@ -58,3 +58,21 @@ def test_an_armpit_a_little_outside_a_sloping_shoulder_point_is_accepted_one_far
         with pytest.raises(GeometryError, match=f"the {side} armpit .* lies outside the {side} shoulder point"):
             check_order(side, np.array([sign * 176.0, 0.0, 1200.0]), shoulder * [sign, 1, 1],
                         side_neck * [sign, 1, 1])
+
+
+def test_a_hole_behind_one_side_of_the_neck_leaves_the_side_neck_point_where_it_was(sample_body):
+    from MTMWorkbench.core.torso import BodySlicer, find_shoulder_and_neck
+
+    body = sample_body
+    levels = body.levels
+    slicer = body.slicer
+    whole = {side: find_shoulder_and_neck(slicer, side, levels.armpit[side], levels.stature)[1]
+             for side in ("right", "left")}
+    # a scanner's hole 60 mm across, centred 25 mm behind the right side neck point
+    centre = whole["right"] + np.array([0.0, -25.0, 0.0])
+    points = slicer.points[np.linalg.norm(slicer.points - centre, axis=1) > 30.0]
+    assert len(points) < len(slicer.points) - 50
+    holed = BodySlicer(points, slicer.sampling)
+    for side in ("right", "left"):
+        snp = find_shoulder_and_neck(holed, side, levels.armpit[side], levels.stature)[1]
+        assert np.linalg.norm(snp - whole[side]) < 5.0, side

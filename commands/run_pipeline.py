@@ -124,7 +124,8 @@ def run_pipeline_command(scan, out, schemes=None, seam_allowance=FROM_PREFERENCE
         :data:`commands.common.last_error`.
     """
     global last_run
-    from MTMWorkbench.cad.pipeline import run_pipeline, scheme_names
+    from MTMWorkbench.cad.pipeline import run_pipeline
+    from MTMWorkbench.core.schemes import scheme_names
 
     last_run = None
     schemes = schemes or preferences.value("Scheme")
@@ -197,7 +198,7 @@ class BackgroundRun:
     def __init__(self, scan, out, schemes, seam_allowance, ease, dxf_version):
         from PySide import QtCore, QtGui
 
-        from MTMWorkbench.cad.pipeline import scheme_names
+        from MTMWorkbench.core.schemes import scheme_names
 
         self.scan, self.out = scan, out
         self.summary, self.error, self.cancelled, self.finished = None, None, False, False

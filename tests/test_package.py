@@ -11,7 +11,7 @@ NS = {"p": "https://wiki.freecad.org/Package_Metadata"}
 FREECAD_MODULES = {"FreeCAD", "FreeCADGui", "Part", "Mesh", "MeshPart", "Points", "Sketcher", "Import", "ImportGui",
                    "Draft", "PySide", "pivy", "Base", "App"}
 #: Imported only where present, each behind a check that says what is missing.
-OPTIONAL = {"gmsh"}
+OPTIONAL = {"gmsh", "distributed"}  # distributed: only the batch command, which says when it is missing
 
 
 def imported_top_level_modules():

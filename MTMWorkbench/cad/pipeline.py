@@ -22,6 +22,8 @@ from MTMWorkbench.cad.flat_scheme import METHOD_BOUNDS_PCT, flatten_scheme
 from MTMWorkbench.cad.pieces import build_pieces
 from MTMWorkbench.cad.run_model import folder_name, save_run_model
 from MTMWorkbench.cad.torso_model import TorsoModel, document_torso_model
+from MTMWorkbench.core.readers import scan_stem
+from MTMWorkbench.core.schemes import scheme_names
 from MTMWorkbench.core.schemes import as_scheme, cycle_stretches, load_scheme, stretch_name
 from MTMWorkbench.core.tape import BELOW_ARMPIT_MM as TAPE_BELOW_ARMPIT_MM
 from MTMWorkbench.defaults import DXF_VERSION, EASE_MM, MESH_SIZE_MM, SCHEMES, SEAM_ALLOWANCE_MM
@@ -30,7 +32,6 @@ from MTMWorkbench.pattern.layout import layout
 from MTMWorkbench.pattern.piece import pattern_piece
 from MTMWorkbench.pattern.truing import true_pattern
 
-ALL_SCHEMES = ("A", "B", "C")
 DEFAULT_SEAM_ALLOWANCE_MM = SEAM_ALLOWANCE_MM
 #: Sampling of feature lines carried into the pattern as construction lines, mm.
 INTERNAL_LINE_STEP_MM = 5.0
@@ -120,15 +121,6 @@ class _Stages:
             self._current = None
 
 
-def scheme_names(choice):
-    """``"all"`` -> A, B, C; ``"A,B"`` -> A, B; a scheme file stays as it is."""
-    if choice in (None, "", "all"):
-        return list(ALL_SCHEMES)
-    if isinstance(choice, str):
-        return [c.strip() for c in choice.split(",") if c.strip()]
-    return list(choice)
-
-
 def run_pipeline(scan, out, schemes=SCHEMES, landmarks_file=None, seam_allowance=None,
                  h=MESH_SIZE_MM, progress=None, unit=None, up=None, front=None, parallel=None, ease=None,
                  size=None, customer=None, dxf_version=DXF_VERSION):
@@ -202,7 +194,7 @@ def run_pipeline(scan, out, schemes=SCHEMES, landmarks_file=None, seam_allowance
         model = document_torso_model(landmarks_obj, line_objs)
         stages.start("diagnosis", "drawing the diagnosis picture: levels, arm cuts, sections, landmarks")
         diagnosis = _diagnosis_png(points_obj, sections, model)
-        body_name = _body_name(scan)
+        body_name = scan_stem(scan)
         try:
             os.makedirs(out, exist_ok=True)
         except OSError as exc:
@@ -271,14 +263,6 @@ def _forked_scheme(index):
         return "error", (type(exc), exc.where, exc.problem), stages.seconds
     finally:
         stages.stop()
-
-
-def _body_name(scan):
-    name = os.path.basename(scan)
-    for suffix in (".gz", ".wrl", ".ply", ".obj", ".stl", ".xyz", ".asc", ".txt"):
-        if name.lower().endswith(suffix):
-            name = name[: -len(suffix)]
-    return name
 
 
 def _diagnosis_png(points_obj, sections_obj, model):

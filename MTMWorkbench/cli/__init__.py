@@ -11,6 +11,7 @@ every failure is one line on stderr.
 exit   what
 =====  ==================================================================================
 0      done
+1      ``batch`` only: the batch ran, and some of its scans failed (their rows say why)
 2      an error the user can fix: bad input (:class:`MTMError`, ``error: <where>: <problem>``),
        a file or folder that cannot be written or read (``OSError``), too little memory,
        or a usage error (argparse)
@@ -32,7 +33,7 @@ import traceback
 from MTMWorkbench import __version__
 from MTMWorkbench.errors import MTMError
 
-COMMANDS = ("info", "measure", "sections", "landmarks", "pieces", "mesh", "flatten", "run", "diagnose")
+COMMANDS = ("info", "measure", "sections", "landmarks", "pieces", "mesh", "flatten", "run", "diagnose", "batch")
 
 EXIT_USER_ERROR = 2
 EXIT_INTERNAL_ERROR = 3

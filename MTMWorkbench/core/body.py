@@ -166,7 +166,8 @@ def clean_and_orient(scan: RawScan, unit=None, up=None, front=None, notes=None):
     if len(points) == 0:
         raise ScanError(scan.source, "the scan has no points")
     if len(points) < MIN_BODY_POINTS:
-        raise ScanError(scan.source, f"only {len(points)} points: too few for a body scan")
+        plural = "s" if len(points) != 1 else ""
+        raise ScanError(scan.source, f"only {len(points)} point{plural}: too few for a body scan")
     keep = outlier_mask(points)
     body = points[keep]
     if len(body) < MIN_BODY_POINTS:

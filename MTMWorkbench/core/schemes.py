@@ -390,6 +390,19 @@ def scheme_path(name):
     return path
 
 
+#: The built-in schemes, what ``--scheme all`` runs.
+ALL_SCHEMES = ("A", "B", "C")
+
+
+def scheme_names(choice):
+    """``"all"`` -> A, B, C; ``"A,B"`` -> A, B; a scheme file stays as it is."""
+    if choice in (None, "", "all"):
+        return list(ALL_SCHEMES)
+    if isinstance(choice, str):
+        return [c.strip() for c in choice.split(",") if c.strip()]
+    return list(choice)
+
+
 def load_scheme(name_or_path, rules=None):
     """Read and check a scheme: a built-in name (``"A"``) or a scheme file.
 

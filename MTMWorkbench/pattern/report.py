@@ -336,6 +336,16 @@ def _derive(report):
             "worst_seam": max(seams, key=lambda r: abs(r["difference_mm"]), default=None)}
 
 
+def worst_items(report):
+    """The report's worst line and seam: ``{"line": (label, error %) or None, "seam": (name,
+    difference mm) or None, "within": bool or None}`` (within the method's bounds)."""
+    d = _derive(_validated(report, "report"))
+    line, seam = d["worst_line"], d["worst_seam"]
+    return {"line": None if line is None else (line["label"], line["length_error_pct"]),
+            "seam": None if seam is None else (seam["name"], seam["difference_mm"]),
+            "within": d["within"]}
+
+
 def _curve_labels(curves):
     """Curve label per row: its name, or ``"name (piece)"`` when the name is on several pieces."""
     counts = {}

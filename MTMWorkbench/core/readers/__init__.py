@@ -15,7 +15,7 @@ from .stl import looks_binary, parse_stl, read_stl
 from .vrml import parse_vrml, read_vrml
 from .xyz import parse_xyz, read_xyz
 
-__all__ = ["read_scan", "sniff_format", "FORMATS", "EXTENSIONS",
+__all__ = ["read_scan", "sniff_format", "scan_stem", "FORMATS", "EXTENSIONS",
            "read_vrml", "read_ply", "read_obj", "read_stl", "read_xyz", "write_obj", "write_ply"]
 
 PARSERS = {"vrml": parse_vrml, "ply": parse_ply, "obj": parse_obj, "stl": parse_stl, "xyz": parse_xyz}
@@ -25,6 +25,16 @@ EXTENSIONS = {
     ".ply": "ply", ".obj": "obj", ".stl": "stl", ".xyz": "xyz", ".asc": "xyz", ".txt": "xyz",
 }
 _NAMES = {"vrml": "VRML", "ply": "PLY", "obj": "OBJ", "stl": "STL", "xyz": "a point list"}
+
+
+def scan_stem(path):
+    """A scan file's name without its scan extension (``f01_scan_points`` of
+    ``f01_scan_points.wrl.gz``): the body's name in the run's files and a batch's folders."""
+    name = os.path.basename(os.fspath(path))
+    for suffix in (".gz", ".wrl", ".wrz", ".vrml", ".ply", ".obj", ".stl", ".xyz", ".asc", ".txt"):
+        if name.lower().endswith(suffix):
+            name = name[: -len(suffix)]
+    return name
 
 
 def format_from_name(path):

@@ -52,19 +52,9 @@ def test_a_girth_rising_again_just_under_the_armpit_is_left_out_of_the_bust_sear
     assert _below_armpit_rise(fullest_under_the_arms, 1100.0, 1230.0, reach=14.0) == 1230.0
 
     def fullest_under_the_arms_with_a_bust_below(z):  # a small high bust: 5 mm more at the armpit
-        return 900.0 - 0.01 * (z - 1200.0) ** 2 + max(0.0, z - 1220.0) * 1.4  # after a 9 mm fall
+        return 900.0 - 0.01 * (z - 1200.0) ** 2 + max(0.0, z - 1220.0) * 1.4
 
     assert _below_armpit_rise(fullest_under_the_arms_with_a_bust_below, 1100.0, 1230.0, reach=14.0) == 1230.0
-
-    def low_bust_under_long_folds(z):  # 2.6 mm short of the armpit's girth after a 9.4 mm fall
-        if z <= 1111.0:
-            return 790.6 - 0.01 * (z - 1085.0) ** 2
-        return 783.84 + (z - 1111.0) * (793.2 - 783.84) / 13.0
-
-    assert _below_armpit_rise(low_bust_under_long_folds, 1000.0, 1124.0, reach=13.0) == pytest.approx(1111.0)
-    # ... unless it is clearly short of half the fall
-    assert _below_armpit_rise(lambda z: low_bust_under_long_folds(z) - 2.5 * (z <= 1100.0), 1000.0, 1124.0,
-                              reach=13.0) == 1124.0
 
     def falling_with_a_ripple(z):  # a chest: a millimetre's flat step in its fall is no armpit fold
         return 1000.0 + 0.5 * (z - 1230.0) + (0.5 if 1220.0 <= z <= 1222.0 else 0.0)

@@ -77,22 +77,15 @@ class SectionProbe:
 ARMPIT_RISE_MM = 2.0
 #: this fraction of the armpit's height above the crotch, is the armpit folds' and not the bust's.
 ARMPIT_RISE_REACH = 0.03
-#: A fuller girth further down is the bust when it comes back to within this share of that
-#: fall of the girth just under the armpit: the folds add at least the fall to the torso's own
-#: girth up there, so a bust that makes up half of it is the fuller body (an older woman's
-#: low bust under a scanner mesh that joins the arm early: 2.6 mm short of the armpit's
-#: girth after an 11 mm fall); a high chest or small high bust, clearly fuller just under the
-#: arms than the fall explains, keeps the window.
-ARMPIT_RISE_SHARE = 0.5
 
 
 def _below_armpit_rise(girth, low, high, reach, step=1.0):
     """The top of the bust's search window: ``high``, or the level of least girth within
     ``reach`` mm below it, where the girth falls to by more than ARMPIT_RISE_MM and, further
     down, rises again by more than that to within ARMPIT_RISE_MM of the girth at ``high``
-    or of :data:`ARMPIT_RISE_SHARE` of that fall (the bust, as full as what the armpit folds
-    add). A girth that goes on falling, or one clearly fuller just under the arms than
-    anywhere below, is the body's own (a chest, a small high bust): the window stays."""
+    (the bust, as full as what the armpit folds add). A girth that goes on falling, or one
+    clearly fuller just under the arms than anywhere below, is the body's own (a chest, a
+    small high bust): the window stays."""
     levels = np.arange(high, max(low, high - reach) - 1e-9, -step)
     values = np.array([girth(h) for h in levels])
     if len(values) < 3 or not np.isfinite(values).all():
@@ -102,9 +95,7 @@ def _below_armpit_rise(girth, low, high, reach, step=1.0):
         return high
     below = [girth(h) for h in np.arange(levels[bottom] - step, low, -4.0 * step)]
     fullest_below = np.nanmax(below) if below else np.nan
-    fall = values[0] - values[bottom]
-    short = max(ARMPIT_RISE_MM, ARMPIT_RISE_SHARE * fall)
-    if not (fullest_below > values[bottom] + ARMPIT_RISE_MM and fullest_below >= values[0] - short):
+    if not (fullest_below > values[bottom] + ARMPIT_RISE_MM and fullest_below >= values[0] - ARMPIT_RISE_MM):
         return high
     return float(levels[bottom])
 

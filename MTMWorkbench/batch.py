@@ -265,7 +265,11 @@ def run_batch(scans, out, options=None, workers=None, scheduler=None, progress=N
             finished, times = 0, []
             for future in as_completed(futures):
                 scan = futures[future]
-                rows[scan] = future.result()
+                try:
+                    rows[scan] = future.result()
+                except Exception as exc:  # noqa: BLE001 - the task itself never raises: its workers died
+                    rows[scan] = _failed(scan, out, 0.0, f"error: {scan}: its task could not finish on the "
+                                                         f"cluster ({type(exc).__name__}: {exc})")
                 finished += 1
                 times.append(rows[scan]["seconds"] or 0.0)
                 left = len(todo) - finished

@@ -268,8 +268,9 @@ def run_batch(scans, out, options=None, workers=None, scheduler=None, progress=N
                 try:
                     rows[scan] = future.result()
                 except Exception as exc:  # noqa: BLE001 - the task itself never raises: its workers died
-                    rows[scan] = _failed(scan, out, 0.0, f"error: {scan}: its task could not finish on the "
-                                                         f"cluster ({type(exc).__name__}: {exc})")
+                    # not recorded as the scan's failure: a rerun tries it again
+                    rows[scan] = _row(scan, "failed", 0.0, error=f"error: {scan}: its task could not finish on "
+                                                                 f"the cluster ({type(exc).__name__}: {exc})")
                 finished += 1
                 times.append(rows[scan]["seconds"] or 0.0)
                 left = len(todo) - finished

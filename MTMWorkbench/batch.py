@@ -5,8 +5,8 @@ minute. :func:`run_batch` hands one task per scan to Dask distributed (a LocalCl
 single-threaded worker process per core, or a running cluster at ``scheduler``), each task
 the same :func:`MTMWorkbench.cad.pipeline.run_pipeline` that ``run`` calls, in that worker's
 own FreeCAD. One task per scan, not per scheme: the scheme tasks of one scan would each
-rebuild the shared torso (a fifth of the run), and ``bench/batch.py`` measured the split no
-faster on 2 or 4 workers once there are more scans than workers.
+rebuild the shared torso, and ``bench/batch.py --split`` measured one task per scan 1.37x as
+fast on 2 workers and 1.48x on 4 (2 scans, every scheme, 2 cores).
 
 Each scan's files are written to ``OUT/.tmp-<stem>-*/`` and renamed to ``OUT/<stem>/`` when
 complete, with ``OUT/<stem>/batch.json`` (the scan's row), so a folder is either complete or

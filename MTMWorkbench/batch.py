@@ -195,7 +195,7 @@ def _start_cluster(workers, scheduler):
             raise MTMError(scheduler, f"no Dask scheduler answers there ({exc})") from None
     # processes, not threads: FreeCAD is one document engine per process
     cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1, processes=True,
-                           dashboard_address=":0" if _has_dashboard() else None)
+                           dashboard_address=":0")  # a free port: another cluster may hold 8787
     return Client(cluster), cluster
 
 
@@ -206,10 +206,19 @@ def _has_dashboard():
 
 
 def dashboard_line(client):
-    """Where the Dask dashboard is, or why there is none."""
-    if not _has_dashboard():
-        return "Dask dashboard: not served (it needs bokeh, which Debian 12 does not package)"
-    return f"Dask dashboard: {client.dashboard_link}"
+    """Where the Dask dashboard is (its plots need bokeh, which Debian 12 does not package;
+    its info pages need nothing more), or that the scheduler serves none."""
+    try:
+        served = "dashboard" in client.scheduler_info().get("services", {})
+    except Exception:  # noqa: BLE001 - a scheduler that will not say has none to show
+        served = False
+    if not served:
+        return "Dask dashboard: not served by this scheduler"
+    link = client.dashboard_link
+    if _has_dashboard():
+        return f"Dask dashboard: {link}"
+    # Debian 12 has no bokeh: the dashboard's plots say so, its info pages work
+    return f"Dask dashboard: {link} (its plots need bokeh; {link.rsplit('/', 1)[0]}/info/main/workers.html works)"
 
 
 def run_batch(scans, out, options=None, workers=None, scheduler=None, progress=None, client=None):

@@ -112,6 +112,7 @@ def test_the_batch_command_names_what_failed_and_refuses_bad_usage(tmp_path):
     done = run_cli("batch", bad, "--out", tmp_path / "out", "--workers", "1", "--scheme", "A")
     assert done.returncode == 1, done.stderr
     assert "broken_scan: failed" in done.stderr and "1 scan(s): 0 done, 1 failed" in done.stdout
+    assert "Dask dashboard: http://" in done.stderr
     assert "Traceback" not in done.stderr
     for args, message in ((("--out", tmp_path / "o"), "give scan files or --from-dir"),
                           ((bad, "--from-dir", tmp_path, "--out", tmp_path / "o"), "give scan files or --from-dir"),

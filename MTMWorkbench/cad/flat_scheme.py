@@ -252,6 +252,27 @@ def _simple_outline(result):
     return Polygon(result.flat.uv[loop]).is_valid
 
 
+def crossing_corners(pieces):
+    """The corners where three or more of the scheme's pieces meet (scheme B's and C's P1,
+    where the princess seams cross the shoulder seam), mesh-independent: corner names."""
+    count = {}
+    for piece in pieces.values():
+        for corner in set(piece["spec"].boundary):
+            count[corner] = count.get(corner, 0) + 1
+    return {corner for corner, n in count.items() if n >= 3}
+
+
+def _corner_nodes(mesh, names):
+    """The mesh node of each named corner of a piece: the end its two stretches share."""
+    nodes = []
+    for name in sorted(names):
+        ends = [{int(path[0]), int(path[-1])} for key, path in mesh.boundary_nodes.items()
+                if name in key.split("-")]
+        if len(ends) == 2 and len(ends[0] & ends[1]) == 1:
+            nodes.extend(ends[0] & ends[1])
+    return nodes
+
+
 def _mesh_and_flatten(model, pieces, darts, h, structure_stiffness, ease, max_area_error):
     slits = {}
     for dart in darts:
@@ -260,6 +281,9 @@ def _mesh_and_flatten(model, pieces, darts, h, structure_stiffness, ease, max_ar
                         size_function="curvature", max_area_error=max_area_error,
                         edge_names=stretch_names(pieces), slits=slits)
     result = {}
+    # Where seams cross, truing across one seam cannot make the others run on: the
+    # flattening keeps those corners' 3D angles (see core.flattening.corners).
+    crossing = crossing_corners(pieces)
     for name, mesh in meshes.items():
         own = [d for d in darts if d.piece == name]
         corners = tuple(pieces[name]["spec"].boundary)
@@ -270,7 +294,7 @@ def _mesh_and_flatten(model, pieces, darts, h, structure_stiffness, ease, max_ar
         straight = _fold_path(name, pieces[name]["spec"].fold, mesh.boundary_nodes)
         garment = garment_vertices(mesh.vertices, ease, model.stack, model.measurements, model.landmarks)
         flat = flatten(garment, mesh.triangles, structure_edges=paths, structure_stiffness=structure_stiffness,
-                       straight_paths=straight)
+                       straight_paths=straight, held_corners=_corner_nodes(mesh, crossing & set(corners)))
         lines = {}
         for line, nodes in mesh.boundary_nodes.items():
             nodes = np.asarray(nodes)

@@ -6,6 +6,7 @@ import numpy as np
 
 from MTMWorkbench.errors import GeometryError
 from MTMWorkbench.core.flattening.common import STAGE
+from MTMWorkbench.core.flattening.corners import corner_struts
 from MTMWorkbench.core.flattening.energy import (LaplacianSolver, Springs, count_folded,
                                                  enclosed_area, signed_double_areas,
                                                  start_area)
@@ -29,7 +30,8 @@ DEFAULT_MAX_ITERATIONS = {"newton": 500, "relax": 300}
 def flatten(vertices, triangles, *, edge_stiffness=None, grain=None, warp_weft=(1.0, 1.0),
             structure_edges=None, structure_stiffness=STRUCTURE_STIFFNESS, seed_triangle=None,
             method="newton", move_bound=None, area_tolerance=DEFAULT_AREA_TOLERANCE,
-            max_iterations=None, tol=DEFAULT_TOL, initial="rotation", straight_paths=None):
+            max_iterations=None, tol=DEFAULT_TOL, initial="rotation", straight_paths=None,
+            held_corners=None):
     """Flatten a triangle mesh piece into the plane by the energy model.
 
     Every edge is a strut of stiffness EA with energy ``1/2 EA (l2d - l3d)^2 / l3d``
@@ -98,6 +100,12 @@ def flatten(vertices, triangles, *, edge_stiffness=None, grain=None, warp_weft=(
         initial flattening; two paths may share a vertex, which stays where their lines
         cross); with ``"relax"`` the lines stay put. In the result every path's nodes lie
         on the line through its two ends to rounding.
+    held_corners : sequence of int, optional
+        Vertices where two ``structure_edges`` paths meet (the ends of both) whose 3D
+        angle the flattening keeps: a strut across each corner, between the first nodes
+        along the two lines, as stiff as the lines and as long as its 3D chord (see
+        :mod:`.corners`; corners of 150 degrees or more are left free). Sewn pieces'
+        corners then add up to what the body's do where they meet.
 
     Returns
     -------
@@ -141,6 +149,7 @@ def flatten(vertices, triangles, *, edge_stiffness=None, grain=None, warp_weft=(
     springs = Springs(edges, rest, stiffness, n)
     laplacian = springs.laplacian()
     solve_laplacian = LaplacianSolver(laplacian)
+    held = _corner_springs(held_corners, structure_edges, vertices, springs, structure_stiffness)
     warnings = []
     uv = None
     if initial == "bfs":
@@ -155,6 +164,11 @@ def flatten(vertices, triangles, *, edge_stiffness=None, grain=None, warp_weft=(
                                        solve_laplacian, springs.k_over_rest)
     if max_iterations is None:
         max_iterations = DEFAULT_MAX_ITERATIONS[method]
+    strain_springs = springs
+    if held is not None:
+        # The start is the mesh's own; the corner struts join the relaxation only.
+        springs, laplacian = held, held.laplacian()
+        solve_laplacian = LaplacianSolver(laplacian)
     lines = None
     precondition = solve_laplacian
     paths = check_straight_paths(straight_paths, edges, n) if straight_paths is not None else []
@@ -186,6 +200,7 @@ def flatten(vertices, triangles, *, edge_stiffness=None, grain=None, warp_weft=(
                                                 max_iterations, tol, move_bound, lines)
     uv = turn_upright(uv, vertices, topo.triangles, triangle_areas,
                       (0.0, 0.0, 1.0) if grain is None else grain)
+    springs = strain_springs
     length = springs.lengths(uv)[1]
     strain = (length - rest) / rest
     area_2d = enclosed_area(uv, topo.boundary_halfedges)
@@ -200,3 +215,19 @@ def flatten(vertices, triangles, *, edge_stiffness=None, grain=None, warp_weft=(
         iterations=iterations, seconds=time.perf_counter() - started, method=method,
         triangles=topo.triangles, rest_lengths=rest, stiffness=stiffness,
         converged=converged, warnings=warnings)
+
+
+def _corner_springs(held_corners, structure_edges, vertices, springs, structure_stiffness):
+    """The mesh's springs with a strut across each held corner (None: no corner held)."""
+    if held_corners is None or not len(held_corners):
+        return None
+    if structure_edges is None or not len(structure_edges):
+        raise ValueError("held_corners need the structure_edges that meet there")
+    pairs, rest, _ = corner_struts(held_corners, structure_edges, vertices)
+    if not len(pairs):
+        return None
+    # As stiff as the structure lines, per unit of EA: the mean EA of the mesh's edges.
+    k = np.full(len(pairs), float(structure_stiffness) * float(np.mean(springs.k)))
+    edges = np.stack([springs.i, springs.j], axis=1)
+    return Springs(np.concatenate([edges, pairs]), np.concatenate([springs.rest, rest]),
+                   np.concatenate([springs.k, k]), springs.n)

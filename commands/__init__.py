@@ -13,6 +13,8 @@ COMMAND_NAMES = ["MTM_ImportScan", "MTM_TorsoModel", "MTM_EditLandmarks", "MTM_A
                  "MTM_TriangulatePieces", "MTM_FlattenPieces", None, "MTM_RunPipeline"]
 #: Commands of the menus only (the MTM menu's end and FreeCAD's Help menu).
 HELP_COMMAND = "MTM_Help"
+#: The context menu's (and a double-click's) command that edits an object's own options.
+EDIT_COMMAND = "MTM_EditObject"
 
 
 def register():
@@ -25,6 +27,7 @@ def register():
     from .help import HelpCommand
     from .import_scan import ImportScanCommand
     from .landmarks_panel import EditLandmarksCommand
+    from .options_panel import EditObjectCommand
     from .run_pipeline import RunPipelineCommand
     from .torso_model import TorsoModelCommand
     from .triangulate import TriangulatePiecesCommand
@@ -33,7 +36,7 @@ def register():
                           ("MTM_EditLandmarks", EditLandmarksCommand()), ("MTM_ApplyScheme", ApplySchemeCommand()),
                           ("MTM_TriangulatePieces", TriangulatePiecesCommand()),
                           ("MTM_FlattenPieces", FlattenPiecesCommand()), ("MTM_RunPipeline", RunPipelineCommand()),
-                          (HELP_COMMAND, HelpCommand())):
+                          (HELP_COMMAND, HelpCommand()), (EDIT_COMMAND, EditObjectCommand())):
         Gui.addCommand(name, command)
     from .preferences_page import PreferencesPage
 

@@ -67,5 +67,17 @@ class FlattenPiecesCommand:
         return FreeCAD.ActiveDocument is not None and bool(selected_meshes())
 
     def Activated(self):
-        meshes = ", ".join(common.object_ref(m) for m in selected_meshes())
-        common.run_recorded(__name__, f"flatten_pieces([{meshes}])")
+        from .options_panel import EDIT_OPTIONS, OptionsPanel, show_panel
+        from MTMWorkbench.cad.flat_piece import pattern_piece_defaults
+
+        objects = selected_meshes()
+        meshes = ", ".join(common.object_ref(m) for m in objects)
+
+        def run(values):
+            common.run_recorded(__name__, f"flatten_pieces([{meshes}], **{values!r})")
+
+        # a scheme's piece starts from what the run uses for it (its structure stiffness)
+        start = {k: v for k, v in pattern_piece_defaults(objects[0]).items() if k == "StructureStiffness"}
+        names = ", ".join(m.Label for m in objects)
+        show_panel(OptionsPanel(TITLE, EDIT_OPTIONS["FlatPiece"], start, run,
+                                intro=f"One Flat piece each for: {names}.", icon_path=icon("FlattenPieces.svg")))

@@ -13,15 +13,48 @@ from MTMWorkbench.cad.view_providers import icon
 SCAN_FILTER = "Body scans (*.wrl *.wrl.gz *.vrml *.ply *.obj *.stl *.xyz *.asc *.txt);;All files (*)"
 
 
-def import_scan_into_active_document(path):
-    """What the command does once a file is chosen; returns the two new objects or None."""
-    from MTMWorkbench.cad.import_scan import import_scan
+#: What the import panel offers for the file's unit and axes besides the detected ones.
+DETECTED = "detected"
 
+
+def import_options():
+    """The import panel's options: the file's unit, up and front axes (detected unless
+    given) and the sections' spacing and samples."""
+    from MTMWorkbench.cad.preferences import Preference
+    from MTMWorkbench.core.frame import AXIS_NAMES, UNIT_SCALE
+    from MTMWorkbench.defaults import SECTION_SAMPLES, SECTION_SPACING_MM
+
+    axes = (DETECTED,) + tuple(AXIS_NAMES)
+    return (
+        Preference("unit", "choice", DETECTED, "Unit", "The file's length unit; detected from the stature",
+                   choices=(DETECTED,) + tuple(sorted(UNIT_SCALE))),
+        Preference("up", "choice", DETECTED, "Up axis", "The file axis pointing up; detected from the body's "
+                   "long axis", choices=axes),
+        Preference("front", "choice", DETECTED, "Front axis", "The file axis the subject faces; detected from "
+                   "the feet", choices=axes),
+        Preference("spacing", "float", SECTION_SPACING_MM, "Section spacing",
+                   "Distance between the torso's horizontal sections", unit="mm", range=(2.0, 50.0)),
+        Preference("samples", "int", SECTION_SAMPLES, "Samples per section",
+                   "Points each section is re-sampled at (even)", range=(8, 1024)),
+    )
+
+
+def import_scan_into_active_document(path, unit=None, up=None, front=None, spacing=None, samples=None):
+    """What the command does once a file is chosen (``unit``, ``up``, ``front``: None or
+    "detected" to detect them; spacing (mm) and samples: the defaults when None); returns
+    the two new objects or None."""
+    from MTMWorkbench.cad.import_scan import import_scan
+    from MTMWorkbench.defaults import SECTION_SAMPLES, SECTION_SPACING_MM
+
+    given = {k: (None if v == DETECTED else v) for k, v in (("unit", unit), ("up", up), ("front", front))}
+    spacing = SECTION_SPACING_MM if spacing is None else spacing
+    samples = SECTION_SAMPLES if samples is None else samples
     doc = FreeCAD.ActiveDocument
     own = doc is None  # a document of its own, closed again if the scan cannot be read
     doc = doc or FreeCAD.newDocument("BodyScan")
     with Progress(f"Importing {os.path.basename(path)}", 2):
-        result = run_in_transaction(doc, "Import body scan", lambda: import_scan(path, doc=doc))
+        result = run_in_transaction(doc, "Import body scan",
+                                    lambda: import_scan(path, doc=doc, spacing=spacing, samples=samples, **given))
     if result is None and own and doc.Name in FreeCAD.listDocuments():
         FreeCAD.closeDocument(doc.Name)
     if result is not None:
@@ -59,4 +92,69 @@ class ImportScanCommand:
 
         path, _ = QtGui.QFileDialog.getOpenFileName(Gui.getMainWindow(), "Import body scan", "", SCAN_FILTER)
         if path:
-            common.run_recorded(__name__, f"import_scan_into_active_document({path!r})")
+            open_import_panel(path)
+
+
+def open_import_panel(path):
+    """The import's task panel for ``path``: what was detected (read in a thread, so the
+    window stays live) beside the overrides; OK imports."""
+    from .options_panel import OptionsPanel, show_panel
+
+    def run(values):
+        common.run_recorded(__name__, f"import_scan_into_active_document({path!r}, " +
+                            ", ".join(f"{k}={v!r}" for k, v in values.items()) + ")")
+
+    panel = OptionsPanel("Import body scan", import_options(), {}, run, intro=f"{os.path.basename(path)}: reading...",
+                         icon_path=icon("ImportScan.svg"))
+    if show_panel(panel):
+        panel.detection = Detection(panel, path)  # kept with the panel while it reads
+        panel.detection.start()
+    return panel
+
+
+class Detection:
+    """What ``info`` finds in a file (unit, axes, stature, points), read in a worker thread
+    and written into the panel's introduction when done (the scan's objects are made on OK,
+    on the GUI thread)."""
+
+    def __init__(self, panel, path):
+        self.panel, self.path = panel, path
+        self.result = None
+
+    def start(self):
+        import threading
+
+        from PySide import QtCore
+
+        self.thread = threading.Thread(target=self._read, daemon=True)
+        self.thread.start()
+        self.timer = QtCore.QTimer()
+        self.timer.timeout.connect(self._poll)
+        self.timer.start(100)
+
+    def _read(self):
+        from MTMWorkbench.cli.info import scan_info
+
+        try:
+            self.result = describe_detection(scan_info(self.path))
+        except Exception as exc:  # shown in the panel: the import itself reports it on OK
+            self.result = f"cannot read it: {exc}"
+
+    def _poll(self):
+        if self.thread.is_alive():
+            return
+        self.timer.stop()
+        try:
+            self.panel.intro.setText(f"{os.path.basename(self.path)}: {self.result}")
+        except RuntimeError:  # the panel was closed meanwhile
+            pass
+
+
+def describe_detection(info):
+    """One paragraph of what was detected in a scan (``scan_info``'s dict)."""
+    text = f"{info['points']} points" + (f", {info['faces']} faces" if info["faces"] else "")
+    if not info["body_found"]:
+        return text + ". " + " ".join(info["warnings"])
+    return (f"{text}; detected: unit {info['unit_detected']}, up {info['up_axis_detected']}, front "
+            f"{info['front_axis_detected']}, stature {info['stature_mm']:.0f} mm"
+            + (f"; {info['outliers']} outliers to remove" if info["outliers"] else "") + ".")

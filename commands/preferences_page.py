@@ -7,6 +7,8 @@ FreeCAD makes the page (``Gui.addPreferencePage(PreferencesPage, "MTM")``), show
 
 from MTMWorkbench.cad import preferences as prefs
 
+from . import fields
+
 
 class PreferencesPage:
     def __init__(self, parent=None):
@@ -19,10 +21,9 @@ class PreferencesPage:
         rows = QtGui.QFormLayout(box)
         self.fields = {}
         for p in prefs.PREFERENCES:
-            field = self._field(p)
-            field.setObjectName(f"MTM_{p.name}")  # found by name in macros and tests
-            field.setToolTip(p.tooltip)
-            field.setWhatsThis(p.tooltip)
+            field = fields.make_field(p)
+            if p.name == "SeamAllowance":
+                field.setSpecialValueText("by seam class")  # shown at the lowest value
             self.fields[p.name] = field
             rows.addRow(p.label + ":", field)
         layout.addWidget(box)
@@ -32,49 +33,12 @@ class PreferencesPage:
         layout.addWidget(restore)
         layout.addStretch(1)
 
-    @staticmethod
-    def _field(p):
-        from PySide import QtGui
-
-        if p.kind == "float":
-            field = QtGui.QDoubleSpinBox()
-            field.setDecimals(p.decimals)
-            field.setRange(*p.range)
-            field.setSingleStep(10.0 ** -p.decimals if p.decimals > 2 else 1.0)
-            if p.unit:
-                field.setSuffix(f" {p.unit}")
-            if p.name == "SeamAllowance":
-                field.setSpecialValueText("by seam class")  # shown at the lowest value
-            return field
-        if p.kind == "bool":
-            return QtGui.QCheckBox()
-        if p.kind == "choice":
-            field = QtGui.QComboBox()
-            field.addItems(list(p.choices))
-            return field
-        return QtGui.QLineEdit()
-
     def _show(self, name, value):
-        field, kind = self.fields[name], prefs.preference(name).kind
-        if kind == "float":
-            field.setValue(float(value))
-        elif kind == "bool":
-            field.setChecked(bool(value))
-        elif kind == "choice":
-            field.setCurrentIndex(prefs.preference(name).choices.index(value))
-        else:
-            field.setText(str(value))
+        fields.show(self.fields[name], prefs.preference(name), value)
 
     def shown(self, name):
         """What the page's field for preference ``name`` holds."""
-        field, kind = self.fields[name], prefs.preference(name).kind
-        if kind == "float":
-            return field.value()
-        if kind == "bool":
-            return field.isChecked()
-        if kind == "choice":
-            return field.currentText()
-        return field.text().strip()
+        return fields.read(self.fields[name], prefs.preference(name))
 
     def loadSettings(self):  # noqa: N802 (FreeCAD's name)
         for p in prefs.PREFERENCES:

@@ -21,9 +21,10 @@ def selected_part_objects():
     return objects
 
 
-def triangulate(doc, part_objects, h=None, max_area_error=None):
+def triangulate(doc, part_objects, h=None, max_area_error=None, sizing="curvature"):
     """What the command does: one Piece mesh per object, in one undoable transaction; ``h``
-    (mm) and ``max_area_error`` default to the preferences' MeshSize and MeshAreaError.
+    (mm) and ``max_area_error`` default to the preferences' MeshSize and MeshAreaError,
+    ``sizing`` is "curvature" (finer where the body curves) or "uniform".
 
     Returns the new Piece mesh objects, or None if meshing failed (nothing is left behind).
     """
@@ -36,7 +37,7 @@ def triangulate(doc, part_objects, h=None, max_area_error=None):
         pieces = []
         with Progress("Triangulating pieces", len(part_objects)) as progress:
             for part in part_objects:
-                piece = make_piece_mesh(doc, part, h=h, max_area_error=max_area_error)
+                piece = make_piece_mesh(doc, part, h=h, sizing=sizing, max_area_error=max_area_error)
                 piece.recompute()
                 if "Invalid" in piece.State:
                     raise GeometryError(part.Label, "could not be triangulated (see the report view)")
@@ -76,8 +77,19 @@ class TriangulatePiecesCommand:
         return FreeCAD.ActiveDocument is not None and bool(selected_part_objects())
 
     def Activated(self):
-        doc, parts = FreeCAD.ActiveDocument, ", ".join(common.object_ref(p) for p in selected_part_objects())
-        # the preferences' values written out, so that the recorded line repeats this mesh
-        common.run_recorded(__name__, f"triangulate({common.document_ref(doc)}, [{parts}], "
-                                      f"h={preferences.value('MeshSize')!r}, "
-                                      f"max_area_error={preferences.value('MeshAreaError')!r})")
+        from .options_panel import EDIT_OPTIONS, OptionsPanel, show_panel
+
+        doc, objects = FreeCAD.ActiveDocument, selected_part_objects()
+        parts = ", ".join(common.object_ref(p) for p in objects)
+
+        def run(values):
+            # the panel's values written out, so that the recorded line repeats this mesh
+            common.run_recorded(__name__, f"triangulate({common.document_ref(doc)}, [{parts}], "
+                                          f"h={values['TargetEdgeLength']!r}, "
+                                          f"max_area_error={values['MaxAreaError']!r}, sizing={values['Sizing']!r})")
+
+        start = {"TargetEdgeLength": preferences.value("MeshSize"), "MaxAreaError": preferences.value("MeshAreaError")}
+        names = ", ".join(p.Label for p in objects)
+        show_panel(OptionsPanel("Triangulate pieces", EDIT_OPTIONS["PieceMesh"], start, run,
+                                intro=f"One Piece mesh each for: {names}. Starting values: Edit > Preferences > MTM.",
+                                icon_path=icon("TriangulatePieces.svg")))

@@ -38,7 +38,11 @@ def run():
     for name in ("Cap", "Cylinder"):
         Gui.Selection.addSelection(doc.getObject(name))
     state["active_with_selection"] = FlattenPiecesCommand().IsActive()
-    Gui.runCommand("MTM_FlattenPieces")
+    Gui.runCommand("MTM_FlattenPieces")  # opens its task panel: OK as it comes
+    from MTMWorkbench.commands import options_panel
+
+    state["panel"] = options_panel.active_panel.title if options_panel.active_panel else None
+    options_panel.active_panel.accept()
     state["command_error"] = last_command_error()
     state["undo"] = list(doc.UndoNames)
     from MTMWorkbench.cad.flat_piece import FlatPiece

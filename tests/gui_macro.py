@@ -56,6 +56,20 @@ def run():
     FreeCAD.newDocument("GuiTest")
     answer_modal(QtGui.QFileDialog, answer_file_dialog)
     Gui.runCommand("MTM_ImportScan")  # blocks in the dialog until the timer answers it
+    later(100, wait_for_the_detection)
+
+
+def wait_for_the_detection():
+    """The import's task panel reads the file in a thread; OK once it says what it found."""
+    from MTMWorkbench.commands import options_panel
+
+    panel = options_panel.active_panel
+    if panel is not None and panel.intro.text().endswith("reading..."):
+        state["waited"] = state.get("waited", 0) + 1
+        later(200, wait_for_the_detection)
+        return
+    state["detected"] = panel.intro.text() if panel else None
+    panel.accept()
     doc = FreeCAD.ActiveDocument
     sections = doc.getObject("TorsoSections")
     state["objects"] = [o.Name for o in doc.Objects]

@@ -55,7 +55,12 @@ def after_the_dialog():
     doc.recompute()
     Gui.Selection.clearSelection()
     Gui.Selection.addSelection(sphere)
-    Gui.runCommand("MTM_TriangulatePieces")
+    Gui.runCommand("MTM_TriangulatePieces")  # its task panel starts from the preferences: OK as it comes
+    from MTMWorkbench.commands import options_panel
+
+    panel = options_panel.active_panel
+    state["panel_start"] = panel.values() if panel else None
+    panel.accept()
     meshes = [o for o in doc.Objects if hasattr(o, "TargetEdgeLength")]
     state["mesh"] = {"edge": meshes[0].TargetEdgeLength.Value, "bound": meshes[0].MaxAreaError,
                      "triangles": meshes[0].Triangles} if meshes else None

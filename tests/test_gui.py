@@ -18,6 +18,8 @@ def test_import_command_in_the_gui(tmp_path):
     assert broken["box"] and broken["box"] in broken["error"]  # the same line, in a box
     assert broken["box_visible"] and not broken["box_modal"]
     assert state["steps"] == ["event loop running", "file dialog answered"]
+    # the import's task panel said what it found in the file before OK
+    assert "detected: unit mm, up +Z, front +Y" in state["detected"], state["detected"]
     assert state["command_error"] is None
     assert {"ScanPoints", "TorsoSections"} <= set(state["objects"])
     assert state["sections"] > 40

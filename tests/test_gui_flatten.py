@@ -16,6 +16,7 @@ def test_flatten_command_shows_strain_colours(tmp_path):
     assert state["workbench"] == "MTMWorkbenchGui"
     assert not state["active_without_selection"] and state["active_with_selection"]
     assert "select one or more mesh objects" in state["empty_selection_error"]
+    assert state["panel"] == "Flatten pieces"  # its options first, in a task panel
     assert state["command_error"] is None
     assert state["undo"] == ["Flatten pieces"]  # one undoable transaction
     labels = [p["label"] for p in state["pieces"]]

@@ -137,6 +137,8 @@ def strain_colors(strain_pct, range_pct):
 class FlatPiece(StatelessProxy):
     """Proxy of the Mesh::FeaturePython "Flat piece"."""
 
+    EDIT_COMMAND = "MTM_EditObject"  # a double-click edits its options in a task panel
+
     ICON = ICON
 
     def attach_view(self, obj):

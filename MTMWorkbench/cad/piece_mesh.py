@@ -81,6 +81,8 @@ def mesh_of(vertices, triangles):
 class PieceMesh(StatelessProxy):
     """Proxy of the Mesh::FeaturePython "Piece mesh"."""
 
+    EDIT_COMMAND = "MTM_EditObject"  # a double-click edits its options in a task panel
+
     ICON = "TriangulatePieces.svg"
 
     def view_style(self, obj):

@@ -48,6 +48,8 @@ def section_wires(stack):
 class TorsoSections(StatelessProxy):
     """Proxy of the Part::FeaturePython "Torso sections"."""
 
+    EDIT_COMMAND = "MTM_EditObject"  # a double-click edits its options in a task panel
+
     ICON = "TorsoSections.svg"
 
     def view_style(self, obj):

@@ -1,0 +1,109 @@
+"""Macro run by tests/test_gui_panels.py in the FreeCAD GUI under Xvfb.
+
+The commands' task panels as a user meets them: Triangulate pieces and Flatten pieces open
+their options first (Cancel leaves the document as it was, OK runs with what was set), a
+double-click on a Piece mesh or a Flat piece opens its own options again, one panel at a
+time, and the import's panel cancelled imports nothing. Settings: MTM_SCAN, MTM_RESULT.
+"""
+
+import os
+import sys
+
+import FreeCAD
+import FreeCADGui as Gui
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))  # gui_support (see there)
+from gui_support import activate_workbench, finish, last_command_error, later, start, state  # noqa: E402
+
+SCAN = os.environ["MTM_SCAN"]
+
+
+def panel():
+    from MTMWorkbench.commands import options_panel
+
+    return options_panel.active_panel
+
+
+def objects_of(doc, kind):
+    return [o for o in doc.Objects if type(getattr(o, "Proxy", None)).__name__ == kind]
+
+
+def double_click(obj):
+    """What FreeCAD calls when the object is double-clicked in the tree."""
+    return obj.ViewObject.Proxy.doubleClicked(obj.ViewObject)
+
+
+def run():
+    activate_workbench()
+    import Part
+
+    doc = FreeCAD.newDocument("Panels")
+    patch = doc.addObject("Part::Feature", "Patch")
+    patch.Shape = Part.makeCylinder(100.0, 150.0, FreeCAD.Vector(), FreeCAD.Vector(0, 0, 1), 90).Faces[0]
+    doc.recompute()
+    doc.clearUndos()
+    Gui.Selection.clearSelection()
+    Gui.Selection.addSelection(patch)
+
+    Gui.runCommand("MTM_TriangulatePieces")
+    state["triangulate_panel"] = {"title": panel().title, "fields": sorted(panel().fields)}
+    panel().reject()  # Cancel
+    state["after_cancel"] = {"meshes": len(objects_of(doc, "PieceMesh")), "undo": list(doc.UndoNames),
+                             "panel": panel() is not None}
+
+    Gui.runCommand("MTM_TriangulatePieces")
+    panel().set("TargetEdgeLength", 20.0)
+    panel().set("Sizing", "uniform")
+    panel().accept()
+    mesh = objects_of(doc, "PieceMesh")[0]
+    state["mesh"] = {"edge": mesh.TargetEdgeLength.Value, "sizing": mesh.Sizing, "triangles": mesh.Triangles,
+                     "error": last_command_error()}
+
+    state["double_click"] = double_click(mesh)
+    state["edit_panel"] = {"title": panel().title, "shown": panel().values()}
+    Gui.runCommand("MTM_FlattenPieces")  # a second panel while one is open: refused, and said so
+    state["second_panel"] = last_command_error()
+    panel().reject()
+    state["edit_cancelled"] = {"edge": mesh.TargetEdgeLength.Value, "triangles": mesh.Triangles}
+    double_click(mesh)
+    panel().set("TargetEdgeLength", 10.0)
+    panel().accept()
+    state["edited"] = {"edge": mesh.TargetEdgeLength.Value, "triangles": mesh.Triangles,
+                       "undo": list(doc.UndoNames), "error": last_command_error()}
+
+    Gui.Selection.clearSelection()
+    Gui.Selection.addSelection(mesh)
+    Gui.runCommand("MTM_FlattenPieces")
+    state["flatten_start"] = panel().values()
+    panel().set("Method", "relax")
+    panel().accept()
+    flat = objects_of(doc, "FlatPiece")[0]
+    state["flat"] = {"method": flat.Method, "flips": flat.Flips, "area_error": flat.AreaErrorPercent,
+                     "error": last_command_error()}
+    double_click(flat)
+    panel().set("StrainRange", 5.0)
+    panel().accept()
+    state["flat_edited"] = {"range": flat.StrainRange, "undo": list(doc.UndoNames)}
+    later(100, import_and_cancel)
+
+
+def import_and_cancel():
+    from MTMWorkbench.commands.import_scan import open_import_panel
+
+    documents, objects = sorted(FreeCAD.listDocuments()), len(FreeCAD.ActiveDocument.Objects)
+    open_import_panel(SCAN)
+    state["import_fields"] = sorted(panel().fields)
+    panel().reject()
+    QtGui_process()
+    state["import_cancelled"] = {"documents": sorted(FreeCAD.listDocuments()) == documents,
+                                 "objects": len(FreeCAD.ActiveDocument.Objects) == objects}
+    finish(0)
+
+
+def QtGui_process():  # noqa: N802 (reads as the Qt call it makes)
+    from PySide import QtGui
+
+    QtGui.QApplication.processEvents()
+
+
+start(run)

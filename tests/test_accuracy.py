@@ -17,7 +17,7 @@ def model(request):
 
 @pytest.mark.parametrize("scheme", ["A", "B", "C"])
 def test_pattern_areas_and_lines_within_the_methods_bounds(model, scheme):
-    from MTMWorkbench.cad.flat_scheme import METHOD_BOUNDS_PCT, flatten_scheme
+    from MTMWorkbench.cad.flat_scheme import METHOD_BOUNDS_PCT, crossing_corners, flatten_scheme
 
     from MTMWorkbench.core.schemes import load_scheme
     from MTMWorkbench.cad.pipeline import scheme_report
@@ -35,6 +35,13 @@ def test_pattern_areas_and_lines_within_the_methods_bounds(model, scheme):
         # both sides are one 3-D edge: flat, they must sew without easing (the report
         # flags a difference over 1 mm)
         assert abs(seam["length_a_mm"] - seam["length_b_mm"]) < 1.0, seam
+    # Where seams cross (P1 of B and C: four pieces) the flattening keeps the body's
+    # corners, so the sewn lines run on straight there (they made 196-199 degrees).
+    crossing = crossing_corners({n: r.piece for n, r in results.items()})
+    assert (scheme != "A") == bool(crossing)
+    for junction in report["junctions"]:
+        if junction["at"] in crossing:
+            assert abs(junction["angle_deg"] - 180.0) <= 5.0, junction
     for name, result in results.items():
         flat, mesh = result.flat, result.mesh
         assert flat.flips == 0, name

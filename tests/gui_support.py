@@ -39,7 +39,7 @@ def window_shot(shot):
 
 # --- pytest side ------------------------------------------------------------------------
 
-def run_gui_macro(macro, tmp_path, timeout=300, **settings):
+def run_gui_macro(macro, tmp_path, timeout=300, module_path=ROOT, **settings):
     """Run ``tests/<macro>`` in the FreeCAD GUI under Xvfb; the state it wrote, as a dict.
 
     Parameters
@@ -49,6 +49,9 @@ def run_gui_macro(macro, tmp_path, timeout=300, **settings):
     tmp_path : pathlib.Path
         HOME of the run (FreeCAD's user files, the commands' default output folders) and
         the folder of the result file.
+    module_path : path or None
+        Where FreeCAD loads the workbench from (``-M``): the repository; None for nowhere
+        but FreeCAD's own folders and the user's Mod folder under HOME (an installed addon).
     timeout : float
         Seconds before the run is killed. The macro's hang guard (MTM_HANG_AFTER, unless
         the environment sets it) dumps FreeCAD's stacks and exits 60 s before.
@@ -72,10 +75,11 @@ def run_gui_macro(macro, tmp_path, timeout=300, **settings):
                **{f"MTM_{name.upper()}": str(value) for name, value in settings.items()})
     env.setdefault("MTM_HANG_AFTER", str(timeout - 60))
     env.pop("QT_QPA_PLATFORM", None)  # offscreen Qt crashes on any 3D-view call
+    modules = ["-M", str(module_path)] if module_path is not None else []
     run = subprocess.run(
         ["xvfb-run", "-a", "-s", "-screen 0 1280x1024x24", "freecad", str(ROOT / "tests" / macro),
-         "-M", str(ROOT), "-u", str(tmp_path / "user.cfg")],
-        capture_output=True, text=True, timeout=timeout, env=env,
+         *modules, "-u", str(tmp_path / "user.cfg")],
+        capture_output=True, text=True, timeout=timeout, env=env, cwd=str(tmp_path),
     )
     hang_file = pathlib.Path(f"{result}.hang")
     hang = hang_file.read_text() if hang_file.exists() else ""

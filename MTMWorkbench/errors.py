@@ -27,6 +27,10 @@ class SchemeError(MTMError):
     :func:`MTMWorkbench.core.schemes.load_scheme`."""
 
 
+class Cancelled(MTMError):
+    """The user cancelled a long step; what it had done is undone."""
+
+
 #: How a user gives a landmark or a level by hand: the ``landmarks`` command writes what it
 #: found and lists what it could not; the edited file goes back with ``--landmarks``.
 LANDMARK_FILE_HOW = "landmarks SCAN --out L.json, edit, --landmarks L.json"

@@ -4,7 +4,7 @@ import traceback
 
 import FreeCAD
 
-from MTMWorkbench.errors import MTMError
+from MTMWorkbench.errors import Cancelled, MTMError
 
 try:  # marks the commands' texts for Qt's lupdate; FreeCAD translates them by command name
     from PySide.QtCore import QT_TRANSLATE_NOOP
@@ -113,12 +113,19 @@ def recompute(doc, recorded=False):
 def run_in_transaction(doc, title, work):
     """Run ``work()`` as one undoable step of ``doc``; on failure undo it and report.
 
-    Returns the result of ``work`` or None if it failed (see :func:`report_failure`).
+    Returns the result of ``work`` or None if it failed (see :func:`report_failure`) or the
+    user cancelled it (:class:`~MTMWorkbench.errors.Cancelled`: a line in the report view,
+    no warning box; :data:`last_error` says so).
     """
     global last_error
     doc.openTransaction(title)
     try:
         result = work()
+    except Cancelled as exc:
+        doc.abortTransaction()
+        last_error = str(exc)
+        FreeCAD.Console.PrintMessage(f"{exc}\n")
+        return None
     except Exception as exc:
         doc.abortTransaction()
         report_failure(title, exc)

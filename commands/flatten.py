@@ -5,7 +5,7 @@ import FreeCAD
 import FreeCADGui as Gui
 
 from . import common
-from .common import Progress, run_in_transaction
+from .common import run_in_transaction
 from .common import QT_TRANSLATE_NOOP
 from MTMWorkbench.cad.view_providers import icon
 
@@ -29,13 +29,16 @@ def flatten_pieces(mesh_objects, **params):
     doc = mesh_objects[0].Document
     from MTMWorkbench.cad.strain_legend import place_strain_scale
 
+    from .background import run_jobs
+
     def work():
-        pieces = make_flat_pieces(doc, mesh_objects, step=progress.step, **params)
+        # the flattening itself runs in a worker with its progress and Cancel; the pieces
+        # are added and stored here, on the GUI thread
+        pieces = make_flat_pieces(doc, mesh_objects, run_jobs=lambda jobs: run_jobs(TITLE, jobs), **params)
         place_strain_scale(doc, pieces)  # what the colours mean, beside them
         return pieces
 
-    with Progress(f"Flattening {len(mesh_objects)} pieces", len(mesh_objects)) as progress:
-        pieces = run_in_transaction(doc, TITLE, work)
+    pieces = run_in_transaction(doc, TITLE, work)
     for piece in pieces or []:
         FreeCAD.Console.PrintMessage(
             f"{piece.Label}: area error {piece.AreaErrorPercent:+.4f} %, RMS strain "

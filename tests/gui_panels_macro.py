@@ -84,7 +84,57 @@ def run():
     panel().set("StrainRange", 5.0)
     panel().accept()
     state["flat_edited"] = {"range": flat.StrainRange, "undo": list(doc.UndoNames)}
+    later(100, flatten_in_the_background)
+
+
+def flatten_in_the_background():
+    """Two large caps flattened in the worker: the window answers meanwhile (a timer fires
+    during the work), Cancel undoes everything; run again to the end, the same pieces as a
+    script's."""
+    from MTMWorkbench.cad.flat_piece import make_flat_pieces
+    from MTMWorkbench.cad.piece_mesh import mesh_of
+    from MTMWorkbench.commands import background
+    from MTMWorkbench.commands.flatten import flatten_pieces
+    from meshes import sphere_cap
+
+    doc = FreeCAD.ActiveDocument
+    caps = []
+    for name in ("BigCap", "OtherCap"):
+        cap = doc.addObject("Mesh::Feature", name)
+        cap.Mesh = mesh_of(*sphere_cap(100.0, 60.0, 90))
+        caps.append(cap)
+    doc.recompute()
+    undo, flats = list(doc.UndoNames), len(objects_of(doc, "FlatPiece"))
+    seen = {}
+
+    def look_then_cancel():
+        dialog = background.active_dialog
+        seen["dialog"] = dialog is not None and dialog.isVisible()
+        seen["text"] = dialog.labelText() if dialog else None
+        if dialog is not None:
+            dialog.cancel()
+
+    later(700, look_then_cancel)
+    flatten_pieces(caps)
+    state["background_cancel"] = dict(seen, error=last_command_error(), undo=list(doc.UndoNames) == undo,
+                                      flats=len(objects_of(doc, "FlatPiece")) == flats)
+    ticks = []
+    timer = later_every(100, lambda: ticks.append(1))
+    pieces = flatten_pieces(caps)
+    timer.stop()
+    script = make_flat_pieces(doc, caps[:1])[0]  # the same flattening on the GUI thread
+    state["background_done"] = {"pieces": len(pieces or []), "ticks": len(ticks), "error": last_command_error(),
+                                "undo": doc.UndoNames[0], "same": list(pieces[0].FlatPoints) == list(script.FlatPoints)}
     later(100, import_and_cancel)
+
+
+def later_every(milliseconds, step):
+    from PySide import QtCore
+
+    timer = QtCore.QTimer()
+    timer.timeout.connect(step)
+    timer.start(milliseconds)
+    return timer
 
 
 def import_and_cancel():

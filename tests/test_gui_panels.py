@@ -30,5 +30,12 @@ def test_task_panels_run_with_what_was_set_and_cancel_leaves_the_document(tmp_pa
     assert flat["method"] == "relax" and flat["flips"] == 0 and flat["error"] is None
     assert abs(flat["area_error"]) <= 0.01 + 1e-9  # the cylinder develops: within the bound
     assert state["flat_edited"]["range"] == 5.0 and state["flat_edited"]["undo"][0] == "Edit Patch flat"
+    cancelled = state["background_cancel"]
+    assert cancelled["dialog"] and "BigCap" in cancelled["text"]  # the progress says what it works on
+    assert "cancelled" in cancelled["error"] and cancelled["undo"] and cancelled["flats"]
+    done = state["background_done"]
+    assert done["pieces"] == 2 and done["error"] is None and done["undo"] == "Flatten pieces"
+    assert done["ticks"] >= 5  # the window's event loop ran while the worker flattened
+    assert done["same"]  # the worker's flattening is the one the GUI thread would make
     assert state["import_fields"] == ["front", "samples", "spacing", "unit", "up"]
     assert state["import_cancelled"] == {"documents": True, "objects": True}

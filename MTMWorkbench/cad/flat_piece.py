@@ -134,6 +134,32 @@ def strain_colors(strain_pct, range_pct):
     return colors
 
 
+def flatten_call(obj):
+    """The arguments ``(args, kwargs)`` of the :func:`~MTMWorkbench.core.flattening.flatten`
+    call a Flat piece makes: read from its source and properties on the GUI thread, the
+    call itself pure (a command may run it in a worker first, see :mod:`.precomputed`).
+
+    Raises
+    ------
+    GeometryError
+        No source, or a zero grain direction.
+    """
+    source = obj.Source
+    if source is None:
+        raise GeometryError("Source", "no mesh object linked")
+    vertices, triangles = mesh_arrays(source)
+    vertices = garment_of(source, vertices)
+    grain = np.array(tuple(obj.GrainDirection), dtype=np.float64)
+    if not np.linalg.norm(grain) > 0:
+        raise GeometryError(obj.Label, "GrainDirection must not be the zero vector")
+    straight = structure_paths(source, list(obj.StraightLines)) or None
+    kwargs = dict(grain=grain, warp_weft=(float(obj.WarpStiffness), float(obj.WeftStiffness)),
+                  structure_edges=structure_paths(source, list(obj.StructureLines)), straight_paths=straight,
+                  structure_stiffness=float(obj.StructureStiffness), method=str(obj.Method),
+                  area_tolerance=float(obj.AreaTolerance) / 100.0, max_iterations=int(obj.MaxIterations) or None)
+    return (vertices, triangles), kwargs
+
+
 class FlatPiece(StatelessProxy):
     """Proxy of the Mesh::FeaturePython "Flat piece"."""
 
@@ -205,28 +231,16 @@ class FlatPiece(StatelessProxy):
             obj.setPropertyStatus(name, "Output")
 
     def execute(self, obj):
+        from MTMWorkbench.cad import precomputed
         from MTMWorkbench.core.flattening import flatten
 
         try:
-            source = obj.Source
-            if source is None:
-                raise GeometryError("Source", "no mesh object linked")
-            vertices, triangles = mesh_arrays(source)
-            vertices = garment_of(source, vertices)
-            grain = np.array(tuple(obj.GrainDirection), dtype=np.float64)
-            if not np.linalg.norm(grain) > 0:
-                raise GeometryError(obj.Label, "GrainDirection must not be the zero vector")
-            piece = flatten(vertices, triangles, grain=grain,
-                            warp_weft=(float(obj.WarpStiffness), float(obj.WeftStiffness)),
-                            structure_edges=structure_paths(source, list(obj.StructureLines)),
-                            straight_paths=structure_paths(source, list(obj.StraightLines)) or None,
-                            structure_stiffness=float(obj.StructureStiffness), method=str(obj.Method),
-                            area_tolerance=float(obj.AreaTolerance) / 100.0,
-                            max_iterations=int(obj.MaxIterations) or None)
+            args, kwargs = flatten_call(obj)
+            piece = precomputed.call(flatten, *args, **kwargs)  # made ahead in a worker, if it was
         except (MTMError, ValueError) as exc:  # ValueError: a parameter the flattener refuses
             self._clear(obj, str(exc))
             raise GeometryError(obj.Label, str(exc)) from None
-        self.store(obj, piece, len(vertices))
+        self.store(obj, piece, len(args[0]))
 
     @staticmethod
     def _clear(obj, message):
@@ -360,7 +374,24 @@ def _layout_start(doc, sources):
     return x, min(b.YMin for b in boxes)
 
 
-def make_flat_pieces(doc, mesh_objects, step=None, **params):
+def _flatten_ahead(objects, run_jobs):
+    """Flatten the new pieces in ``run_jobs`` (a worker, see ``commands.background``) before
+    their recompute picks the results up; a piece whose inputs are bad is left to its
+    recompute, which reports it."""
+    from MTMWorkbench.cad import precomputed
+    from MTMWorkbench.core.flattening import flatten
+
+    jobs = []
+    for obj in objects:
+        try:
+            args, kwargs = flatten_call(obj)
+        except MTMError:
+            continue
+        jobs.append((obj.Label, precomputed.job(flatten, *args, **kwargs)))
+    precomputed.keep(run_jobs(jobs))
+
+
+def make_flat_pieces(doc, mesh_objects, step=None, run_jobs=None, **params):
     """One Flat piece per mesh object, flattened and laid out in a row; the new objects.
 
     Parameters
@@ -369,6 +400,10 @@ def make_flat_pieces(doc, mesh_objects, step=None, **params):
     mesh_objects : sequence of document objects with a ``Mesh``
     step : callable, optional
         Called after each piece is flattened (a progress bar's ``step``).
+    run_jobs : callable, optional
+        Runs a list of ``(label, job)`` and returns their results (the GUI's worker with
+        its progress dialog, :func:`MTMWorkbench.commands.background.run_jobs`): the pieces
+        are flattened there first, and their recompute only stores the results.
     **params
         Flat piece properties, as in :func:`make_flat_piece`.
 
@@ -388,8 +423,10 @@ def make_flat_pieces(doc, mesh_objects, step=None, **params):
         raise GeometryError("Flatten pieces", "no mesh objects given")
     x, y = _layout_start(doc, mesh_objects)
     pieces, failed = [], []
-    for source in mesh_objects:
-        obj = make_flat_piece(doc, source, **params)
+    made = [make_flat_piece(doc, source, **params) for source in mesh_objects]
+    if run_jobs is not None:
+        _flatten_ahead(made, run_jobs)
+    for obj in made:
         obj.Placement = FreeCAD.Placement(FreeCAD.Vector(x, y, 0.0), FreeCAD.Rotation())
         doc.recompute([obj])
         pieces.append(obj)

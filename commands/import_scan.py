@@ -6,13 +6,14 @@ import FreeCAD
 import FreeCADGui as Gui
 
 from . import common
-from .common import Progress, run_in_transaction
+from .common import run_in_transaction
 from .common import QT_TRANSLATE_NOOP
 from MTMWorkbench.cad.view_providers import icon
 
 SCAN_FILTER = "Body scans (*.wrl *.wrl.gz *.vrml *.ply *.obj *.stl *.xyz *.asc *.txt);;All files (*)"
 
 
+TITLE = "Import body scan"
 #: What the import panel offers for the file's unit and axes besides the detected ones.
 DETECTED = "detected"
 
@@ -49,12 +50,22 @@ def import_scan_into_active_document(path, unit=None, up=None, front=None, spaci
     given = {k: (None if v == DETECTED else v) for k, v in (("unit", unit), ("up", up), ("front", front))}
     spacing = SECTION_SPACING_MM if spacing is None else spacing
     samples = SECTION_SAMPLES if samples is None else samples
+    from MTMWorkbench.cad.import_scan import prepare_import
+
+    from .background import run_jobs
+
     doc = FreeCAD.ActiveDocument
     own = doc is None  # a document of its own, closed again if the scan cannot be read
     doc = doc or FreeCAD.newDocument("BodyScan")
-    with Progress(f"Importing {os.path.basename(path)}", 2):
-        result = run_in_transaction(doc, "Import body scan",
-                                    lambda: import_scan(path, doc=doc, spacing=spacing, samples=samples, **given))
+
+    def work():
+        # reading, cleaning and the sections in a worker (the window stays live, Cancel
+        # works); the objects are made here, on the GUI thread, from what it prepared
+        prepared, = run_jobs(TITLE, [(f"reading {os.path.basename(path)}",
+                                      lambda: prepare_import(path, spacing=spacing, samples=samples, **given))])
+        return import_scan(path, doc=doc, spacing=spacing, samples=samples, prepared=prepared, **given)
+
+    result = run_in_transaction(doc, TITLE, work)
     if result is None and own and doc.Name in FreeCAD.listDocuments():
         FreeCAD.closeDocument(doc.Name)
     if result is not None:

@@ -147,6 +147,22 @@ def import_and_cancel():
     QtGui_process()
     state["import_cancelled"] = {"documents": sorted(FreeCAD.listDocuments()) == documents,
                                  "objects": len(FreeCAD.ActiveDocument.Objects) == objects}
+    # OK, then Cancel while the worker reads the scan: nothing is added
+    from MTMWorkbench.commands import background
+
+    seen = {}
+
+    def cancel_the_reading():
+        dialog = background.active_dialog
+        seen["text"] = dialog.labelText() if dialog else None
+        if dialog is not None:
+            dialog.cancel()
+
+    open_import_panel(SCAN)
+    later(1500, cancel_the_reading)
+    panel().accept()
+    state["import_stopped"] = dict(seen, error=last_command_error(),
+                                   objects=len(FreeCAD.ActiveDocument.Objects) == objects)
     finish(0)
 
 

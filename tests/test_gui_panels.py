@@ -39,3 +39,6 @@ def test_task_panels_run_with_what_was_set_and_cancel_leaves_the_document(tmp_pa
     assert done["same"]  # the worker's flattening is the one the GUI thread would make
     assert state["import_fields"] == ["front", "samples", "spacing", "unit", "up"]
     assert state["import_cancelled"] == {"documents": True, "objects": True}
+    stopped = state["import_stopped"]
+    assert "reading f01_avg_young_female_scan_points.wrl.gz" in stopped["text"]
+    assert "Import body scan: cancelled" in stopped["error"] and stopped["objects"]

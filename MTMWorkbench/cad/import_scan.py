@@ -7,8 +7,30 @@ from MTMWorkbench.defaults import SECTION_SAMPLES, SECTION_SPACING_MM
 from MTMWorkbench.errors import MTMError
 
 
+def prepare_import(path, unit=None, up=None, front=None, spacing=SECTION_SPACING_MM, samples=SECTION_SAMPLES,
+                   symmetrise=True, convex_hull=True, landmarks_file=None):
+    """Everything of :func:`import_scan` that needs no document, pure (a worker thread may
+    run it while the GUI stays live): the scan read and prepared, and the body's
+    measurements and sections as its Torso sections object makes them.
+
+    Returns
+    -------
+    dict
+        ``body`` and ``answers`` (for :func:`~MTMWorkbench.cad.precomputed.keep`); pass it
+        to :func:`import_scan` as ``prepared`` with the same options.
+    """
+    from MTMWorkbench.cad import precomputed
+    from MTMWorkbench.cad.torso_sections import section_calls
+
+    body = load_body(path, unit=unit, up=up, front=front, landmarks_file=landmarks_file)
+    options = dict(spacing=float(spacing), samples=int(samples), symmetrise=bool(symmetrise),
+                   convex_hull=bool(convex_hull), bottom=None, top=None)
+    answers = [precomputed.job(f, *args, **kwargs)() for f, args, kwargs in section_calls(body, options)]
+    return {"body": body, "answers": answers}
+
+
 def import_scan(path, doc=None, unit=None, up=None, front=None, spacing=SECTION_SPACING_MM, samples=SECTION_SAMPLES,
-                symmetrise=True, convex_hull=True, landmarks_file=None):
+                symmetrise=True, convex_hull=True, landmarks_file=None, prepared=None):
     """Read a scan, add its Scan points and a parametric Torso sections object to ``doc``.
 
     Everything that can fail on bad input (reading, cleaning, finding the torso) happens
@@ -24,6 +46,9 @@ def import_scan(path, doc=None, unit=None, up=None, front=None, spacing=SECTION_
     landmarks_file : str, optional
         Landmarks (mm, the scan's axes) whose CROTCH, SXP, SP and SNP give the body's
         levels by hand (kept with the Scan points); pass it to `add_torso_model` too.
+    prepared : dict, optional
+        What :func:`prepare_import` made of this file with these options (in a worker):
+        the objects are then only stored here.
 
     Returns
     -------
@@ -31,7 +56,13 @@ def import_scan(path, doc=None, unit=None, up=None, front=None, spacing=SECTION_
     """
     import FreeCAD
 
-    body = load_body(path, unit=unit, up=up, front=front, landmarks_file=landmarks_file)
+    from MTMWorkbench.cad import precomputed
+
+    if prepared is None:
+        body = load_body(path, unit=unit, up=up, front=front, landmarks_file=landmarks_file)
+    else:
+        body = prepared["body"]
+        precomputed.keep(prepared["answers"])
     if doc is None:
         doc = FreeCAD.newDocument("BodyScan")
     before = {o.Name for o in doc.Objects}

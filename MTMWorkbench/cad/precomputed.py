@@ -34,6 +34,8 @@ def _digest(value, sha):
         sha.update(b")")
     elif value is None or isinstance(value, (bool, int, float, str)):
         sha.update(repr(value).encode())
+    elif callable(getattr(value, "content_key", None)):  # e.g. a prepared body
+        sha.update(f"{type(value).__name__}:{value.content_key()}".encode())
     else:
         raise TypeError(f"cannot key a {type(value).__name__} by its content")
 
@@ -66,6 +68,12 @@ def call(function, *args, **kwargs):
     with _lock:
         result = _results.pop(key(function, args, kwargs), None)
     return function(*args, **kwargs) if result is None else result
+
+
+def pending():
+    """How many results are kept and not yet used."""
+    with _lock:
+        return len(_results)
 
 
 def discard():

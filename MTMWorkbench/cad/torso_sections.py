@@ -10,6 +10,7 @@ import json
 
 import numpy as np
 
+from MTMWorkbench.cad import precomputed
 from MTMWorkbench.cad.proxies import StatelessProxy, property_adder
 from MTMWorkbench.cad.scan_points import body_of
 from MTMWorkbench.core.measurements import measure
@@ -78,15 +79,26 @@ class TorsoSections(StatelessProxy):
         if obj.Scan is None:
             raise MTMError(obj.Label, "no Scan points object linked")
         body = body_of(obj.Scan)
-        measured = measure(body)
-        stack = torso_sections(body, spacing=float(obj.Spacing), samples=int(obj.Samples),
-                               symmetrise=bool(obj.Symmetrise), convex_hull=bool(obj.ConvexHull),
-                               bottom=float(obj.Bottom) or None, top=float(obj.Top) or None)
+        measured, stack = (precomputed.call(f, *args, **kwargs)
+                           for f, args, kwargs in section_calls(body, sections_options(obj)))
         obj.Shape = section_wires(stack)
         obj.SectionCount = stack.n_sections
         obj.StackJson = json.dumps(stack.to_dict())
         for name, key in MEASUREMENT_PROPERTIES:
             setattr(obj, name, float(getattr(measured, key)))
+
+
+def sections_options(obj):
+    """The sections' options as :func:`torso_sections` takes them, from the object."""
+    return dict(spacing=float(obj.Spacing), samples=int(obj.Samples), symmetrise=bool(obj.Symmetrise),
+                convex_hull=bool(obj.ConvexHull), bottom=float(obj.Bottom) or None, top=float(obj.Top) or None)
+
+
+def section_calls(body, options):
+    """The two pure calls a Torso sections object makes, its measurements and its stack, each
+    ``(function, args, kwargs)`` as :func:`precomputed.call` takes it (a worker may make them
+    first, see :func:`MTMWorkbench.cad.import_scan.prepare_import`)."""
+    return (measure, (body,), {}), (torso_sections, (body,), dict(options))
 
 
 def stack_of(obj):

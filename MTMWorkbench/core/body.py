@@ -65,6 +65,20 @@ class ScanPoints:
     def stature(self):
         return self.levels.stature
 
+    def content_key(self):
+        """A digest of what the body is made of (points, frame, given levels): two bodies
+        with one key are the same body (the levels, slicer and sampling follow from these)."""
+        if getattr(self, "_content_key", None) is None:
+            import hashlib
+
+            sha = hashlib.sha256(np.ascontiguousarray(self.points, dtype=np.float64).tobytes())
+            sha.update(np.ascontiguousarray(self.frame.to_body, dtype=np.float64).tobytes())
+            sha.update(repr((self.frame.unit, self.frame.up_axis, self.frame.front_axis, self.source)).encode())
+            for name in sorted(self.given):
+                sha.update(name.encode() + np.asarray(self.given[name], dtype=np.float64).tobytes())
+            self._content_key = sha.hexdigest()
+        return self._content_key
+
 
 def robust_top(z, count=20):
     """Height of a body's top: the mean of its ``count`` highest points (flying-point proof)."""

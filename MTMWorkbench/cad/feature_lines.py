@@ -24,6 +24,9 @@ from MTMWorkbench.errors import GeometryError, give_hint
 #: (the curve is sampled every millimetre and OCC's intersection is approximate); the
 #: line then starts and ends exactly at the landmark.
 ON_CURVE_MM = 1.5
+#: Gauss-Newton steps of a projection onto the surface at most; from the nearest of the
+#: samples (about 3 mm apart) it converges to 1e-6 mm in 4-6.
+PROJECTION_STEPS = 30
 
 
 def _vector(p):
@@ -46,11 +49,16 @@ class TorsoGeometry:
     """
 
     def __init__(self, surface, samples=(256, 160)):
+        from MTMWorkbench.cad.face_mesher import OccSurface
+
         self.surface = surface
+        # the surface's own B-spline evaluated from its poles, many points at once (OCC's
+        # value() and parameter() cost a Python call each; parameter() 0.1 s on the torso)
+        self._fast = OccSurface(surface)
         us = np.linspace(0.0, 1.0, samples[0], endpoint=False)
         vs = np.linspace(0.0, 1.0, samples[1])
         self._uv = np.array([(u, v) for u in us for v in vs])
-        self._points = np.array([_array(surface.value(u, v)) for u, v in self._uv])
+        self._points = self._fast.evaluate(self._uv)[0]
         self._tree = cKDTree(self._points)
 
     def nearest_uv(self, points):
@@ -62,15 +70,23 @@ class TorsoGeometry:
         return _array(self.surface.value(float(u), float(v)))
 
     def project(self, point):
-        """Nearest surface point and its (u, v): KD-tree start, then OCC's projection."""
+        """Nearest surface point and its (u, v): the nearest sample (KD-tree), then
+        Gauss-Newton steps on the distance (u periodic, v held in [0, 1])."""
+        point = np.asarray(point, dtype=float)
         _, index = self._tree.query(point)
-        u, v = self.surface.parameter(_vector(point))
-        candidate = self.value(u, v)
         start = self._points[index]
+        uv = self._uv[index].astype(float)
+        for _ in range(PROJECTION_STEPS):
+            xyz, du, dv = (a[0] for a in self._fast.evaluate(uv[None, :]))
+            jacobian = np.column_stack([du, dv])
+            step = np.linalg.lstsq(jacobian, point - xyz, rcond=None)[0]
+            uv = np.array([np.mod(uv[0] + step[0], 1.0), min(max(uv[1] + step[1], 0.0), 1.0)])
+            if np.abs(step).max() < 1e-12:
+                break
+        candidate = self._fast.evaluate(uv[None, :])[0][0]
         if np.linalg.norm(candidate - point) > np.linalg.norm(start - point) + 1e-6:
-            u, v = self._uv[index]  # OCC's projection can land on a far sheet: keep the sample
-            candidate = start
-        return candidate, (float(u), float(v))
+            uv, candidate = self._uv[index], start  # a step that ran off to a far sheet: keep the sample
+        return candidate, (float(uv[0]), float(uv[1]))
 
     def normal(self, point):
         _, (u, v) = self.project(point)

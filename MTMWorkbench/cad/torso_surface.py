@@ -69,19 +69,16 @@ def half_torso_face(surface, side="right"):
 
 
 def sample_surface(surface, nu=360, nv=240, u_range=(0.0, 1.0)):
-    """Points and unit normals of a regular (u, v) grid, shapes (nu*nv, 3) each."""
+    """Points and unit normals of a regular (u, v) grid, shapes (nu*nv, 3) each (u major),
+    evaluated from the surface's poles at once (:class:`~MTMWorkbench.cad.face_mesher.OccSurface`)."""
+    from MTMWorkbench.cad.face_mesher import OccSurface
+
     us = np.linspace(u_range[0], u_range[1], nu, endpoint=(u_range != (0.0, 1.0)))
     vs = np.linspace(0.0, 1.0, nv)
-    points = np.empty((nu * nv, 3))
-    normals = np.empty((nu * nv, 3))
-    k = 0
-    for u in us:
-        for v in vs:
-            p = surface.value(u, v)
-            n = surface.normal(u, v)
-            points[k] = (p.x, p.y, p.z)
-            normals[k] = (n.x, n.y, n.z)
-            k += 1
+    uv = np.column_stack([np.repeat(us, nv), np.tile(vs, nu)])
+    points, du, dv = OccSurface(surface).evaluate(uv)
+    normals = np.cross(du, dv)
+    normals /= np.linalg.norm(normals, axis=1)[:, None]
     return points, normals, us, vs
 
 

@@ -6,7 +6,7 @@ OUT    := out
 
 # Debian packages the project needs; `make deps` installs whichever are missing.
 DEBS := freecad-python3 python3-numpy python3-scipy python3-pytest python3-hypothesis \
-        python3-ezdxf python3-matplotlib python3-shapely python3-flake8 xvfb xauth valentina \
+        python3-ezdxf python3-matplotlib python3-contourpy python3-shapely python3-flake8 xvfb xauth valentina \
         librecad inkscape python3-cssselect python3-lxml poppler-utils python3-gmsh \
         python3-dask python3-distributed
 

@@ -28,5 +28,6 @@
   <depend type="python">scipy</depend>
   <depend type="python">ezdxf</depend>
   <depend type="python">matplotlib</depend>
+  <depend type="python">contourpy</depend>
   <depend type="python">shapely</depend>
 </package>

@@ -213,6 +213,13 @@ class OccSurface:
         """Points (k, 3) mm and first derivatives (k, 3) at parameters uv (k, 2)."""
         return self._evaluator.evaluate(as_uv(uv))
 
+    def grid_points(self, us, vs):
+        """Points at every (u, v) of ``us`` x ``vs``, shape (len(us), len(vs), 3)."""
+        if hasattr(self._evaluator, "grid_points"):
+            return self._evaluator.grid_points(us, vs)
+        uv = np.column_stack([np.repeat(us, len(vs)), np.tile(vs, len(us))])
+        return self.evaluate(uv)[0].reshape(len(us), len(vs), 3)
+
 
 def _check_parameters(surface, check_box):
     """A dozen parameters in ``check_box`` (or the surface's finite bounds), shape (12, 2)."""

@@ -5,9 +5,9 @@ Everything here works on the OCC B-spline torso surface of
 data (``MTMWorkbench/schemes/feature_lines.json``): a plane built from landmarks, the two
 landmarks the line runs between, and which arc of the intersection to keep.
 
-Traps handled (see the FreeCAD notes): intersections are computed with
-``surface.intersectSS(Part.Plane)``, which returns B-splines (face sections may silently
-return nothing or 10,000-pole polylines); an empty or non-matching result is an error
+A plane's intersection is contoured on the surface's own parameter grid and refined onto
+the exact curve (OCC's face sections may silently return nothing or 10,000-pole polylines,
+and its intersectSS costs 0.2-0.3 s a plane); an empty or non-matching result is an error
 naming the line and its landmarks.
 """
 
@@ -27,6 +27,9 @@ ON_CURVE_MM = 1.5
 #: Gauss-Newton steps of a projection onto the surface at most; from the nearest of the
 #: samples (about 3 mm apart) it converges to 1e-6 mm in 4-6.
 PROJECTION_STEPS = 30
+#: (u, v) samples of the grid plane sections are contoured on: about 1.3 mm round a torso
+#: and 1.5 mm up it.
+SECTION_GRID = (720, 400)
 
 
 def _vector(p):
@@ -57,8 +60,8 @@ class TorsoGeometry:
         self._fast = OccSurface(surface)
         us = np.linspace(0.0, 1.0, samples[0], endpoint=False)
         vs = np.linspace(0.0, 1.0, samples[1])
-        self._uv = np.array([(u, v) for u in us for v in vs])
-        self._points = self._fast.evaluate(self._uv)[0]
+        self._uv = np.column_stack([np.repeat(us, len(vs)), np.tile(vs, len(us))])
+        self._points = self._fast.grid_points(us, vs).reshape(-1, 3)
         self._tree = cKDTree(self._points)
 
     def nearest_uv(self, points):
@@ -113,13 +116,54 @@ class TorsoGeometry:
         return self.value(u, v), (u, v)
 
     def plane_curves(self, origin, normal, what):
-        import Part
+        """The plane's intersection with the surface: pieces of polylines (k, 3), mm, about
+        a millimetre apart, each point on the plane and the surface to 1e-9 mm.
 
-        curves = self.surface.intersectSS(Part.Plane(_vector(origin), _vector(normal)))
-        curves = [c for c in curves if c.length() > 1.0]
-        if not curves:
+        The zero contour of the plane's signed distance over a dense (u, v) grid of the
+        surface (u wrapped round: a loop across u = 0 comes in two pieces, which
+        :func:`_polylines` joins), each vertex then moved onto the exact intersection by
+        Newton steps in (u, v). OCC's intersectSS gives the same curves at 0.2-0.3 s a
+        plane; this costs a few milliseconds once the grid is evaluated.
+        """
+        import contourpy
+
+        origin, normal = np.asarray(origin, dtype=float), np.asarray(normal, dtype=float)
+        us, vs, grid = self._section_grid()
+        distance = (grid - origin) @ normal
+        lines = contourpy.contour_generator(us, vs, distance.T, line_type="Separate").lines(0.0)
+        pieces = []
+        for line in lines:
+            uv = self._onto_plane(np.asarray(line, dtype=float), origin, normal)
+            points = self._fast.evaluate(uv)[0]
+            if len(points) > 1 and np.linalg.norm(np.diff(points, axis=0), axis=1).sum() > 1.0:
+                pieces.append(points)
+        if not pieces:
             raise GeometryError(what, "the plane does not cut the torso surface")
-        return curves
+        return pieces
+
+    def _section_grid(self):
+        """(us, vs, points (nu, nv, 3)): the surface on a grid about a millimetre fine, u
+        from 0 to 1 inclusive (its last column is its first: the loop closes)."""
+        if getattr(self, "_grid", None) is None:
+            us = np.linspace(0.0, 1.0, SECTION_GRID[0] + 1)
+            vs = np.linspace(0.0, 1.0, SECTION_GRID[1])
+            self._grid = us, vs, self._fast.grid_points(us, vs)
+        return self._grid
+
+    def _onto_plane(self, uv, origin, normal, steps=4):
+        """Parameters moved along the gradient of the plane's distance until it is zero
+        (Newton: the contour's 0.01 mm goes to 1e-9 mm in two steps)."""
+        for _ in range(steps):
+            xyz, du, dv = self._fast.evaluate(uv)
+            f = (xyz - origin) @ normal
+            if np.abs(f).max() < 1e-9:
+                break
+            g = np.column_stack([du @ normal, dv @ normal])
+            size = (g * g).sum(axis=1)
+            step = np.where(size[:, None] > 0, f[:, None] * g / np.maximum(size, 1e-300)[:, None], 0.0)
+            uv = uv - step
+            uv[:, 1] = np.clip(uv[:, 1], 0.0, 1.0)
+        return uv
 
 
 def build_plane(rule, points, geometry, what):
@@ -161,25 +205,15 @@ def build_plane(rule, points, geometry, what):
     return origin, normal
 
 
-def _curve_points(curve, count=400):
-    ts = np.linspace(curve.FirstParameter, curve.LastParameter, count)
-    return ts, np.array([_array(curve.value(t)) for t in ts])
-
-
 #: Pieces of one intersection loop are joined when their ends are this close, mm.
 JOIN_MM = 2.0
 
 
-def _polylines(curves, spacing=1.0):
-    """Dense samples of intersection curves, chained end to end into polylines.
-
-    intersectSS may return one closed curve or several open pieces of one loop; chaining
-    them by their end points makes the choice of arc independent of how OCC split them.
-    """
-    pieces = []
-    for curve in curves:
-        count = max(50, int(curve.length() / spacing))
-        pieces.append(_curve_points(curve, count)[1])
+def _polylines(curves):
+    """Pieces of intersection polylines (:meth:`TorsoGeometry.plane_curves`), chained end
+    to end: one loop may come in several pieces (split where u wraps round), and chaining
+    them by their end points makes the choice of arc independent of where they split."""
+    pieces = [np.asarray(piece, dtype=float) for piece in curves]
     chains = []
     while pieces:
         chain = pieces.pop(0)

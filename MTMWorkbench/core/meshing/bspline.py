@@ -94,6 +94,20 @@ class BSplineSurface:
             return x
         return self.starts[axis] + np.mod(x - self.starts[axis], period)
 
+    def grid_points(self, us, vs):
+        """Points at every (u, v) of ``us`` x ``vs``, shape (len(us), len(vs), 3): two basis
+        matrices and two products, far faster than :meth:`evaluate` on the grid's pairs."""
+        us = self._wrapped(np.asarray(us, dtype=np.float64), 0)
+        vs = self._wrapped(np.asarray(vs, dtype=np.float64), 1)
+        bu = BSpline.design_matrix(us, self.knots[0], self.degrees[0], extrapolate=True)
+        bv = BSpline.design_matrix(vs, self.knots[1], self.degrees[1], extrapolate=True)
+        n_u, n_v, d = self.poles.shape
+        along_u = (bu @ self.poles.reshape(n_u, n_v * d)).reshape(len(us), n_v, d)
+        point = np.einsum("vj,ujd->uvd", bv.toarray(), along_u)
+        if not self.rational:
+            return point
+        return point[..., :3] / point[..., 3:]
+
     def evaluate(self, uv):
         """Points and first derivatives at parameters ``uv`` (k, 2): three (k, 3) arrays."""
         uv = as_uv(uv)

@@ -49,3 +49,17 @@ def test_unit_weights_give_the_polynomial_surface_and_a_period_wraps():
         assert np.abs(a - b).max() < 1e-9
     wrapped = BSplineSurface(poles, (CLAMPED_QUADRATIC, CLAMPED_QUADRATIC), (2, 2), periods=(1.0, None))
     assert np.abs(wrapped.evaluate(uv + [3.0, 0.0])[0] - plain.evaluate(uv)[0]).max() < 1e-9
+
+
+@pytest.mark.parametrize("weights", [None, "random"])
+def test_a_grid_of_points_is_the_points_of_its_pairs(weights):
+    rng = np.random.default_rng(11)
+    knots = full_knots([0.0, 0.3, 0.55, 1.0], [4, 1, 2, 4])  # cubic, a double knot inside
+    poles = rng.normal(0.0, 40.0, (7, 7, 3))
+    w = rng.uniform(0.5, 2.0, (7, 7)) if weights else None
+    surface = BSplineSurface(poles, (knots, knots), (3, 3), weights=w, periods=(1.0, None))
+    us, vs = np.linspace(0.0, 1.5, 13), np.linspace(0.0, 1.0, 9)  # u past its period wraps
+    grid = surface.grid_points(us, vs)
+    pairs = np.column_stack([np.repeat(us, len(vs)), np.tile(vs, len(us))])
+    assert grid.shape == (13, 9, 3)
+    assert np.abs(grid.reshape(-1, 3) - surface.evaluate(pairs)[0]).max() < 1e-10

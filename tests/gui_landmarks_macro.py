@@ -98,7 +98,25 @@ def after_undo(panel, bp_before):
     Gui.Selection.addSelection(panel.doc.Name, panel.landmarks.Name, f"Vertex{names.index('SNP') + 1}")
     QtGui.QApplication.processEvents()
     state["row_of_picked_point"] = panel.selected_name()
+    failing_picks(panel)
     finish(0)
+
+
+def failing_picks(panel):
+    """A click beside the torso, and a move the lines cannot follow (SXP above the
+    shoulder point): each says why in the panel, and the landmarks stay as they were."""
+    doc, landmarks = panel.doc, panel.landmarks
+    panel.select("SXP")
+    state["miss"] = {"picked": panel.pick_at((3, 3)), "status": panel.status.text()}  # the window's corner
+    points = dict(zip(landmarks.Names, landmarks.Points))
+    undo = list(doc.UndoNames)
+    sp = points["SP"]
+    panel.move("SXP", (sp.x, sp.y, sp.z + 80.0))
+    after = dict(zip(landmarks.Names, landmarks.Points))
+    state["broken_move"] = {"status": panel.status.text(), "undo": list(doc.UndoNames) == undo,
+                            "sxp_kept": (after["SXP"] - points["SXP"]).Length < 1e-9,
+                            "given": sorted(dict(landmarks.Given)),
+                            "invalid": [o.Label for o in doc.Objects if "Invalid" in o.State]}
 
 
 start(run)

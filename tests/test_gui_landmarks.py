@@ -31,5 +31,10 @@ def test_pick_a_landmark_and_the_lines_move(tmp_path):
     assert abs(state["after"] - state["before"]) > 1.0  # the princess line through BP moved
     assert state["shoulder_after"] == pytest.approx(state["shoulder_before"], abs=1e-6)
     assert state["undo"][:2] == ["Move landmark BP", "Torso surface and landmarks"]
+    # a click beside the torso, and a move its lines cannot follow: said so, nothing changed
+    assert state["miss"] == {"picked": False, "status": "That is not the torso surface: click on the torso."}
+    broken = state["broken_move"]
+    assert broken["status"].startswith("Move landmark SXP failed: "), broken["status"]
+    assert broken["undo"] and broken["sxp_kept"] and "SXP" not in broken["given"] and not broken["invalid"]
     assert shot.stat().st_size > 10000
     keep_screenshots(window_shot(shot))

@@ -29,7 +29,6 @@ from shapely.prepared import prep
 from MTMWorkbench.core.atomic import atomic_write
 from MTMWorkbench.errors import MTMError
 from MTMWorkbench.pattern.notches import drawn_notches, notch_segment
-from MTMWorkbench.pattern.types import Pattern
 
 MM_PER_INCH = 25.4
 PAPER_SIZES_MM = {"A4": (210.0, 297.0), "Letter": (215.9, 279.4)}  # portrait (width, height)
@@ -157,6 +156,28 @@ def _text_angle(polyline):
     return angle - 180 if angle > 90 else angle + 180 if angle < -90 else angle
 
 
+def _polylines(polylines):
+    """The ``polylines`` (each array_like (k, 2)) as one (n, 2) array, NaN rows between them:
+    one Line2D draws them all as separate strokes, far cheaper than one artist each."""
+    parts = []
+    for polyline in polylines:
+        parts += [np.asarray(polyline, dtype=float).reshape(-1, 2), np.full((1, 2), np.nan)]
+    return np.vstack(parts[:-1]) if parts else np.empty((0, 2))
+
+
+def _line(ax, points, **style):
+    """One Line2D through ``points`` (n, 2) on ``ax`` (nothing for no points)."""
+    points = np.asarray(points, dtype=float).reshape(-1, 2)
+    return ax.plot(points[:, 0], points[:, 1], **style) if len(points) else []
+
+
+def _patch(ax, patch):
+    # add_artist, not add_patch: the limits are always set explicitly, and add_patch's
+    # update of the data limits from a curved patch's path costs milliseconds each.
+    ax.add_artist(patch)
+    return [patch]
+
+
 def draw_pattern(ax, pattern, font_size=8.0, line_width=0.8):
     """Draw every piece of ``pattern`` on ``ax`` in its data coordinates (mm).
 
@@ -165,62 +186,81 @@ def draw_pattern(ax, pattern, font_size=8.0, line_width=0.8):
     small crosses, and the piece label (its text lines, how many to cut, the fold). Every
     artist is clipped to the axes, so a tile shows only its own part. ``font_size`` and
     ``line_width`` are points; the axes must have an equal aspect (text angles assume it).
+    Lines of one kind are one artist per piece. The patches (grain arrows, drill holes) do
+    not move the data limits: set the limits explicitly (the cut lines enclose them anyway).
+
+    Returns
+    -------
+    list of list of Artist
+        Per piece of ``pattern.pieces``, the artists drawn for it (to show or hide it).
     """
     text = dict(fontsize=font_size, clip_on=True, zorder=4)
+    drawn = []
     for piece in pattern.pieces:
-        ax.plot(*_closed(piece.cut).T, color="black", lw=line_width, solid_joinstyle="miter", zorder=3)
+        artists = _line(ax, _closed(piece.cut), color="black", lw=line_width, solid_joinstyle="miter", zorder=3)
         if piece.seam_allowance > 0:
-            ax.plot(*_closed(piece.net).T, color="black", lw=0.6 * line_width, ls=(0, (6, 3)), zorder=3)
-        for polyline in piece.internal_lines.values():
-            polyline = np.asarray(polyline, dtype=float)
-            ax.plot(*polyline.T, color="0.3", lw=0.4 * line_width, zorder=2)
+            artists += _line(ax, _closed(piece.net), color="black", lw=0.6 * line_width, ls=(0, (6, 3)), zorder=3)
+        artists += _line(ax, _polylines(piece.internal_lines.values()), color="0.3", lw=0.4 * line_width, zorder=2)
         if piece.fold and piece.fold in piece.stretches:
             fold = np.asarray(piece.stretches[piece.fold], dtype=float)
-            ax.plot(*fold.T, color="black", lw=0.6 * line_width, ls="-.", zorder=3)
+            artists += _line(ax, fold, color="black", lw=0.6 * line_width, ls="-.", zorder=3)
             x, y = fold[len(fold) // 2]
-            ax.text(x, y, "place on fold", rotation=_text_angle(fold), rotation_mode="anchor",
-                    ha="center", va="bottom", **text)
+            artists.append(ax.text(x, y, "place on fold", rotation=_text_angle(fold), rotation_mode="anchor",
+                                   ha="center", va="bottom", **text))
         grain = np.asarray(piece.grain, dtype=float)
         if np.linalg.norm(grain[1] - grain[0]) > 0:
-            ax.add_patch(FancyArrowPatch(grain[0], grain[1], arrowstyle="<|-|>", mutation_scale=1.5 * font_size,
-                                         lw=0.8 * line_width, color="black", shrinkA=0, shrinkB=0, zorder=3))
+            artists += _patch(ax, FancyArrowPatch(grain[0], grain[1], arrowstyle="<|-|>",
+                                                  mutation_scale=1.5 * font_size, lw=0.8 * line_width,
+                                                  color="black", shrinkA=0, shrinkB=0, zorder=3))
+        strokes = []
         for notch in drawn_notches(piece):
             # across the allowance, from the seam line to the cut line (as far as the
             # allowance reaches there), or a short stroke inwards where there is none
             point, direction = np.asarray(notch.point, float), np.asarray(notch.direction, float)
             start = notch_segment(piece, notch)[0]
             end = start if np.linalg.norm(start - point) > 1e-6 else point - NOTCH_DEPTH_MM * direction
-            ax.plot(*np.array([point, end]).T, color="black", lw=line_width, zorder=3)
+            strokes.append([point, end])
+        artists += _line(ax, _polylines(strokes), color="black", lw=line_width, zorder=3)
         for hole in np.asarray(piece.drill_holes, dtype=float).reshape(-1, 2):
-            ax.add_patch(Circle(hole, DRILL_RADIUS_MM, fill=False, color="black", lw=0.6 * line_width, zorder=3))
-        for name, point in piece.landmarks.items():
-            x, y = np.asarray(point, dtype=float)
-            ax.plot([x], [y], marker="+", color="0.3", ms=0.6 * font_size, mew=0.4 * line_width, zorder=3)
-            ax.text(x, y, f" {name}", ha="left", va="bottom", color="0.3", **{**text, "fontsize": 0.75 * font_size})
+            artists += _patch(ax, Circle(hole, DRILL_RADIUS_MM, fill=False, color="black", lw=0.6 * line_width,
+                                         zorder=3))
+        landmarks = np.asarray(list(piece.landmarks.values()), dtype=float).reshape(-1, 2)
+        artists += _line(ax, landmarks, ls="none", marker="+", color="0.3", ms=0.6 * font_size,
+                         mew=0.4 * line_width, zorder=3)
+        for name, (x, y) in zip(piece.landmarks, landmarks):
+            artists.append(ax.text(x, y, f" {name}", ha="left", va="bottom", color="0.3",
+                                   **{**text, "fontsize": 0.75 * font_size}))
         lines = list(piece.label) or [piece.name]
         lines.append(f"cut {piece.cut_count}" + (" on the fold" if piece.fold else ""))
-        ax.text(*_label_anchor(piece.net), "\n".join(lines), ha="center", va="center",
-                multialignment="center", **text)
+        artists.append(ax.text(*_label_anchor(piece.net), "\n".join(lines), ha="center", va="center",
+                               multialignment="center", **text))
+        drawn.append(artists)
+    return drawn
 
 
-def _registration_mark(ax, x, y):
+def _registration_marks(ax, corners):
+    """Crosses in circles at ``corners`` [(x, y)], mm: one line for the crosses; the artists."""
     arm, style = MARK_ARM_MM, dict(color="black", lw=0.3, zorder=5)
-    ax.plot([x - arm, x + arm], [y, y], **style)
-    ax.plot([x, x], [y - arm, y + arm], **style)
-    ax.add_patch(Circle((x, y), MARK_RADIUS_MM, fill=False, **style))
+    strokes = [s for x, y in corners for s in ([(x - arm, y), (x + arm, y)], [(x, y - arm), (x, y + arm)])]
+    artists = _line(ax, _polylines(strokes), **style)
+    for x, y in corners:
+        artists += _patch(ax, Circle((x, y), MARK_RADIUS_MM, fill=False, **style))
+    return artists
 
 
 def _draw_furniture(ax, tile, page, pages, title):
+    """The region's dotted outline, the registration marks and the page's labels; the artists."""
     xmin, ymin, xmax, ymax = tile.region()
-    ax.add_patch(Rectangle((xmin, ymin), xmax - xmin, ymax - ymin, fill=False, color="0.5", lw=0.3, ls=":",
-                           zorder=1))
-    for x in (xmin, xmax):
-        for y in (ymin, ymax):
-            _registration_mark(ax, x, y)
+    artists = _patch(ax, Rectangle((xmin, ymin), xmax - xmin, ymax - ymin, fill=False, color="0.5", lw=0.3,
+                                   ls=":", zorder=1))
+    artists += _registration_marks(ax, [(x, y) for x in (xmin, xmax) for y in (ymin, ymax)])
     inset = MARK_ARM_MM + 1
-    ax.text(xmin + inset, ymax - 2, tile.label, ha="left", va="top", fontsize=14, weight="bold", zorder=6)
-    ax.text(xmin + inset, ymin + 2, f"page {page} of {pages}", ha="left", va="bottom", fontsize=8, zorder=6)
-    ax.text(xmax - inset, ymin + 2, title, ha="right", va="bottom", fontsize=7, zorder=6)
+    artists.append(ax.text(xmin + inset, ymax - 2, tile.label, ha="left", va="top", fontsize=14, weight="bold",
+                           zorder=6))
+    artists.append(ax.text(xmin + inset, ymin + 2, f"page {page} of {pages}", ha="left", va="bottom", fontsize=8,
+                           zorder=6))
+    artists.append(ax.text(xmax - inset, ymin + 2, title, ha="right", va="bottom", fontsize=7, zorder=6))
+    return artists
 
 
 def _test_square_area(tile):
@@ -288,17 +328,19 @@ def _test_square_spots(tile, pattern):
 
 
 def _draw_title_block(ax, spot, pattern, paper, pages):
-    """The pattern's title block: what it is, for whom, how to print it and what to cut."""
+    """The pattern's title block: what it is, for whom, how to print it and what to cut; the artists."""
     x, y = spot
     width, height = TITLE_BLOCK_MM
-    ax.add_patch(Rectangle((x, y), width, height, fill=False, color="black", lw=0.4, zorder=6))
+    artists = _patch(ax, Rectangle((x, y), width, height, fill=False, color="black", lw=0.4, zorder=6))
     cut = sum(int(p.cut_count) for p in pattern.pieces)
     lines = [pattern_title(pattern),
              f"{paper}, {pages} page{'s' if pages != 1 else ''}, print at 100 % (1:1)",
              f"{len(pattern.pieces)} pieces, {cut} to cut; units mm; MTM Workbench"]
-    ax.text(x + 2, y + height - 2, lines[0], ha="left", va="top", fontsize=8, weight="bold", zorder=6,
-            wrap=False, clip_on=True)
-    ax.text(x + 2, y + 2, "\n".join(lines[1:]), ha="left", va="bottom", fontsize=7, zorder=6, linespacing=1.4)
+    artists.append(ax.text(x + 2, y + height - 2, lines[0], ha="left", va="top", fontsize=8, weight="bold",
+                           zorder=6, wrap=False, clip_on=True))
+    artists.append(ax.text(x + 2, y + 2, "\n".join(lines[1:]), ha="left", va="bottom", fontsize=7, zorder=6,
+                           linespacing=1.4))
+    return artists
 
 
 def _scale_page(pattern, paper, paper_mm, margin_mm, page, pages, title):
@@ -323,30 +365,43 @@ def _scale_page(pattern, paper, paper_mm, margin_mm, page, pages, title):
 
 
 def _draw_test_squares(ax, spots):
+    """The test squares with their captions, lower left corners at ``spots``; the artists."""
+    artists = []
     for (x, y), (side, name) in zip(spots[: len(TEST_SQUARES_MM)], TEST_SQUARES_MM):
-        ax.add_patch(Rectangle((x, y), side, side, fill=False, color=TEST_SQUARE_COLOUR, lw=0.5, zorder=6))
-        ax.text(x + side / 2, y + side / 2, f"{name}\ntest square\nprint at 100 % (actual size)\n"
-                f"and measure it before cutting", ha="center", va="center", multialignment="center",
-                fontsize=8, color=TEST_SQUARE_COLOUR, zorder=6)
+        artists += _patch(ax, Rectangle((x, y), side, side, fill=False, color=TEST_SQUARE_COLOUR, lw=0.5, zorder=6))
+        artists.append(ax.text(x + side / 2, y + side / 2, f"{name}\ntest square\nprint at 100 % (actual size)\n"
+                               f"and measure it before cutting", ha="center", va="center", multialignment="center",
+                               fontsize=8, color=TEST_SQUARE_COLOUR, zorder=6))
+    return artists
 
 
-def _page_figure(pattern, tile, paper_mm, margin_mm):
+def _pattern_figure(pattern, paper_mm, margin_mm, tile):
+    """One page-sized figure with the whole pattern drawn once, for every tile of the PDF.
+
+    Returns the figure, its axes (covering the printable area) and, per piece, the piece's
+    bounds and artists: a page shows only the pieces that reach into its tile.
+    """
     paper_width, paper_height = paper_mm
     figure = Figure(figsize=(paper_width / MM_PER_INCH, paper_height / MM_PER_INCH))
     ax = figure.add_axes([margin_mm / paper_width, margin_mm / paper_height,
                           tile.width / paper_width, tile.height / paper_height])
     ax.set_axis_off()
-    # Only the pieces that reach into the tile: drawing (and clipping) the others is most
-    # of the time of a many-page pattern.
+    drawn = draw_pattern(ax, pattern)
+    return figure, ax, [(piece.bounds(), artists) for piece, artists in zip(pattern.pieces, drawn)]
+
+
+def _show_tile(ax, pieces, tile):
+    """Limit ``ax`` to ``tile`` and show only the pieces (from :func:`_pattern_figure`) that
+    reach into it: drawing (and clipping) the others is most of the time of a many-page PDF,
+    and their text would land, clipped away, in the page's content."""
     x0, y0, x1, y1 = tile.x0, tile.y0, tile.x0 + tile.width, tile.y0 + tile.height
-    visible = [p for p in pattern.pieces
-               if not (p.bounds()[0] > x1 or p.bounds()[2] < x0 or p.bounds()[1] > y1 or p.bounds()[3] < y0)]
-    draw_pattern(ax, Pattern(pieces=visible, scheme=pattern.scheme, body=pattern.body, size=pattern.size,
-                             customer=pattern.customer))
-    # Limits last and explicit: autoscaling must not move them, they are what makes it 1:1.
-    ax.set_xlim(tile.x0, tile.x0 + tile.width)
-    ax.set_ylim(tile.y0, tile.y0 + tile.height)
-    return figure, ax
+    for (bx0, by0, bx1, by1), artists in pieces:
+        visible = not (bx0 > x1 or bx1 < x0 or by0 > y1 or by1 < y0)
+        for artist in artists:
+            artist.set_visible(visible)
+    # Explicit limits: autoscaling must not move them, they are what makes it 1:1.
+    ax.set_xlim(x0, x1)
+    ax.set_ylim(y0, y1)
 
 
 def pattern_title(pattern):
@@ -414,12 +469,17 @@ def write_tiled_pdf(pattern, path, paper="A4", margin_mm=10.0, overlap_mm=10.0, 
         with PdfPages(buffer, metadata=metadata) as pdf:
             if spots is None:
                 pdf.savefig(_scale_page(pattern, paper, paper_mm, margin_mm, 1, pages, title))
+            # The pattern is drawn once; each page moves the limits to its tile and adds
+            # its own furniture, removed again after the page is written.
+            figure, ax, pieces = _pattern_figure(pattern, paper_mm, margin_mm, tiles[0])
             for page, tile in enumerate(tiles, start=pages - len(tiles) + 1):
-                figure, ax = _page_figure(pattern, tile, paper_mm, margin_mm)
-                _draw_furniture(ax, tile, page, pages, title)
+                _show_tile(ax, pieces, tile)
+                furniture = _draw_furniture(ax, tile, page, pages, title)
                 if page == 1:
-                    _draw_test_squares(ax, spots)
-                    _draw_title_block(ax, spots[-1], pattern, paper, pages)
+                    furniture += _draw_test_squares(ax, spots)
+                    furniture += _draw_title_block(ax, spots[-1], pattern, paper, pages)
                 pdf.savefig(figure)
+                for artist in furniture:
+                    artist.remove()
     write_bytes(path, buffer.getvalue())
     return tiles

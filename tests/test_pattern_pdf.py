@@ -22,7 +22,8 @@ from shapely.ops import unary_union
 from MTMWorkbench.errors import GeometryError, MTMError
 from MTMWorkbench.pattern.pdf import TITLE_BLOCK_MM, tile_grid, write_tiled_pdf
 from MTMWorkbench.pattern.strain_map import (
-    STRAIN_COLOURMAP, layout_size_px, strain_figure, triangle_strain_pct, write_layout_png, write_strain_png)
+    STRAIN_COLOURMAP, layout_size_px, rasterise_triangles, strain_figure, triangle_strain_pct, write_layout_png,
+    write_strain_png, write_strain_pngs)
 from MTMWorkbench.pattern.types import Notch, Pattern, PatternPiece
 
 PT_PER_MM = 72 / 25.4
@@ -432,6 +433,37 @@ def test_strain_png_of_an_unstrained_mesh_is_neutral(tmp_path):
         rgb = image[row, column, :3]
         assert rgb == pytest.approx(matplotlib.colormaps[STRAIN_COLOURMAP](0.5)[:3], abs=2 / 255)
         assert rgb.min() > 0.9 and np.ptp(rgb) < 0.03  # near white, no tint
+
+
+def test_rasterised_triangles_cover_the_pixel_centres_inside_them():
+    # A 10 x 6 pixel image; the square 2..8 x 0..6 split on its diagonal (2, 0)-(8, 6), which
+    # runs through six pixel centres; the second triangle wound the other way (a flipped one is
+    # drawn too); a third of no area.
+    corners = np.array([[[2, 0], [8, 0], [8, 6]], [[2, 0], [2, 6], [8, 6]], [[0, 0], [5, 0], [9, 0]]], float)
+    covering = rasterise_triangles(corners, 10, 6)
+    assert covering.shape == (6, 10)
+    rows, columns = np.mgrid[0:6, 0:10] + 0.5
+    in_square = (columns > 2) & (columns < 8)  # 36 centres, none on the square's edges
+    assert np.array_equal(covering >= 0, in_square)
+    # right of the diagonal (rows run down) the first triangle; on it and left of it the
+    # second: a centre on the shared side goes to the higher index
+    assert np.array_equal(covering[in_square], np.where(rows < columns - 2, 0, 1)[in_square])
+    assert (covering[(rows == columns - 2) & in_square] == 1).sum() == 6
+    assert not (covering == 2).any()
+    assert (rasterise_triangles(corners + (20.0, 0.0), 10, 6) == -1).all()  # off the image
+
+
+def test_strain_pngs_written_together_match_those_written_one_by_one(tmp_path):
+    # The batch keeps one figure: the second map must not inherit the first's scale or title.
+    other_uv = np.array([[0.0, 0.0], [300.0, 0.0], [300.0, 40.0], [0.0, 40.0]])
+    maps = [(SQUARE_UV, SQUARE_TRIANGLES, SQUARE_EDGES, SQUARE_STRAIN, tmp_path / "a.png", "first"),
+            (other_uv, SQUARE_TRIANGLES, SQUARE_EDGES, 0.2 * SQUARE_STRAIN, tmp_path / "b.png", "")]
+    write_strain_pngs(maps)
+    for uv, triangles, edges, strain, path, title in maps:
+        alone = tmp_path / f"alone-{path.name}"
+        write_strain_png(uv, triangles, edges, strain, alone, title=title)
+        assert np.array_equal(matplotlib.image.imread(path), matplotlib.image.imread(alone))
+    assert not np.array_equal(*(matplotlib.image.imread(tmp_path / n) for n in ("a.png", "b.png")))
 
 
 @pytest.mark.parametrize("dpi, size", [

@@ -514,7 +514,7 @@ def _write_files(folder, pattern, report, results, pieces, surface_obj, diagnosi
     from MTMWorkbench.pattern.dxf import write_dxf
     from MTMWorkbench.pattern.pdf import write_bytes, write_tiled_pdf
     from MTMWorkbench.pattern.report import write_report_csv, write_report_json, write_report_md
-    from MTMWorkbench.pattern.strain_map import write_layout_png, write_strain_png
+    from MTMWorkbench.pattern.strain_map import write_layout_png, write_strain_pngs
     from MTMWorkbench.pattern.svg import write_svg
 
     def path(name):
@@ -529,12 +529,10 @@ def _write_files(folder, pattern, report, results, pieces, surface_obj, diagnosi
     export_step([p["face"] for p in pieces.values()], path("pieces.step"), names=list(pieces),
                 product=f"{body} scheme {report['scheme']}")
     write_layout_png(pattern, path("layout.png"))
-    strain = []
-    for name, r in results.items():
-        flat = r.flat
-        strain.append(path(f"strain-{name}.png"))
-        write_strain_png(flat.uv, flat.triangles, flat.edges, flat.edge_strain, strain[-1],
-                         title=f"{name}: edge strain (scheme {report['scheme']})")
+    strain = [path(f"strain-{name}.png") for name in results]
+    write_strain_pngs((r.flat.uv, r.flat.triangles, r.flat.edges, r.flat.edge_strain, png,
+                       f"{name}: edge strain (scheme {report['scheme']})")
+                      for (name, r), png in zip(results.items(), strain))
     write_report_json(report, path("report.json"))
     write_report_md(report, path("report.md"))
     write_report_csv(report, path("report.csv"))

@@ -10,9 +10,10 @@ import math
 
 import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.cm import ScalarMappable
 from matplotlib.colors import Normalize
 from matplotlib.figure import Figure
-from matplotlib.tri import Triangulation
+from matplotlib.image import AxesImage
 
 from MTMWorkbench.errors import GeometryError
 from MTMWorkbench.pattern.pdf import MM_PER_INCH, draw_pattern, pattern_title, write_bytes
@@ -70,6 +71,98 @@ def triangle_strain_pct(triangles, edges, edge_strain):
     return 100.0 * edge_strain[order[where]].reshape(-1, 3).mean(axis=1)
 
 
+def rasterise_triangles(corners, width, height):
+    """Which triangle covers each pixel centre of a ``width`` x ``height`` pixel image.
+
+    Parameters
+    ----------
+    corners : array_like, shape (m, 3, 2)
+        Triangle corners in pixels: x to the right from the left edge, y down from the top
+        edge; pixel (row i, column j) has its centre at (j + 0.5, i + 0.5). Either winding
+        (a flipped triangle of a flattening is drawn too); zero-area triangles cover nothing.
+    width, height : int
+        Image size, pixels.
+
+    Returns
+    -------
+    ndarray, shape (height, width), int
+        Index of the covering triangle, -1 where none; a centre on the shared side of two
+        triangles (or covered by overlapping ones) goes to the highest index.
+    """
+    corners = np.asarray(corners, dtype=float).reshape(-1, 3, 2)
+    covering = np.full(height * width, -1, dtype=np.int64)
+    # Candidate pixels: the centres inside each triangle's bounding box.
+    j0 = np.maximum(np.ceil(corners[:, :, 0].min(axis=1) - 0.5), 0).astype(np.int64)
+    j1 = np.minimum(np.floor(corners[:, :, 0].max(axis=1) - 0.5), width - 1).astype(np.int64)
+    i0 = np.maximum(np.ceil(corners[:, :, 1].min(axis=1) - 0.5), 0).astype(np.int64)
+    i1 = np.minimum(np.floor(corners[:, :, 1].max(axis=1) - 0.5), height - 1).astype(np.int64)
+    # Each side p -> q as a line a x + b y + c, positive inside (the sign of the triangle's
+    # area flips those of a clockwise one), so one gather per candidate tests all three.
+    p, q = corners, corners[:, [1, 2, 0]]
+    sign = np.sign(np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0]))[:, None]
+    line_a, line_b = sign * (p[:, :, 1] - q[:, :, 1]), sign * (q[:, :, 0] - p[:, :, 0])
+    line_c = -(line_a * p[:, :, 0] + line_b * p[:, :, 1])
+    columns, rows = np.maximum(j1 - j0 + 1, 0), np.maximum(i1 - i0 + 1, 0)
+    counts = columns * rows * (sign[:, 0] != 0)
+    if not counts.sum():
+        return covering.reshape(height, width)
+    triangle = np.repeat(np.arange(len(corners)), counts)
+    offset = np.arange(counts.sum()) - np.repeat(np.cumsum(counts) - counts, counts)
+    j = j0[triangle] + offset % columns[triangle]
+    i = i0[triangle] + offset // columns[triangle]
+    x, y = (j + 0.5)[:, None], (i + 0.5)[:, None]
+    inside = ((line_a[triangle] * x + line_b[triangle] * y + line_c[triangle]) >= 0).all(axis=1)
+    pixel, triangle = (i * width + j)[inside], triangle[inside]
+    # The candidates run in triangle order: the last one of each pixel has the highest index.
+    last = len(pixel) - 1 - np.unique(pixel[::-1], return_index=True)[1]
+    covering[pixel[last]] = triangle[last]
+    return covering.reshape(height, width)
+
+
+class _StrainPlot:
+    """The strain map's figure, kept for the next piece: its axes, colour bar and ticks are
+    most of the cost of drawing one, so :func:`write_strain_pngs` makes them once."""
+
+    def __init__(self):
+        self.figure = Figure(figsize=STRAIN_FIGSIZE_IN, dpi=STRAIN_DPI)
+        FigureCanvasAgg(self.figure)
+        self.ax = self.figure.add_axes(STRAIN_AXES_RECT)
+        self.ax.set_xlabel("mm")
+        self.ax.set_ylabel("mm")
+        self.image = AxesImage(self.ax, interpolation="nearest", origin="upper")
+        self.ax.add_image(self.image)
+        self.scale = ScalarMappable(norm=Normalize(-1.0, 1.0), cmap=STRAIN_COLOURMAP)
+        colourbar = self.figure.colorbar(self.scale, cax=self.figure.add_axes(COLOURBAR_RECT))
+        colourbar.set_label("strain (%), + stretched, - compressed")
+
+    def show(self, uv, triangles, edges, edge_strain, title=""):
+        uv = np.asarray(uv, dtype=float)
+        triangles = np.asarray(triangles, dtype=np.int64)
+        values = triangle_strain_pct(triangles, edges, edge_strain)
+        limit = max(float(np.abs(values).max(initial=0.0)), MIN_STRAIN_RANGE_PCT)
+        self.scale.set_norm(Normalize(-limit, limit))  # one update of the colour bar (set_clim makes two)
+        low, high = uv.min(axis=0), uv.max(axis=0)
+        pad = 0.03 * float((high - low).max())
+        low, high = low - pad, high + pad
+        # Equal aspect in the fixed axes box: widen the narrower extent about its centre (what
+        # 'datalim' does), so the image's pixels are the axes' pixels.
+        width, height = (int(round(v)) for v in self.ax.bbox.size)
+        mm_per_px = max((high[0] - low[0]) / width, (high[1] - low[1]) / height)
+        centre, half = (low + high) / 2, mm_per_px * np.array([width, height]) / 2
+        low, high = centre - half, centre + half
+        corners = (uv[triangles] - (low[0], high[1])) / (mm_per_px, -mm_per_px)  # pixels, y down
+        covering = rasterise_triangles(corners, width, height)
+        colours = np.vstack([self.scale.to_rgba(values, bytes=True), [255, 255, 255, 255]])
+        rgba = colours[covering]  # -1, no triangle: the last row, opaque white as the axes (no alpha to resample)
+        self.image.set_data(rgba)
+        self.image.set_extent((low[0], high[0], low[1], high[1]))
+        self.ax.set_xlim(low[0], high[0])
+        self.ax.set_ylim(low[1], high[1])
+        self.ax.set_aspect("equal", adjustable="datalim")
+        self.ax.set_title(title or "strain of the flat piece")
+        return self.figure
+
+
 def strain_figure(uv, triangles, edges, edge_strain, title=""):
     """The flat mesh coloured by strain %: a Figure on an Agg canvas.
 
@@ -90,28 +183,10 @@ def strain_figure(uv, triangles, edges, edge_strain, title=""):
         :func:`triangle_strain_pct` on the diverging :data:`STRAIN_COLOURMAP` centred on 0
         and symmetric (``+-max(|strain|)``, at least :data:`MIN_STRAIN_RANGE_PCT`); colour bar
         in %, equal aspect, axes in mm. The mesh's bounding box is centred in the axes box
-        :data:`STRAIN_AXES_RECT`.
+        :data:`STRAIN_AXES_RECT`. The triangles are an image of the axes' own pixels
+        (:func:`rasterise_triangles`): thousands of them cost no more than two.
     """
-    uv = np.asarray(uv, dtype=float)
-    values = triangle_strain_pct(triangles, edges, edge_strain)
-    limit = max(float(np.abs(values).max(initial=0.0)), MIN_STRAIN_RANGE_PCT)
-    figure = Figure(figsize=STRAIN_FIGSIZE_IN, dpi=STRAIN_DPI)
-    FigureCanvasAgg(figure)
-    ax = figure.add_axes(STRAIN_AXES_RECT)
-    mesh = ax.tripcolor(Triangulation(uv[:, 0], uv[:, 1], np.asarray(triangles)), facecolors=values,
-                        cmap=STRAIN_COLOURMAP, norm=Normalize(-limit, limit), edgecolors="none")
-    low, high = uv.min(axis=0), uv.max(axis=0)
-    pad = 0.03 * float((high - low).max())
-    ax.set_xlim(low[0] - pad, high[0] + pad)
-    ax.set_ylim(low[1] - pad, high[1] + pad)
-    # 'datalim' keeps the axes box fixed and widens the limits about their centre.
-    ax.set_aspect("equal", adjustable="datalim")
-    ax.set_xlabel("mm")
-    ax.set_ylabel("mm")
-    ax.set_title(title or "strain of the flat piece")
-    colourbar = figure.colorbar(mesh, cax=figure.add_axes(COLOURBAR_RECT))
-    colourbar.set_label("strain (%), + stretched, - compressed")
-    return figure
+    return _StrainPlot().show(uv, triangles, edges, edge_strain, title)
 
 
 def _png_bytes(figure):
@@ -123,6 +198,20 @@ def _png_bytes(figure):
 def write_strain_png(uv, triangles, edges, edge_strain, path, title=""):
     """Write :func:`strain_figure` as a PNG (800 x 600 px), atomically."""
     write_bytes(path, _png_bytes(strain_figure(uv, triangles, edges, edge_strain, title)))
+
+
+def write_strain_pngs(maps):
+    """Write several strain maps, each as :func:`write_strain_png` would, on one figure.
+
+    Parameters
+    ----------
+    maps : iterable of (uv, triangles, edges, edge_strain, path, title)
+        The arguments of :func:`write_strain_png`, one tuple per PNG.
+    """
+    plot = None
+    for uv, triangles, edges, edge_strain, path, title in maps:
+        plot = plot or _StrainPlot()
+        write_bytes(path, _png_bytes(plot.show(uv, triangles, edges, edge_strain, title)))
 
 
 def layout_size_px(pattern, dpi=100):

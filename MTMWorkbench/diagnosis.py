@@ -31,8 +31,10 @@ from typing import Dict, List, Optional
 
 import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.collections import LineCollection
 from matplotlib.colors import to_rgba_array
 from matplotlib.figure import Figure
+from matplotlib.image import AxesImage
 from matplotlib.lines import Line2D
 from matplotlib.patheffects import withStroke
 
@@ -500,12 +502,20 @@ def _draw_view(ax, canvas, view):
         p = np.atleast_2d(p)
         return p[:, ua] * us, p[:, up]
 
-    # points, far ones first so that near ones cover them
+    # the points as dots on the axes' own pixels, near ones covering far ones
     drawn = d.points[canvas.drawn]
-    order = np.argsort(drawn[:, da] * ds, kind="stable")
-    u, z = project(drawn[order])
-    colours = to_rgba_array([POINT_COLOURS[c] for c in (BODY, TORSO, ARM)])[canvas.classes[order]]
-    ax.scatter(u, z, s=canvas.dot_area, c=colours, marker="o", linewidths=0, rasterized=True)
+    u, z = project(drawn)
+    width, height = max(1, int(round(canvas.width_px(view)))), max(1, int(round(canvas.height_px)))
+    colours = (255 * to_rgba_array([POINT_COLOURS[c] for c in (BODY, TORSO, ARM)] + [ax.get_facecolor()])).round()
+    dots = splat_points(np.column_stack([u, z]), drawn[:, da] * ds, (u0, u1, canvas.z0, canvas.z1), width, height,
+                        0.5 * np.sqrt(canvas.dot_area) * DPI / 72.0)
+    classes = np.append(canvas.classes, len(colours) - 1)  # -1, no point: the axes' own colour
+    image = AxesImage(ax, interpolation="nearest", origin="upper", zorder=1)
+    image.set_data(colours.astype(np.uint8)[classes[dots]])
+    image.set_extent((u0, u1, canvas.z0, canvas.z1))
+    ax.add_image(image)
+    ax.set_xlim(u0, u1)  # add_image's autoscaling must not move them
+    ax.set_ylim(canvas.z0, canvas.z1)
     if d.outliers is not None and len(d.outliers):
         u, z = project(d.outliers)
         ax.scatter(u, z, s=6.0, c=OUTLIER_COLOUR, marker="x", linewidths=0.8)
@@ -523,15 +533,58 @@ def _draw_view(ax, canvas, view):
 
 
 def _draw_sections(ax, stack, project):
-    lows, highs = [], []
+    lows, highs, outlines = [], [], []
     for section in stack.points:
         u, z = project(np.vstack([section, section[:1]]))
-        ax.plot(u, z, color=SECTION_COLOUR, linewidth=0.5, alpha=0.3)
+        outlines.append(np.column_stack([u, z]))
         lows.append((u.min(), z[0]))
         highs.append((u.max(), z[0]))
+    # one collection, each outline still its own path (the same alpha blending as one line each)
+    ax.add_collection(LineCollection(outlines, colors=SECTION_COLOUR, linewidths=0.5, alpha=0.3, zorder=2),
+                      autolim=False)
     for outline in (lows, highs):
         outline = np.array(outline)
         ax.plot(outline[:, 0], outline[:, 1], color=SECTION_COLOUR, linewidth=1.6)
+
+
+def splat_points(points, depth, limits, width, height, radius):
+    """Which point shows in each pixel of an image of ``points`` drawn as dots, near over far.
+
+    Parameters
+    ----------
+    points : array_like, shape (n, 2)
+        Positions in the image's data units (e.g. mm across and up).
+    depth : array_like, shape (n,)
+        Towards the viewer: the larger covers the smaller; of equal depths the later point.
+    limits : (left, right, bottom, top)
+        Data extent of the image.
+    width, height : int
+        Image size, pixels.
+    radius : float
+        Dot radius, pixels: a dot covers the pixels whose centres lie within it of its point
+        (and always the pixel its point is in), about as much as the dot's area.
+
+    Returns
+    -------
+    ndarray, shape (height, width), int
+        Index into ``points`` of the dot shown in each pixel (row 0 at the top), -1 where none.
+    """
+    points, depth = np.asarray(points, dtype=float).reshape(-1, 2), np.asarray(depth, dtype=float)
+    left, right, bottom, top = limits
+    order = np.argsort(depth, kind="stable")  # far first: the last dot on a pixel shows
+    x = (points[order, 0] - left) / (right - left) * width  # pixels from the left edge
+    y = (top - points[order, 1]) / (top - bottom) * height  # and from the top
+    reach = int(np.ceil(max(radius, 0.0)))
+    di, dj = np.mgrid[-reach:reach + 1, -reach:reach + 1].reshape(2, -1)
+    rows, columns = np.floor(y).astype(np.int64)[:, None] + di, np.floor(x).astype(np.int64)[:, None] + dj
+    near = ((columns + 0.5 - x[:, None]) ** 2 + (rows + 0.5 - y[:, None]) ** 2 <= radius ** 2) | ((di == 0) & (dj == 0))
+    inside = near & (rows >= 0) & (rows < height) & (columns >= 0) & (columns < width)
+    pixel = (rows * width + columns)[inside]  # point by point, in drawing order
+    point = np.broadcast_to(order[:, None], rows.shape)[inside]
+    last = len(pixel) - 1 - np.unique(pixel[::-1], return_index=True)[1]
+    shown = np.full(height * width, -1, dtype=np.int64)
+    shown[pixel[last]] = point[last]
+    return shown.reshape(height, width)
 
 
 def _draw_levels(ax, canvas, d, u0, u1):

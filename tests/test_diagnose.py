@@ -142,3 +142,20 @@ def test_the_runs_picture_draws_sections_and_landmarks(sample_body):
     image = imread(io.BytesIO(data))
     assert pixels_of(image, LANDMARK_GOLD) > 100
     assert pixels_of(image, (0.122, 0.467, 0.706)) > 500, "no section outlines"
+
+
+def test_dots_cover_the_pixels_within_their_radius_near_over_far():
+    from MTMWorkbench.diagnosis import splat_points
+
+    # a 10 x 8 mm image at 1 px/mm: pixel (row i, column j) is centred at (j + 0.5, 7.5 - i) mm
+    points = np.array([[2.5, 5.5], [2.5, 5.5], [3.2, 5.9], [7.5, 1.5], [7.5, 1.5], [50.0, 50.0]])
+    depth = np.array([0.0, 1.0, -1.0, 2.0, 2.0, 9.0])
+    shown = splat_points(points, depth, (0.0, 10.0, 0.0, 8.0), 10, 8, radius=1.0)
+    assert shown.shape == (8, 10)
+    # point 1 lies nearer than 0 on the same spot and than 2 (0.8 mm off): it covers its own
+    # pixel and the four whose centres are 1 mm away, not the diagonal ones (1.41 mm); of
+    # point 2's four pixels only the one point 1 does not reach shows it
+    assert (shown[1:4, 1:4] == [[-1, 1, 2], [1, 1, 1], [-1, 1, -1]]).all()
+    assert (shown[5:8, 6:9] == [[-1, 4, -1], [4, 4, 4], [-1, 4, -1]]).all()  # equal depths: the later
+    assert (shown >= 0).sum() == 5 + 1 + 5  # the point off the image draws nothing
+    assert (splat_points(points[:1], depth[:1], (0.0, 10.0, 0.0, 8.0), 10, 8, radius=0.3) >= 0).sum() == 1

@@ -19,9 +19,11 @@ from dataclasses import dataclass
 
 import matplotlib
 import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.backends.backend_pdf import PdfPages
 from matplotlib.figure import Figure
 from matplotlib.patches import Circle, FancyArrowPatch, Rectangle
+from matplotlib.text import Text
 from shapely.geometry import Polygon, box
 from shapely.ops import unary_union
 from shapely.prepared import prep
@@ -45,6 +47,7 @@ PIECE_CLEARANCE_MM = 3.0
 FAR_EDGE_GAP_MM = 15.0  # pattern to the right and bottom paper edges, when there is spare paper
 DRILL_RADIUS_MM = 1.5  # a drill hole's circle, where a dart's stitching ends
 NOTCH_DEPTH_MM = 5.0  # notch cut into the piece when there is no seam allowance to cross
+TEXT_ROOM_MM = 3.0  # round a text's box measured with Agg's metrics: the PDF's differ a little
 
 
 def paper_size_mm(paper):
@@ -378,27 +381,37 @@ def _draw_test_squares(ax, spots):
 def _pattern_figure(pattern, paper_mm, margin_mm, tile):
     """One page-sized figure with the whole pattern drawn once, for every tile of the PDF.
 
-    Returns the figure, its axes (covering the printable area) and, per piece, the piece's
-    bounds and artists: a page shows only the pieces that reach into its tile.
+    Returns the figure, its axes (covering the printable area) and (extent, artist) pairs:
+    each artist's extent in pattern mm (xmin, ymin, xmax, ymax), its piece's bounds, or for
+    a text its own box (at 1:1 the box does not depend on the tile) with some room for the
+    PDF's font metrics. A page shows only the artists whose extent reaches into its tile.
     """
     paper_width, paper_height = paper_mm
     figure = Figure(figsize=(paper_width / MM_PER_INCH, paper_height / MM_PER_INCH))
+    renderer = FigureCanvasAgg(figure).get_renderer()
     ax = figure.add_axes([margin_mm / paper_width, margin_mm / paper_height,
                           tile.width / paper_width, tile.height / paper_height])
     ax.set_axis_off()
     drawn = draw_pattern(ax, pattern)
-    return figure, ax, [(piece.bounds(), artists) for piece, artists in zip(pattern.pieces, drawn)]
+    _show_tile(ax, [], tile)  # the 1:1 limits, so that a text's box is in mm
+    to_mm, extents = ax.transData.inverted(), []
+    for piece, artists in zip(pattern.pieces, drawn):
+        for artist in artists:
+            extent = piece.bounds()
+            if isinstance(artist, Text):
+                (x0, y0), (x1, y1) = to_mm.transform(artist.get_window_extent(renderer).get_points())
+                extent = (x0 - TEXT_ROOM_MM, y0 - TEXT_ROOM_MM, x1 + TEXT_ROOM_MM, y1 + TEXT_ROOM_MM)
+            extents.append((extent, artist))
+    return figure, ax, extents
 
 
-def _show_tile(ax, pieces, tile):
-    """Limit ``ax`` to ``tile`` and show only the pieces (from :func:`_pattern_figure`) that
+def _show_tile(ax, extents, tile):
+    """Limit ``ax`` to ``tile`` and show only the artists (from :func:`_pattern_figure`) that
     reach into it: drawing (and clipping) the others is most of the time of a many-page PDF,
     and their text would land, clipped away, in the page's content."""
     x0, y0, x1, y1 = tile.x0, tile.y0, tile.x0 + tile.width, tile.y0 + tile.height
-    for (bx0, by0, bx1, by1), artists in pieces:
-        visible = not (bx0 > x1 or bx1 < x0 or by0 > y1 or by1 < y0)
-        for artist in artists:
-            artist.set_visible(visible)
+    for (bx0, by0, bx1, by1), artist in extents:
+        artist.set_visible(not (bx0 > x1 or bx1 < x0 or by0 > y1 or by1 < y0))
     # Explicit limits: autoscaling must not move them, they are what makes it 1:1.
     ax.set_xlim(x0, x1)
     ax.set_ylim(y0, y1)
@@ -471,9 +484,9 @@ def write_tiled_pdf(pattern, path, paper="A4", margin_mm=10.0, overlap_mm=10.0, 
                 pdf.savefig(_scale_page(pattern, paper, paper_mm, margin_mm, 1, pages, title))
             # The pattern is drawn once; each page moves the limits to its tile and adds
             # its own furniture, removed again after the page is written.
-            figure, ax, pieces = _pattern_figure(pattern, paper_mm, margin_mm, tiles[0])
+            figure, ax, extents = _pattern_figure(pattern, paper_mm, margin_mm, tiles[0])
             for page, tile in enumerate(tiles, start=pages - len(tiles) + 1):
-                _show_tile(ax, pieces, tile)
+                _show_tile(ax, extents, tile)
                 furniture = _draw_furniture(ax, tile, page, pages, title)
                 if page == 1:
                     furniture += _draw_test_squares(ax, spots)

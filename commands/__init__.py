@@ -22,7 +22,7 @@ def register():
     names ("Separator" between)."""
     import FreeCADGui as Gui
 
-    from .apply_scheme import ApplySchemeCommand
+    from .apply_scheme import ApplySchemeCommand, ChangeSchemeCommand
     from .flatten import FlattenPiecesCommand
     from .help import HelpCommand
     from .import_scan import ImportScanCommand
@@ -36,7 +36,8 @@ def register():
                           ("MTM_EditLandmarks", EditLandmarksCommand()), ("MTM_ApplyScheme", ApplySchemeCommand()),
                           ("MTM_TriangulatePieces", TriangulatePiecesCommand()),
                           ("MTM_FlattenPieces", FlattenPiecesCommand()), ("MTM_RunPipeline", RunPipelineCommand()),
-                          (HELP_COMMAND, HelpCommand()), (EDIT_COMMAND, EditObjectCommand())):
+                          (HELP_COMMAND, HelpCommand()), (EDIT_COMMAND, EditObjectCommand()),
+                          ("MTM_ChangeScheme", ChangeSchemeCommand())):
         Gui.addCommand(name, command)
     from .preferences_page import PreferencesPage
 

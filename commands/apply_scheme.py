@@ -76,13 +76,14 @@ class SchemeChooser:
         return item.text() if item is not None else None
 
 
-def choose_scheme():
-    """Ask for a built-in scheme or a user scheme file; None if cancelled."""
+def choose_scheme(first=None):
+    """Ask for a built-in scheme or a user scheme file (``first`` chosen at the start, else
+    the preferences' scheme); None if cancelled."""
     from PySide import QtGui
 
     from MTMWorkbench.cad import preferences
 
-    chooser = SchemeChooser(Gui.getMainWindow(), first=preferences.value("Scheme"))
+    chooser = SchemeChooser(Gui.getMainWindow(), first=first or preferences.value("Scheme"))
     if not chooser.form.exec_():
         return None
     choice = chooser.choice()
@@ -90,6 +91,26 @@ def choose_scheme():
         path, _ = QtGui.QFileDialog.getOpenFileName(Gui.getMainWindow(), "Cutting scheme", "", "Schemes (*.json)")
         return path or None
     return choice
+
+
+def change_scheme(parent, scheme):
+    """What OK in a Pattern pieces object's scheme chooser does: point it at ``scheme`` (a
+    built-in name or a scheme file) and recompute, one undoable step; a scheme its landmarks
+    cannot cut undoes it and says why. Returns True when done."""
+    from MTMWorkbench.cad.pattern_pieces import set_scheme
+
+    doc = parent.Document
+
+    def work():
+        set_scheme(parent, scheme)
+        common.recompute(doc)
+        return True
+
+    with Progress(f"Cutting scheme {scheme}", 1):
+        done = common.run_in_transaction(doc, f"Change scheme to {scheme}", work)
+    if not done:
+        doc.recompute()  # the undone change leaves the pieces as they were
+    return bool(done)
 
 
 def apply_scheme_in_active_document(scheme):
@@ -117,6 +138,38 @@ def apply_scheme_in_active_document(scheme):
         areas = ", ".join(f"{c.Label} {c.SurfaceArea.Value / 100.0:.1f} cm2" for c in children)
         FreeCAD.Console.PrintMessage(f"{parent.Label}: {areas}\n")
     return result
+
+
+class ChangeSchemeCommand:
+    """Double-click on a Pattern pieces object (or Edit options): the scheme chooser again,
+    starting at its scheme; OK re-cuts the pieces."""
+
+    def GetResources(self):
+        return {"Pixmap": icon("ApplyScheme.svg"),
+                "MenuText": QT_TRANSLATE_NOOP("MTM_ChangeScheme", "Change cutting scheme"),
+                "ToolTip": QT_TRANSLATE_NOOP("MTM_ChangeScheme",
+                                             "Cut the selected Pattern pieces by another scheme"),
+                "WhatsThis": QT_TRANSLATE_NOOP(
+                    "MTM_ChangeScheme",
+                    "Opens the scheme chooser for the selected Pattern pieces; OK cuts the torso into the chosen "
+                    "scheme's pieces (pieces both schemes have keep their objects)")}
+
+    def IsActive(self):
+        return bool(selected_pattern_pieces())
+
+    def Activated(self):
+        from MTMWorkbench.cad.pattern_pieces import scheme_source
+
+        parent = selected_pattern_pieces()[0]
+        scheme = choose_scheme(first=scheme_source(parent))
+        if scheme and scheme != scheme_source(parent):
+            common.run_recorded(__name__, f"change_scheme({common.object_ref(parent)}, {scheme!r})")
+
+
+def selected_pattern_pieces():
+    from MTMWorkbench.cad.pattern_pieces import PatternPieces
+
+    return [o for o in Gui.Selection.getSelection() if isinstance(getattr(o, "Proxy", None), PatternPieces)]
 
 
 class ApplySchemeCommand:

@@ -48,6 +48,7 @@ def run():
     state["command_error"] = last_command_error()
     state["visible"] = {o.Name: bool(o.ViewObject.Visibility) for o in doc.Objects
                         if o.Name.startswith(("TorsoSections", "TorsoSurface")) or hasattr(o, "PieceName")}
+    change_to_a(doc)
     for o in doc.Objects:
         if o.Name.startswith(("ScanPoints", "TorsoSections", "TorsoSurface")):
             o.ViewObject.Visibility = False
@@ -55,6 +56,27 @@ def run():
     view.viewFront()  # the Body container turns the subject to face FreeCAD's Front view
     Gui.SendMsgToActiveView("ViewFit")
     later(600, shoot)
+
+
+def change_to_a(doc):
+    """Double-click the Pattern pieces: the chooser starts at B; choosing A re-cuts them."""
+    from MTMWorkbench.cad.pattern_pieces import PatternPieces
+
+    parent = next(o for o in doc.Objects if isinstance(getattr(o, "Proxy", None), PatternPieces))
+    seen = {}
+
+    def answer(dialog):
+        schemes = dialog.findChild(QtGui.QListWidget, "MTM_Schemes")
+        seen["first"] = schemes.currentItem().text()
+        schemes.setCurrentRow([schemes.item(i).text() for i in range(schemes.count())].index("A"))
+        dialog.accept()
+
+    answer_modal(QtGui.QDialog, answer)
+    clicked = parent.ViewObject.Proxy.doubleClicked(parent.ViewObject)
+    pieces = [o for o in doc.Objects if hasattr(o, "PieceName")]
+    state["changed"] = dict(seen, clicked=clicked, scheme=parent.Scheme, pieces=sorted(p.PieceName for p in pieces),
+                            invalid=[o.Label for o in doc.Objects if "Invalid" in o.State],
+                            error=last_command_error(), undo=doc.UndoNames[0])
 
 
 def shoot():

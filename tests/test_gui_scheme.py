@@ -24,5 +24,10 @@ def test_apply_scheme_b_in_the_gui(tmp_path):
     assert not visible["TorsoSections"] and not visible["TorsoSurface"]
     assert all(shown for name, shown in visible.items() if name.startswith("Piece"))
     assert state["undo"][0] == "Apply cutting scheme"
+    # a double-click on the Pattern pieces opens the chooser at B again; A re-cuts them, no errors
+    changed = state["changed"]
+    assert changed["first"] == "B" and changed["clicked"] is True
+    assert changed["scheme"] == "A" and changed["pieces"] == ["back", "front"]
+    assert changed["invalid"] == [] and changed["error"] is None and changed["undo"] == "Change scheme to A"
     assert shot.stat().st_size > 10000
     keep_screenshots(window_shot(shot))

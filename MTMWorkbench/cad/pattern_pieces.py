@@ -65,6 +65,8 @@ def set_scheme(parent, scheme):
 class PatternPieces(StatelessProxy):
     """Proxy of the Part::FeaturePython "Pattern pieces"."""
 
+    EDIT_COMMAND = "MTM_ChangeScheme"  # a double-click: the scheme chooser again
+
     ICON = "ApplyScheme.svg"
 
     def view_style(self, obj):

@@ -32,8 +32,8 @@ class MTMWorkbenchGui(Gui.Workbench):
 
         # what can be done with a selection: greyed out where it does not fit
         if recipient in ("View", "Tree") and Gui.Selection.getSelection():
-            self.appendContextMenu("", ["Separator", "MTM_EditObject", "MTM_ChangeScheme", "MTM_EditLandmarks", "MTM_TriangulatePieces",
-                                        "MTM_FlattenPieces", "Separator", "Std_Refresh"])
+            self.appendContextMenu("", ["Separator", "MTM_EditObject", "MTM_ChangeScheme", "MTM_EditLandmarks",
+                                        "MTM_TriangulatePieces", "MTM_FlattenPieces", "Separator", "Std_Refresh"])
 
     def GetClassName(self):
         return "Gui::PythonWorkbench"

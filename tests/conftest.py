@@ -8,6 +8,14 @@ import subprocess
 import sys
 
 import pytest
+from hypothesis import settings
+
+# Property tests draw the same examples on every machine and every run (seeded by each
+# test), with no example database carried over from earlier runs: an outcome must not
+# hinge on which random examples one machine happened to draw (a health check once failed
+# on CI's kind of machine and passed on the next run).
+settings.register_profile("deterministic", derandomize=True, database=None)
+settings.load_profile("deterministic")
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 SHARED = pathlib.Path(os.environ.get("MTM_SHARED", ROOT.parent / "shared"))

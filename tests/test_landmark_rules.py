@@ -76,3 +76,14 @@ def test_a_hole_behind_one_side_of_the_neck_leaves_the_side_neck_point_where_it_
     for side in ("right", "left"):
         snp = find_shoulder_and_neck(holed, side, levels.armpit[side], levels.stature)[1]
         assert np.linalg.norm(snp - whole[side]) < 5.0, side
+
+
+def test_the_outlines_percentile_is_numpys_to_the_bit():
+    from MTMWorkbench.core.torso import percentile_99
+
+    rng = np.random.default_rng(3)
+    for n in [1, 2, 5, 99, 100, 101, 1000, 4321]:
+        for scale in (1e-3, 1.0, 1e3):
+            x = rng.normal(150.0, 40.0, n) * scale
+            for values in (x, np.round(x, 1), np.sort(x)[::-1]):  # ties and order too
+                assert percentile_99(values) == np.percentile(values, 99.0)

@@ -295,7 +295,7 @@ def _shoulder_and_neck_on_grid(slicer, side, armpit, stature, step, phase):
         # scan on one side (60 mm across behind one side of a slim neck) leaves that side's
         # rim only its front, and the neck's depth with it.
         lateral = np.abs(slab[:, 0])
-        edge = min(extent[index], np.percentile(lateral, 99.0)) if len(lateral) >= 5 else extent[index]
+        edge = min(extent[index], percentile_99(lateral)) if len(lateral) >= 5 else extent[index]
         rim = slab[lateral > edge - 6.0]
         # The middle of the rim from front to back: scanners see one side of a shoulder's
         # top better than the other, which pulls a median that way.
@@ -322,6 +322,22 @@ def _shoulder_and_neck_on_grid(slicer, side, armpit, stature, step, phase):
     return outline_point(sp_index), snp, float(heights[neck_index])
 
 
+def percentile_99(values):
+    """``np.percentile(values, 99.0)`` to the bit (numpy's default linear method: the same
+    two order statistics and the same interpolation), without its overhead per call, which
+    made the outline's thousands of small slabs 2 s of a body's preparation. ``values``:
+    (n,) finite, n >= 1."""
+    n = len(values)
+    virtual = (n - 1) * 0.99
+    lo = int(np.floor(virtual))
+    hi = min(lo + 1, n - 1)
+    part = np.partition(values, [lo, hi])
+    a, b = part[lo], part[hi]
+    t = virtual - lo
+    step = b - a
+    return b - step * (1.0 - t) if t >= 0.5 else a + step * t  # numpy's _lerp, both branches
+
+
 def _outline_extent(slicer, heights, in_front_of=None):
     """The coronal upper outline: lateral extent (mm) of each slab at ``heights``, the wider
     of the two sides' (a hole in the scan narrows one side's outline, never widens it: stray
@@ -333,7 +349,7 @@ def _outline_extent(slicer, heights, in_front_of=None):
         x = slab[:, 0] if in_front_of is None else slab[slab[:, 1] > in_front_of, 0]
         for lateral in (x[x > 0], -x[x < 0]):
             if len(lateral) >= 5:
-                extent[i] = np.fmax(extent[i], np.percentile(lateral, 99.0))
+                extent[i] = np.fmax(extent[i], percentile_99(lateral))
     valid = np.isfinite(extent)
     if not valid.any():
         return np.zeros(len(heights))

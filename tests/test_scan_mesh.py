@@ -188,3 +188,59 @@ def test_shared_scan_mesh_prepares_like_its_point_scan():
     assert body.frame.unit == "mm"
     assert any(w.startswith("sampled ") for w in body.warnings)
     assert body.n_outliers >= 0 and body.n_raw == len(body.points) + body.n_outliers
+
+
+def row_cylinder(row_height, rows=40, segments=90, radius=60.0, bottom=0.0, closed=False):
+    """A vertical tube meshed in rows of ``row_height`` from ``bottom`` up, optionally with a
+    flat fan closing its bottom (a filled sole)."""
+    angles = np.arange(segments) * 2.0 * np.pi / segments
+    ring = np.column_stack([radius * np.cos(angles), radius * np.sin(angles)])
+    points = np.vstack([np.column_stack([ring, np.full(segments, bottom + k * row_height)]) for k in range(rows)])
+    faces = []
+    for k in range(rows - 1):
+        for j in range(segments):
+            a, b = k * segments + j, k * segments + (j + 1) % segments
+            faces += [[a, b, b + segments], [a, b + segments, a + segments]]
+    if closed:
+        points = np.vstack([points, [[0.0, 0.0, bottom]]])
+        centre = len(points) - 1
+        faces += [[centre, (j + 1) % segments, j] for j in range(segments)]
+    return points, np.array(faces)
+
+
+@pytest.mark.parametrize("row_height", [3.0, 9.0, 14.0])
+def test_the_floor_lies_half_a_row_below_a_meshes_open_bottom(row_height):
+    from MTMWorkbench.core.surface_sampling import floor_below_mesh
+
+    points, faces = row_cylinder(row_height, bottom=25.0)
+    assert floor_below_mesh(points, faces) == pytest.approx(0.5 * row_height, abs=1e-9)
+    # The rule reads the bottom rows only: finer rows higher up change nothing.
+    upper, upper_faces = row_cylinder(1.0, bottom=25.0 + 39 * row_height)
+    both = np.vstack([points, upper]), np.vstack([faces, upper_faces + len(points)])
+    assert floor_below_mesh(*both) == pytest.approx(0.5 * row_height, abs=1e-9)
+
+
+def test_a_mesh_closed_flat_at_the_bottom_stands_on_it():
+    from MTMWorkbench.core.surface_sampling import floor_below_mesh
+
+    points, faces = row_cylinder(9.0, segments=200, closed=True)
+    assert floor_below_mesh(points, faces) == 0.0
+    assert floor_below_mesh(points, np.empty((0, 3), dtype=np.int64)) == 0.0
+
+
+@pytest.mark.skipif(not F01_MESH.exists(), reason=f"{F01_MESH} not found")
+def test_a_scanner_meshes_floor_is_lowered_to_the_true_floor():
+    """The meta's floor is exact: the mesh's lowest vertex lies 2-11 mm above it on the shared
+    and population meshes, and the lowered floor within 5 mm of it."""
+    from MTMWorkbench.core.readers import read_scan
+
+    meta = json.loads((F01 / "f01_avg_young_female_meta.json").read_text())
+    body = prepare_body(read_scan(F01_MESH))
+    notes = [n for n in body.frame.notes if n.startswith("floor ")]
+    assert len(notes) == 1 and "below the lowest point" in notes[0]
+    to_truth = np.array(meta["scan_frame"]["file_to_truth_4x4"])
+    floor_in_file = np.linalg.solve(to_truth, [0.0, 0.0, 0.0, 1.0])[:3]
+    true_floor = body.frame.points_to_body(floor_in_file[None])[0, 2]
+    lowest = body.points[:, 2].min()
+    assert lowest > 2.0  # the mesh stops above its floor, ...
+    assert abs(true_floor) <= 5.0, true_floor  # ... which now lies at z = 0

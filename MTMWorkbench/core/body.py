@@ -9,7 +9,7 @@ from MTMWorkbench.core.frame import BodyFrame, detect_frame
 from MTMWorkbench.core.outliers import outlier_mask
 from MTMWorkbench.core.sampling import ScanSampling, measure_sampling
 from MTMWorkbench.core.scan import RawScan
-from MTMWorkbench.core.surface_sampling import sample_faces
+from MTMWorkbench.core.surface_sampling import floor_below_mesh, sample_faces
 from MTMWorkbench.core.torso import LEVEL_LANDMARKS, BodyLevels, BodySlicer, find_levels
 from MTMWorkbench.errors import GeometryError, LevelsNotFound, ScanError
 
@@ -187,6 +187,8 @@ def clean_and_orient(scan: RawScan, unit=None, up=None, front=None, notes=None):
     if len(body) < MIN_BODY_POINTS:
         raise ScanError(scan.source, "no body found: the points are scattered, not a surface")
     frame = detect_frame(body, source=scan.source, unit=unit, up=up, front=front)
+    if scan.faces is not None and len(scan.faces):
+        frame = _floor_under_mesh(scan, frame, keep[: len(scan.points)])
     body = frame.points_to_body(body)
     # Stray points near the surface (flying pixels, small clusters) at the scan's own
     # scale, so that outline extremes are the body's.
@@ -195,6 +197,18 @@ def clean_and_orient(scan: RawScan, unit=None, up=None, front=None, notes=None):
                            largest_component=False)
     keep[np.flatnonzero(keep)[~surface]] = False
     return body[surface], frame, keep
+
+
+def _floor_under_mesh(scan, frame, vertex_kept):
+    """``frame`` with its floor lowered to where a scanner mesh's rows stop (see
+    `floor_below_mesh`), from the faces whose corners the outlier cleaning kept."""
+    faces = np.asarray(scan.faces)
+    faces = faces[vertex_kept[faces].all(axis=1)]
+    drop = floor_below_mesh(frame.points_to_body(np.asarray(scan.points, dtype=float)), faces)
+    if not drop > 0.0:
+        return frame
+    return frame.with_floor_lowered(drop, "half the height of the mesh's bottom faces (its rows stop "
+                                          "up to a row above the floor)")
 
 
 def prepare_body(scan: RawScan, unit=None, up=None, front=None, given=None, landmarks_file=None) -> ScanPoints:

@@ -7,7 +7,7 @@ subject's right, and the sagittal (left/right symmetry) plane at x = 0. A
 so results can be reported in the scan's axes.
 """
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import List
 
 import numpy as np
@@ -80,6 +80,12 @@ class BodyFrame:
         origin = self.points_to_file(np.zeros((1, 3)))[0]
         normal = self.to_file[:3, :3] @ np.array([1.0, 0.0, 0.0])
         return origin, normal / np.linalg.norm(normal)
+
+    def with_floor_lowered(self, drop, why):
+        """The same frame with the floor (z = 0) ``drop`` mm lower, noted with ``why``."""
+        to_body = self.to_body.copy()
+        to_body[2, 3] += float(drop)
+        return replace(self, to_body=to_body, notes=[*self.notes, f"floor {drop:.1f} mm below the lowest point: {why}"])
 
     def to_dict(self):
         return {

@@ -148,3 +148,51 @@ def _interior_samples(corners, n):
         weights = _interior_weights(count)  # (q, 3)
         blocks.append(np.einsum("qc,tcx->tqx", weights, corners[n == count]).reshape(-1, 3))
     return np.concatenate(blocks) if blocks else np.empty((0, 3))
+
+
+#: The mesh's bottom: its lowest vertices, this fraction of them.
+BOTTOM_VERTEX_FRACTION = 0.01
+
+
+def floor_below_mesh(vertices, faces):
+    """How far below a scanner mesh's lowest vertex the floor lies, in the vertices' unit.
+
+    A scanner meshes its range images on a subset of their rows, so where its surface
+    stops at the bottom (an open edge: the soles are not seen) the lowest vertex is some
+    way above the lowest surface seen: anywhere up to one row above it, half a row on
+    average. A row's height there is read off the mesh itself, as the median height
+    (vertical extent) of the faces at its open bottom: those with a corner on the mesh's
+    boundary among the lowest :data:`BOTTOM_VERTEX_FRACTION` of its vertices. Half of that
+    is returned. A mesh closed at the bottom (a filled sole) stands on its lowest vertex.
+
+    Parameters
+    ----------
+    vertices : array_like, shape (n, 3)
+        Vertices with z up (the floor below), finite.
+    faces : array_like, shape (m, 3), int
+        Triangles indexing ``vertices``.
+
+    Returns
+    -------
+    float
+        >= 0; 0 for an empty mesh or one closed at the bottom.
+    """
+    vertices = np.asarray(vertices, dtype=np.float64).reshape(-1, 3)
+    faces = np.asarray(faces, dtype=np.int64).reshape(-1, 3)
+    if not len(faces):
+        return 0.0
+    used = np.unique(faces)
+    z = vertices[:, 2]
+    count = max(1, int(np.ceil(BOTTOM_VERTEX_FRACTION * len(used))))
+    # The count-th lowest height, not a quantile's interpolation: no tie to round.
+    limit = np.partition(z[used], count - 1)[count - 1]
+    edges, uses = np.unique(np.sort(faces[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2), axis=1), axis=0,
+                            return_counts=True)
+    rim = np.zeros(len(vertices), dtype=bool)
+    rim[edges[uses == 1].ravel()] = True
+    rim &= z <= limit
+    bottom = rim[faces].any(axis=1)
+    if not bottom.any():
+        return 0.0
+    corner_z = z[faces[bottom]]
+    return float(0.5 * np.median(corner_z.max(axis=1) - corner_z.min(axis=1)))

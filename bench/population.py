@@ -233,7 +233,8 @@ def doc_intro(results, seconds):
         "schemes=\"all\")`, each case in its own process, compared with the ground truth in the body's "
         "`<id>_meta.json`. The truth landmarks are mapped into our body frame through the inverse of "
         "the meta's `scan_frame.file_to_truth_4x4` and the scan's detected frame; heights are compared "
-        "as heights above the floor, as a user reads them (our floor is the lowest body point; the "
+        "as heights above the floor, as a user reads them (our floor is the lowest body point, on a "
+        "scanner mesh half a row below it; the "
         "`floor_mm` column of the CSV says where the true floor lies in our frame).",
         "",
         f"Regenerate with `make population` (or `/usr/bin/python3 bench/population.py --doc`; "

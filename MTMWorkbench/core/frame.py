@@ -1,8 +1,9 @@
 """Body frame: units, up axis, facing direction and the sagittal plane of a raw scan.
 
 Downstream code works in one frame only, the *body frame*: millimetres, +Z up with the
-floor (lowest body point) at z = 0, +Y anterior (the subject faces +Y), +X towards the
-subject's right, and the sagittal (left/right symmetry) plane at x = 0. A
+floor at z = 0 (the lowest body point; under a scanner mesh, half a row below it:
+`MTMWorkbench.core.surface_sampling.floor_below_mesh`), +Y anterior (the subject faces +Y),
++X towards the subject's right, and the sagittal (left/right symmetry) plane at x = 0. A
 :class:`BodyFrame` holds the rigid-plus-scale map between that frame and the file's own,
 so results can be reported in the scan's axes.
 """

@@ -13,7 +13,8 @@ Definitions (the same as the shared bodies' ground truth, so that they can be ch
   crotch + 15 mm and waist - 30 mm, girth measured there (ISO 8559-1 style);
 * neck girth: the horizontal girth of the neck at the side neck points' height (neck base);
 * shoulder width: the straight distance between the two shoulder points (biacromial);
-* stature: the top of the body above the floor (lowest body point).
+* stature: the top of the body above the floor (lowest body point; half a row
+  below a scanner mesh's).
 """
 
 from dataclasses import asdict, dataclass

@@ -85,8 +85,11 @@ def robust_top(z, count=20):
     return float(np.sort(z)[-count:].mean()) if len(z) >= count else float(z.max())
 
 
-#: The crown is fitted over the points this far below the highest ones, mm.
-CROWN_BAND_MM = 60.0
+#: The crown is fitted over the points this far below the highest ones, mm: a cap of the
+#: head (a wider band takes in the forehead and the back of the head, which a sphere through
+#: the crown does not fit: over 61 scans the apex came out 3.6 mm high on average with 60 mm,
+#: 1.1 with 20).
+CROWN_BAND_MM = 20.0
 
 #: Radii a fitted crown may have, mm (a head's, child to large adult).
 CROWN_RADIUS_MM = (50.0, 150.0)

@@ -5,7 +5,7 @@ import os
 import FreeCAD
 import FreeCADGui as Gui
 
-from . import common
+from . import common, options_panel
 from .common import QT_TRANSLATE_NOOP, Progress, run_in_transaction
 from MTMWorkbench.cad.view_providers import icon
 
@@ -28,69 +28,119 @@ def scheme_summary(name):
     return text + (f"\nDarts: {', '.join(darts)}." if darts else "")
 
 
-class SchemeChooser:
-    """The scheme chooser: the schemes in a list, the chosen one's description beside it and
-    the picture of every scheme's pieces below; ``form`` is the QDialog."""
+class SchemePanel:
+    """The scheme chooser, a task panel: the schemes in a list, the chosen one's description
+    beside it and the picture of every scheme's pieces below; "Scheme file..." takes a path
+    (typed, or through Browse). OK closes it and calls ``on_accept(scheme)`` with a built-in
+    name or the file's path; Cancel leaves everything as it was."""
 
-    def __init__(self, parent=None, first=None):
+    def __init__(self, title, on_accept, first=None):
         from PySide import QtCore, QtGui
 
         from MTMWorkbench.core.schemes import list_schemes
 
-        self.form = QtGui.QDialog(parent)
-        self.form.setWindowTitle("Apply cutting scheme")
+        self.title = title
+        self.on_accept = on_accept
+        self.form = QtGui.QWidget()
+        self.form.setWindowTitle(title)
+        self.form.setWindowIcon(QtGui.QIcon(icon("ApplyScheme.svg")))
         layout = QtGui.QVBoxLayout(self.form)
-        row = QtGui.QHBoxLayout()
         self.schemes = QtGui.QListWidget()
         self.schemes.setObjectName("MTM_Schemes")
         self.schemes.addItems(list_schemes() + [OTHER])
-        self.schemes.setMaximumWidth(140)
-        row.addWidget(self.schemes)
+        self.schemes.setMaximumHeight(110)
+        layout.addWidget(self.schemes)
+        file_row = QtGui.QHBoxLayout()
+        self.path = QtGui.QLineEdit()
+        self.path.setObjectName("MTM_SchemeFile")
+        self.path.setPlaceholderText("a scheme file (.json)")
+        browse = QtGui.QPushButton("Browse...")
+        browse.clicked.connect(self.browse)
+        file_row.addWidget(self.path, 1)
+        file_row.addWidget(browse)
+        self.file_row = QtGui.QWidget()
+        self.file_row.setLayout(file_row)
+        layout.addWidget(self.file_row)
         self.about = QtGui.QLabel()
         self.about.setObjectName("MTM_SchemeAbout")
         self.about.setWordWrap(True)
         self.about.setAlignment(QtCore.Qt.AlignTop | QtCore.Qt.AlignLeft)
-        self.about.setMinimumWidth(420)
-        row.addWidget(self.about, 1)
-        layout.addLayout(row)
+        layout.addWidget(self.about)
         if os.path.isfile(FIGURE):
             picture = QtGui.QLabel()
-            picture.setPixmap(QtGui.QPixmap(FIGURE).scaledToWidth(560, QtCore.Qt.SmoothTransformation))
+            picture.setObjectName("MTM_SchemeFigure")
+            picture.setPixmap(QtGui.QPixmap(FIGURE).scaledToWidth(320, QtCore.Qt.SmoothTransformation))
             picture.setToolTip("Every built-in scheme's pieces on the sample body, the half torso unrolled")
             layout.addWidget(picture)
-        buttons = QtGui.QDialogButtonBox(QtGui.QDialogButtonBox.Ok | QtGui.QDialogButtonBox.Cancel)
-        buttons.accepted.connect(self.form.accept)
-        buttons.rejected.connect(self.form.reject)
-        layout.addWidget(buttons)
+        layout.addStretch(1)
         self.schemes.currentTextChanged.connect(self.describe)
-        self.schemes.itemDoubleClicked.connect(lambda _: self.form.accept())
+        self.schemes.itemDoubleClicked.connect(lambda _: self.accept())
         names = [self.schemes.item(i).text() for i in range(self.schemes.count())]
+        if first and first not in names and first.lower().endswith(".json"):
+            # a scheme file: the list's last entry, its path filled in ("all", the
+            # preferences' every scheme, is no single one: the first is chosen)
+            self.path.setText(first)
+            first = OTHER
         self.schemes.setCurrentRow(names.index(first) if first in names else 0)
+        self.describe(self.schemes.currentItem().text())
 
     def describe(self, name):
+        self.file_row.setVisible(name == OTHER)
         self.about.setText("A scheme of your own: a JSON file as docs/schemes.md describes (pieces as cycles of "
                            "landmarks, seams, darts)." if name == OTHER else scheme_summary(name))
 
+    def browse(self):
+        from PySide import QtGui
+
+        path, _ = QtGui.QFileDialog.getOpenFileName(self.form, "Cutting scheme", self.path.text(), "Schemes (*.json)")
+        if path:
+            self.path.setText(path)
+
     def choice(self):
+        """The chosen scheme: a built-in name, a scheme file's path, or None (no file given)."""
         item = self.schemes.currentItem()
-        return item.text() if item is not None else None
+        if item is None:
+            return None
+        if item.text() != OTHER:
+            return item.text()
+        return self.path.text().strip() or None
+
+    def choose(self, name):
+        """Pick a scheme (a built-in name or a file's path) as a user would (macros and tests)."""
+        names = [self.schemes.item(i).text() for i in range(self.schemes.count())]
+        if name not in names:
+            self.path.setText(name)
+            name = OTHER
+        self.schemes.setCurrentRow(names.index(name))
+
+    # --- task dialog ------------------------------------------------------------------
+    def getStandardButtons(self):  # noqa: N802 (FreeCAD's name)
+        from PySide import QtGui
+
+        return int(QtGui.QDialogButtonBox.Ok | QtGui.QDialogButtonBox.Cancel)
+
+    def accept(self):
+        scheme = self.choice()
+        if scheme is None or (self.schemes.currentItem().text() == OTHER and not os.path.isfile(scheme)):
+            # the panel stays open: nothing was chosen yet
+            self.about.setText(f"No scheme file {scheme!r}: type its path or Browse to it." if scheme
+                               else "Type the scheme file's path or Browse to it.")
+            return False
+        options_panel.close_panel()
+        self.on_accept(scheme)
+        return True
+
+    def reject(self):
+        options_panel.close_panel()
+        return True
 
 
-def choose_scheme(first=None):
-    """Ask for a built-in scheme or a user scheme file (``first`` chosen at the start, else
-    the preferences' scheme); None if cancelled."""
-    from PySide import QtGui
-
+def open_scheme_panel(title, on_accept, first=None):
+    """Show the scheme chooser (``first`` chosen at the start, else the preferences' scheme);
+    False when another task panel is open."""
     from MTMWorkbench.cad import preferences
 
-    chooser = SchemeChooser(Gui.getMainWindow(), first=first or preferences.value("Scheme"))
-    if not chooser.form.exec_():
-        return None
-    choice = chooser.choice()
-    if choice == OTHER:
-        path, _ = QtGui.QFileDialog.getOpenFileName(Gui.getMainWindow(), "Cutting scheme", "", "Schemes (*.json)")
-        return path or None
-    return choice
+    return options_panel.show_panel(SchemePanel(title, on_accept, first=first or preferences.value("Scheme")))
 
 
 def change_scheme(parent, scheme):
@@ -161,9 +211,14 @@ class ChangeSchemeCommand:
         from MTMWorkbench.cad.pattern_pieces import scheme_source
 
         parent = selected_pattern_pieces()[0]
-        scheme = choose_scheme(first=scheme_source(parent))
-        if scheme and scheme != scheme_source(parent):
-            common.run_recorded(__name__, f"change_scheme({common.object_ref(parent)}, {scheme!r})")
+        current = scheme_source(parent)
+        ref = common.object_ref(parent)
+
+        def on_accept(scheme):
+            if scheme != current:
+                common.run_recorded(__name__, f"change_scheme({ref}, {scheme!r})")
+
+        open_scheme_panel(f"Change the cutting scheme of {parent.Label}", on_accept, first=current)
 
 
 def selected_pattern_pieces():
@@ -189,9 +244,9 @@ class ApplySchemeCommand:
         from .landmarks_panel import landmarks_objects
 
         doc = FreeCAD.ActiveDocument
-        return doc is not None and bool(landmarks_objects(doc))
+        control = getattr(Gui, "Control", None)  # no task panels without the GUI (FreeCADCmd)
+        return doc is not None and bool(landmarks_objects(doc)) and not (control and control.activeDialog())
 
     def Activated(self):
-        scheme = choose_scheme()
-        if scheme:
-            common.run_recorded(__name__, f"apply_scheme_in_active_document({scheme!r})")
+        open_scheme_panel("Apply cutting scheme",
+                          lambda scheme: common.run_recorded(__name__, f"apply_scheme_in_active_document({scheme!r})"))

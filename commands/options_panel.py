@@ -106,16 +106,17 @@ class OptionsPanel:
 
     def accept(self):
         values = self.values()
-        _close()
+        close_panel()
         self.on_accept(values)
         return True
 
     def reject(self):
-        _close()
+        close_panel()
         return True
 
 
-def _close():
+def close_panel():
+    """Close the panel on screen (OK or Cancel)."""
     global active_panel
     Gui.Control.closeDialog()
     active_panel = None

@@ -1,7 +1,9 @@
 """Macro run by tests/test_gui_scheme.py in the FreeCAD GUI under Xvfb.
 
 Imports the sample, builds the torso model, runs "Apply cutting scheme" answering its
-scheme chooser with B (as a user would, after reading its description), checks the coloured pieces, saves a screenshot.
+scheme chooser (a task panel) with B (as a user would, after reading its description; OK on
+"Scheme file..." with no file keeps the panel open), checks the coloured pieces, changes
+them to A by double-clicking, saves a screenshot.
 Settings come from the environment: MTM_SCAN, MTM_SHOT, MTM_RESULT.
 """
 
@@ -13,22 +15,32 @@ import FreeCADGui as Gui
 from PySide import QtGui
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))  # gui_support (see there)
-from gui_support import (activate_workbench, answer_modal, finish, last_command_error, later,  # noqa: E402
+from gui_support import (activate_workbench, finish, last_command_error, later,  # noqa: E402
                          screenshot, start, state)
 
 SCAN = os.environ["MTM_SCAN"]
 
 
-def answer_chooser(dialog):
-    schemes = dialog.findChild(QtGui.QListWidget, "MTM_Schemes")
-    about = dialog.findChild(QtGui.QLabel, "MTM_SchemeAbout")
+def answer_chooser():
+    """The chooser is a task panel: read it, pick B as a user would, press OK."""
+    from MTMWorkbench.commands import options_panel
+
+    panel = options_panel.active_panel
+    form = panel.form
+    schemes = form.findChild(QtGui.QListWidget, "MTM_Schemes")
+    about = form.findChild(QtGui.QLabel, "MTM_SchemeAbout")
+    state["panel"] = {"title": panel.title, "in_combo_view": bool(Gui.Control.activeDialog())}
     state["choices"] = [schemes.item(i).text() for i in range(schemes.count())]
     state["first"] = schemes.currentItem().text()
+    schemes.setCurrentRow(state["choices"].index("Scheme file..."))
+    state["file_without_path"] = {"accepted": panel.accept(), "still_open": bool(Gui.Control.activeDialog()),
+                                  "says": about.text()}
     schemes.setCurrentRow(state["choices"].index("B"))
     state["about_b"] = about.text()
     state["picture"] = any(label.pixmap() is not None and not label.pixmap().isNull()
-                           for label in dialog.findChildren(QtGui.QLabel))
-    dialog.accept()
+                           for label in form.findChildren(QtGui.QLabel))
+    panel.accept()
+    state["closed"] = not Gui.Control.activeDialog()
 
 
 def run():
@@ -38,8 +50,8 @@ def run():
     FreeCAD.newDocument("Scheme")
     import_scan_into_active_document(SCAN)
     Gui.runCommand("MTM_TorsoModel")
-    answer_modal(QtGui.QDialog, answer_chooser)
     Gui.runCommand("MTM_ApplyScheme")
+    answer_chooser()
     doc = FreeCAD.ActiveDocument
     pieces = [o for o in doc.Objects if hasattr(o, "PieceName")]
     state["pieces"] = {o.Label: o.SurfaceArea.Value for o in pieces}
@@ -63,16 +75,15 @@ def change_to_a(doc):
     from MTMWorkbench.cad.pattern_pieces import PatternPieces
 
     parent = next(o for o in doc.Objects if isinstance(getattr(o, "Proxy", None), PatternPieces))
+    from MTMWorkbench.commands import options_panel
+
     seen = {}
-
-    def answer(dialog):
-        schemes = dialog.findChild(QtGui.QListWidget, "MTM_Schemes")
-        seen["first"] = schemes.currentItem().text()
-        schemes.setCurrentRow([schemes.item(i).text() for i in range(schemes.count())].index("A"))
-        dialog.accept()
-
-    answer_modal(QtGui.QDialog, answer)
     clicked = parent.ViewObject.Proxy.doubleClicked(parent.ViewObject)
+    panel = options_panel.active_panel
+    schemes = panel.form.findChild(QtGui.QListWidget, "MTM_Schemes")
+    seen["first"] = schemes.currentItem().text()
+    panel.choose("A")
+    panel.accept()
     pieces = [o for o in doc.Objects if hasattr(o, "PieceName")]
     state["changed"] = dict(seen, clicked=clicked, scheme=parent.Scheme, pieces=sorted(p.PieceName for p in pieces),
                             invalid=[o.Label for o in doc.Objects if "Invalid" in o.State],

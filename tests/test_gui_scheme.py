@@ -1,4 +1,5 @@
-"""Apply cutting scheme B in the real FreeCAD GUI under Xvfb and take a screenshot."""
+"""Apply cutting scheme B in the real FreeCAD GUI under Xvfb (its task panel), change it to A, take a
+screenshot."""
 
 import pytest
 
@@ -12,6 +13,12 @@ def test_apply_scheme_b_in_the_gui(tmp_path):
     shot = tmp_path / "scheme.png"
     state = run_gui_macro("gui_scheme_macro.py", tmp_path, scan=SAMPLE, shot=shot)
     assert state["command_error"] is None
+    # the chooser is a task panel in the combo view, which OK on "Scheme file..." with no
+    # file keeps open (saying what is missing) and OK on B closes
+    assert state["panel"] == {"title": "Apply cutting scheme", "in_combo_view": True}
+    assert state["file_without_path"]["accepted"] is False and state["file_without_path"]["still_open"]
+    assert "Browse" in state["file_without_path"]["says"]
+    assert state["closed"]
     assert {"A", "B"} <= set(state["choices"]) and state["choices"][-1] == "Scheme file..."
     assert state["first"] == "A"  # the preferences' "all" is no single scheme: the first
     assert "princess lines" in state["about_b"] and "front-centre" in state["about_b"]  # what B is, and its pieces

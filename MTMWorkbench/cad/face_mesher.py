@@ -685,6 +685,16 @@ def _cut_slit(boundary, face, surface, slit, size, piece):
     return slit_boundary(boundary, surface, slit.edge, mouth, apex_uv, spacing, slit.name)
 
 
+def shared_book(faces, h=MESH_SIZE_MM, size_function=None, max_area_error=DEFAULT_MAX_AREA_ERROR, edge_names=None):
+    """The edge book :func:`mesh_faces` makes for ``faces``: its size function (one for all
+    the faces, "curvature" or not, see :func:`mesh_face`) is ``book.h``. Meshing some of the
+    faces again with it (``mesh_faces(..., book=book, size_function=book.h)``) gives them
+    the same nodes along every edge they share with the others."""
+    oriented = [f.reversed() if f.Orientation == "Reversed" else f for f in faces]
+    surfaces = [(f, OccSurface(f.Surface, f.ParameterRange)) for f in oriented]
+    return OccEdgeBook(_size(size_function, h, surfaces, max_area_error), edge_names)
+
+
 def mesh_faces(faces, h=MESH_SIZE_MM, names=None, edge_names=None, size_function=None,
                max_area_error=DEFAULT_MAX_AREA_ERROR, book=None, improve=True, slits=None):
     """Mesh faces with one shared book, so that meshes conform along shared edges.
@@ -713,9 +723,7 @@ def mesh_faces(faces, h=MESH_SIZE_MM, names=None, edge_names=None, size_function
     if len(names) != len(faces) or len(set(names)) != len(names):
         raise ValueError("names must give each face its own name")
     if book is None:
-        oriented = [f.reversed() if f.Orientation == "Reversed" else f for f in faces]
-        surfaces = [(f, OccSurface(f.Surface, f.ParameterRange)) for f in oriented]
-        book = OccEdgeBook(_size(size_function, h, surfaces, max_area_error), edge_names)
+        book = shared_book(faces, h, size_function, max_area_error, edge_names)
         size_function = book.h if size_function == "curvature" else size_function
     elif edge_names:
         for key, edge_name in edge_names.items():

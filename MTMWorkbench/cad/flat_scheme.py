@@ -12,7 +12,7 @@ from typing import Dict, Tuple
 
 import numpy as np
 
-from MTMWorkbench.cad.face_mesher import Slit, mesh_faces
+from MTMWorkbench.cad.face_mesher import Slit, mesh_faces, shared_book
 from MTMWorkbench.cad.pieces import build_pieces, stretch_edges
 from MTMWorkbench.core.ease import EASE_NAMES, ease_displacement
 from MTMWorkbench.core.flattening import flatten
@@ -195,14 +195,19 @@ def flatten_scheme(model, scheme, h=MESH_SIZE_MM, structure_stiffness=STRUCTURE_
     scheme = as_scheme(scheme)
     darts = list(scheme.darts)
     dropped = {}
+    result, again = {}, list(pieces)
+    book = shared_book([p["face"] for p in pieces.values()], h, "curvature", max_area_error, stretch_names(pieces))
     while True:  # each try that fails leaves out at least one dart, so this ends
         try:
-            result = _mesh_and_flatten(model, pieces, darts, h, structure_stiffness, ease, max_area_error)
+            # only the pieces whose darts changed are meshed again, with the same book: the
+            # others keep their meshes, and the seams their nodes
+            result.update(_mesh_and_flatten(model, {n: pieces[n] for n in again}, darts, h, structure_stiffness,
+                                            ease, book, max_area_error))
         except GeometryError:
             uncut = uncuttable_darts(model, pieces, darts, h, max_area_error)
             if not uncut:
                 raise  # not the darts: the pieces themselves do not mesh
-            dropped.update(uncut)
+            dropped.update(uncut)  # the same pieces again: a failed call keeps none of its meshes
             darts = [d for d in darts if d.name not in uncut]
             continue
         shut = {d.name: "it would not open: the surface has no excess there" for d in darts
@@ -215,6 +220,7 @@ def flatten_scheme(model, scheme, h=MESH_SIZE_MM, structure_stiffness=STRUCTURE_
         if not shut:
             break
         dropped.update(shut)
+        again = [name for name in pieces if any(d.piece == name and d.name in shut for d in darts)]
         darts = [d for d in darts if d.name not in shut]
     for dart in scheme.darts:
         if dart.name in dropped:
@@ -273,13 +279,13 @@ def _corner_nodes(mesh, names):
     return nodes
 
 
-def _mesh_and_flatten(model, pieces, darts, h, structure_stiffness, ease, max_area_error):
+def _mesh_and_flatten(model, pieces, darts, h, structure_stiffness, ease, book, max_area_error):
     slits = {}
     for dart in darts:
-        slits.setdefault(dart.piece, []).append(_slit(dart, model.landmarks))
-    meshes = mesh_faces([p["face"] for p in pieces.values()], h=h, names=list(pieces),
-                        size_function="curvature", max_area_error=max_area_error,
-                        edge_names=stretch_names(pieces), slits=slits)
+        if dart.piece in pieces:
+            slits.setdefault(dart.piece, []).append(_slit(dart, model.landmarks))
+    meshes = mesh_faces([p["face"] for p in pieces.values()], h=h, names=list(pieces), size_function=book.h,
+                        max_area_error=max_area_error, book=book, slits=slits)
     result = {}
     # Where seams cross, truing across one seam cannot make the others run on: the
     # flattening keeps those corners' 3D angles (see core.flattening.corners).

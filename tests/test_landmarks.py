@@ -97,14 +97,67 @@ def test_line_lengths_stable_under_section_spacing(body_id):
 
 
 def test_armholes_go_round_the_arm(body_id):
+    import FreeCAD
+    import Part
+
     model = model_of(body_id)
     p = model.landmarks
     for name, fold in (("SP-SXP-front", "FAP"), ("SP-SXP-back", "BAP")):
         shape = model.lines[name]
-        samples = [np.array(e.valueAt(t))
-                   for e in shape.Edges for t in np.linspace(e.FirstParameter, e.LastParameter, 9)]
-        assert min(np.linalg.norm(q - p[fold]) for q in samples) < 0.5, name
+        assert shape.distToShape(Part.Vertex(FreeCAD.Vector(*p[fold])))[0] < 0.5, name
     assert p["FAP"][1] > p["SXP"][1] > p["BAP"][1]
+
+
+def _tangent(shape, at, point, reach=0.5):
+    """Unit direction of a line at its end ``at`` ("start" or "end") over its first (last)
+    ``reach`` mm, pointing from start to end, and that end's distance to ``point``."""
+    samples = np.array([tuple(q) for q in shape.discretize(Distance=0.05)])
+    if at == "end":
+        samples = samples[::-1]
+    along = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(samples, axis=0), axis=1))])
+    direction = samples[np.searchsorted(along, reach)] - samples[0]
+    direction /= np.linalg.norm(direction)
+    return (direction if at == "start" else -direction), float(np.linalg.norm(samples[0] - point))
+
+
+def _turn_on_surface(model, corner, leaving, arriving):
+    """Degrees a line turns at ``corner`` within the surface: the angle between the
+    direction it arrives in and the one it leaves in, both in the surface's tangent plane
+    there (the surface's own bend across a fold, such as where the neck meets the
+    shoulders, turns the line out of that plane: the flattening does not see it)."""
+    normal = model.geometry.normal(model.landmarks[corner])
+    a = arriving - (arriving @ normal) * normal
+    b = leaving - (leaving @ normal) * normal
+    return float(np.degrees(np.arccos(np.clip(a @ b / np.linalg.norm(a) / np.linalg.norm(b), -1.0, 1.0))))
+
+
+def test_neckline_and_armhole_are_smooth_and_square_to_the_centre(body_id):
+    """The neckline (BNP, SNP, FNP) and the armhole (SP, FAP, SXP, BAP) are single smooth
+    curves: the front and back lines run on at SNP, SP and SXP (the sewn seams' ends) and
+    the neckline crosses the centre front and back square, as its mirror image continues it.
+    Smooth, not a corner: the turn between the lines' first half millimetres is small and
+    about half the turn between their first millimetres (a bend's turn grows with the reach;
+    a corner's is its angle at any reach). The lines bend tightly at SNP (radii down to
+    13 mm on f02) where the surface's neck meets its shoulders."""
+    model = model_of(body_id)
+    lines, p = model.lines, model.landmarks
+    joins = [("SNP-FNP", "start", "SNP-BNP", "start", "SNP"), ("SP-SXP-front", "start", "SP-SXP-back", "start", "SP"),
+             ("SP-SXP-back", "end", "SP-SXP-front", "end", "SXP")]
+    for one, one_end, other, other_end, corner in joins:
+        turns = []
+        for reach in (0.5, 1.0):
+            a, gap_a = _tangent(lines[one], one_end, p[corner], reach)
+            b, gap_b = _tangent(lines[other], other_end, p[corner], reach)
+            assert gap_a < 0.5 and gap_b < 0.5
+            # both pointing away from the corner: the line runs on where they are opposite
+            turns.append(_turn_on_surface(model, corner, a if one_end == "start" else -a,
+                                          -b if other_end == "start" else b))
+        assert turns[0] < 5.0 and turns[0] <= 0.7 * turns[1] + 0.5, f"{body_id} {corner}: turns {turns}"
+    for line, centre in (("SNP-FNP", "FNP"), ("SNP-BNP", "BNP")):
+        arriving, gap = _tangent(lines[line], "end", p[centre])
+        assert gap < 0.5
+        off_square = np.degrees(np.arcsin(np.clip(np.hypot(arriving[1], arriving[2]), 0.0, 1.0)))
+        assert off_square < 2.0, f"{body_id} {centre}: {off_square:.1f} degrees off square to the centre line"
 
 
 def test_centre_lines_and_waist_are_exact_curves(body_id):

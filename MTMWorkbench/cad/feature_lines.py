@@ -364,6 +364,8 @@ def _cut_feature_line(geometry, rule, points):
         if rule[key] not in points:
             raise GeometryError(what, f"landmark {rule[key]} is not defined")
     a, b = points[rule["from"]], points[rule["to"]]
+    if "spline" in rule:
+        return _arc_edge(_spline_arc(geometry, rule, points, what))
     if rule["plane"].get("type") == "sagittal":
         return _sagittal_edge(geometry, a, b, rule.get("via", "front"))
     origin, normal = build_plane(rule["plane"], points, geometry, what)
@@ -385,6 +387,83 @@ def _cut_feature_line(geometry, rule, points):
         except GeometryError:
             continue
     raise GeometryError(what, "the plane's intersection with the surface misses its landmarks")
+
+
+#: A spline line is sampled this often along its length, mm.
+SPLINE_STEP_MM = 1.0
+#: ... and its ends are moved onto its landmarks over this length, mm.
+SPLINE_END_FADE_MM = 10.0
+
+
+def _spline_arc(geometry, rule, points, what):
+    """Points of a line that runs through landmarks as one smooth curve on the surface.
+
+    ``rule["spline"]["through"]`` lists the landmarks in order; the curve is a cubic spline
+    in the surface's (u, v) through their parameters, the parameter along it their chord
+    lengths (mm): ``"closed": true`` makes it a loop (the armhole through SP, FAP, SXP and
+    BAP), else an end on the centre front or back crosses it square, as the line and its
+    mirror image make one smooth curve there (the neckline through BNP, SNP and FNP). A
+    plane section between two landmarks makes a corner where the next one starts; a
+    pattern's neckline and armhole have none. The line is the spline's stretch from
+    ``from`` to ``to``; on a loop the stretch that passes ``via``.
+    """
+    from scipy.interpolate import CubicSpline
+
+    spec = rule["spline"]
+    names = list(spec["through"])
+    for name in names + [rule.get("via")] * bool(spec.get("closed")):
+        if name not in points:
+            raise GeometryError(what, f"landmark {name} is not defined")
+    closed = bool(spec.get("closed"))
+    knots = np.array([geometry.project(points[name])[1] for name in names], dtype=float)
+    knots[:, 0] = knots[0, 0] + np.concatenate([[0.0], np.cumsum((np.diff(knots[:, 0]) + 0.5) % 1.0 - 0.5)])
+    xyz = np.array([points[name] for name in names], dtype=float)
+    if closed:
+        knots, xyz = np.vstack([knots, knots[:1]]), np.vstack([xyz, xyz[:1]])
+    t = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(xyz, axis=0), axis=1))])
+    if np.any(np.diff(t) <= 0.0):
+        raise GeometryError(what, f"two of its landmarks {', '.join(names)} coincide")
+    if closed:
+        spline = CubicSpline(t, knots, bc_type="periodic")
+    else:
+        spline = CubicSpline(t, knots, bc_type=tuple(_square_end(geometry, knots, end) for end in (0, -1)))
+    ia, ib = names.index(rule["from"]), names.index(rule["to"])
+    ta, tb = t[ia], t[ib]
+    if closed:
+        tv = t[names.index(rule["via"])]
+        period = t[-1]
+        forward = (tb - ta) % period
+        if (tv - ta) % period > forward:  # the stretch that passes via runs the other way
+            tb = ta - (ta - tb) % period
+        else:
+            tb = ta + forward
+    samples = np.linspace(ta, tb, max(8, int(np.ceil(abs(tb - ta) / SPLINE_STEP_MM)) + 1))
+    uv = spline(samples % t[-1] if closed else samples)
+    uv[:, 0] = np.mod(uv[:, 0], 1.0)
+    if uv[:, 1].min() < 0.0 or uv[:, 1].max() > 1.0:
+        raise GeometryError(what, "the curve through its landmarks leaves the torso surface")
+    arc = geometry._fast.evaluate(uv)[0]
+    # The ends exactly on the landmarks: a landmark lies on the surface to within its
+    # projection's tolerance, and that offset is faded out over the first and last
+    # SPLINE_END_FADE_MM, so that it makes no jog in the line's direction at its ends.
+    along = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(arc, axis=0), axis=1))])
+    fade = np.clip(1.0 - along / SPLINE_END_FADE_MM, 0.0, 1.0)[:, None]
+    back = np.clip(1.0 - (along[-1] - along) / SPLINE_END_FADE_MM, 0.0, 1.0)[:, None]
+    arc = arc + fade * (points[rule["from"]] - arc[0]) + back * (points[rule["to"]] - arc[-1])
+    return arc
+
+
+def _square_end(geometry, knots, end):
+    """A spline end condition: square to the centre line where the end lies on it (its
+    tangent along the u iso-line's normal: the section), else the natural end."""
+    u, v = knots[end]
+    if min(abs(u % 0.5), 0.5 - abs(u % 0.5)) > 1e-3:
+        return "natural"
+    across = geometry._fast.evaluate(np.array([[u % 1.0, v]]))[1][0]
+    # The spline's parameter runs from the first knot to the last: away from the centre
+    # line at the start, towards it at the end.
+    toward = np.sign(knots[1, 0] - u if end == 0 else u - knots[-2, 0]) or 1.0
+    return (1, np.array([toward / np.linalg.norm(across), 0.0]))
 
 
 def _normal_section_fallbacks(geometry, a, b):
@@ -540,8 +619,9 @@ def _side_waist_point(geometry, front_waist_point):
 def rule_landmarks(rule, rules=None):
     """The landmarks a line or construction rule needs (``SNP_L`` counts as SNP)."""
     names = set()
-    through = rule.get("plane", {}).get("through", [])
-    names.update([through] if isinstance(through, str) else through)
+    for kind in ("plane", "spline"):
+        through = rule.get(kind, {}).get("through", [])
+        names.update([through] if isinstance(through, str) else through)
     for key in ("between", "snap"):
         names.update(rule.get(key, []))
     for key in ("level", "x_of", "from", "to"):

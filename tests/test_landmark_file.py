@@ -113,8 +113,10 @@ def test_a_failing_construction_landmark_is_listed_and_the_others_written(tmp_pa
     reason = written["missing"]["FAP"]
     assert "its plane does not pass between SXP and SP" in reason and f"give FAP in a landmark file: {HOW}" in reason
     assert written["missing"]["C2"] == "not built: needs FAP"  # halfway between FAP and SXP
-    assert set(written["missing"]) == {"FAP", "C2"}  # lines waiting for FAP are not listed
-    assert set(written["landmarks"]) == set(LANDMARKS) - {"FAP", "C2"}
+    # the armhole is one loop through both fold points: B2, halfway along its back, waits too
+    assert written["missing"]["B2"] == "not built: needs FAP"
+    assert set(written["missing"]) == {"FAP", "C2", "B2"}  # lines waiting for FAP are not listed
+    assert set(written["landmarks"]) == set(LANDMARKS) - {"FAP", "C2", "B2"}
     for name, point in written["landmarks"].items():
         assert point == pytest.approx(true_landmarks["landmarks"][name], abs=0.01), name
 
@@ -125,7 +127,8 @@ def test_a_failing_construction_landmark_is_listed_and_the_others_written(tmp_pa
         build_torso_model(prepared_body(SAMPLE))
     model = build_torso_model(prepared_body(SAMPLE), partial=True)
     assert model.missing["line SP-SXP-front"] == "not built: needs FAP"
-    assert "SP-SXP-front" not in model.lines and "SP-SXP-back" in model.lines
+    assert model.missing["line SP-SXP-back"] == "not built: needs FAP"  # one loop through both fold points
+    assert "SP-SXP-front" not in model.lines and "SP-SXP-back" not in model.lines and "SNP-SP" in model.lines
 
 
 def test_missing_and_how_round_trip_through_read_landmarks(tmp_path, sample_body):

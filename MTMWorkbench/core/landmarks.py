@@ -56,6 +56,8 @@ LANDMARKS = {
     "SBP": "shoulder blade point",
     "FAP": "front armpit fold point, on the front armhole",
     "BAP": "back armpit fold point, on the back armhole",
+    "FAH": "front armhole point on the arm's root, 70 % of the height from SXP up to SP",
+    "BAH": "back armhole point on the arm's root, 70 % of the height from SXP up to SP",
     "P1": "princess line point on the shoulder line",
     "P2": "front princess line point on the waistline",
     "P3": "back princess line point on the waistline",

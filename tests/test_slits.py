@@ -11,7 +11,7 @@ import pytest
 from MTMWorkbench.core.flattening import flatten
 from MTMWorkbench.core.meshing.advancing_front import mesh_boundary
 from MTMWorkbench.core.meshing.boundary import TrimEdge, discretise_boundary
-from MTMWorkbench.core.meshing.slits import mouth_node, project_uv, slit_boundary
+from MTMWorkbench.core.meshing.slits import mouth_node, project_uv, slit_boundary, slit_path
 from MTMWorkbench.core.meshing.surfaces import CallableSurface
 from MTMWorkbench.errors import GeometryError
 
@@ -85,6 +85,23 @@ def test_the_edge_is_split_at_the_mouth_and_its_twin():
     assert slit.uv[first[0]] == pytest.approx([R, -R]) and slit.uv[second[-1]] == pytest.approx([R, R])
     outer = list(slit.loops[0])
     assert len(outer) == len(set(outer)) == len(slit.uv)
+
+
+def test_slit_nodes_are_evenly_spaced_on_the_body_where_the_parameters_stretch():
+    # A plane whose x = u + u^3 / R^2 runs four times faster at u = R than at u = 0 (as a
+    # torso surface does across a shoulder's level top): equal steps in u were 2-8 mm here.
+    def point(u, v):
+        return np.c_[u + u ** 3 / R ** 2, v, np.zeros_like(u)]
+
+    def derivatives(u, v):
+        one, zero = np.ones_like(u), np.zeros_like(u)
+        return np.c_[1.0 + 3.0 * u * u / R ** 2, zero, zero], np.c_[zero, one, zero]
+
+    surface = CallableSurface(point, derivatives)
+    path = slit_path(surface, [R, 10.0], [0.0, 10.0], 5.0)
+    steps = np.linalg.norm(np.diff(surface.evaluate(path)[0], axis=0), axis=1)
+    assert steps.sum() == pytest.approx(2.0 * R, rel=1e-6)  # the slit is the straight line y = 10
+    assert len(steps) == 40 and steps.min() > 0.97 * 5.0 and steps.max() < 1.03 * 5.0
 
 
 def test_a_mouth_must_be_an_inner_node_of_its_edge():

@@ -25,6 +25,8 @@ from MTMWorkbench.errors import GeometryError
 SLIT_GAP = 1e-7
 #: Newton steps putting each slit node on the dart's plane.
 NEWTON_STEPS = 8
+#: Dense nodes per final node along which the slit's 3D length is measured.
+SLIT_OVERSAMPLING = 8
 
 
 def mouth_node(boundary, edge_name, point):
@@ -52,7 +54,14 @@ def project_uv(surface, point, uv_start, steps=20):
 
 def slit_path(surface, mouth_uv, apex_uv, spacing):
     """The slit's nodes from the mouth to the apex in (u, v), shape (k + 1, 2), on the
-    plane through both that holds the surface normal at its middle."""
+    plane through both that holds the surface normal at its middle, about ``spacing`` mm
+    apart along the slit on the body.
+
+    Equal steps in (u, v) are not equal on the body where the surface's parameters stretch
+    (a shoulder's top, nearly level, lies between few sections): there they left edges of
+    three times the spacing, and slivers beside them that the flattening folds. The nodes
+    are spaced by the slit's own 3D length instead.
+    """
     mouth_uv, apex_uv = np.asarray(mouth_uv, float), np.asarray(apex_uv, float)
     ends, du, dv = surface.evaluate(np.vstack([mouth_uv, apex_uv, 0.5 * (mouth_uv + apex_uv)]))
     chord = ends[1] - ends[0]
@@ -62,18 +71,26 @@ def slit_path(surface, mouth_uv, apex_uv, spacing):
     normal = np.cross(du[2], dv[2])
     plane = np.cross(chord, normal)
     plane /= np.linalg.norm(plane)
-    k = max(2, int(np.ceil(length / spacing)))
-    t = np.linspace(0.0, 1.0, k + 1)
-    uv = mouth_uv + t[:, None] * (apex_uv - mouth_uv)
     across = np.array([-(apex_uv - mouth_uv)[1], (apex_uv - mouth_uv)[0]])
-    inner = uv[1:-1]
-    for _ in range(NEWTON_STEPS):  # slide each inner node across the line onto the plane
-        xyz, du, dv = surface.evaluate(inner)
-        off = (xyz - ends[0]) @ plane
-        slope = (du * across[0] + dv * across[1]) @ plane
-        inner = inner - (off / np.where(np.abs(slope) > 1e-12, slope, 1e-12))[:, None] * across
-    uv[1:-1] = inner
-    return uv
+
+    def onto_plane(t):
+        """Nodes at line parameters ``t`` (0 < t < 1), slid across the line onto the plane."""
+        uv = mouth_uv + t[:, None] * (apex_uv - mouth_uv)
+        for _ in range(NEWTON_STEPS):
+            xyz, du, dv = surface.evaluate(uv)
+            off = (xyz - ends[0]) @ plane
+            slope = (du * across[0] + dv * across[1]) @ plane
+            uv = uv - (off / np.where(np.abs(slope) > 1e-12, slope, 1e-12))[:, None] * across
+        return uv
+
+    k = max(2, int(np.ceil(length / spacing)))
+    # The slit's 3D length along a dense run of nodes, then k steps of equal length on it.
+    dense_t = np.linspace(0.0, 1.0, SLIT_OVERSAMPLING * k + 1)
+    dense = np.vstack([mouth_uv, onto_plane(dense_t[1:-1]), apex_uv])
+    along = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(surface.evaluate(dense)[0], axis=0), axis=1))])
+    k = max(2, int(np.ceil(along[-1] / spacing)))
+    t = np.interp(np.linspace(0.0, along[-1], k + 1), along, dense_t)
+    return np.vstack([mouth_uv, onto_plane(t[1:-1]), apex_uv])
 
 
 def slit_boundary(boundary, surface, edge_name, mouth, apex_uv, spacing, name):

@@ -5,7 +5,7 @@ import json
 import numpy as np
 import pytest
 
-from conftest import BODY_IDS, SAMPLE, body_meta, body_scan_path, freecad_available, prepared_body, run_cli
+from conftest import BODIES_DIR, BODY_IDS, SAMPLE, body_meta, body_scan_path, freecad_available, prepared_body, run_cli
 
 pytestmark = [pytest.mark.freecad, pytest.mark.skipif(not freecad_available(), reason="FreeCAD not importable")]
 
@@ -50,6 +50,33 @@ def test_landmarks_near_the_references(body_id):
         truth = frame.points_to_body(np.array([meta[reference]["xyz"]]))[0]
         error = np.linalg.norm(model.landmarks[name] - truth)
         assert error <= tolerance, f"{body_id} {name}: {error:.1f} mm from the reference"
+
+
+#: The shared women (their true surfaces are in ../shared/bodies): our BP against the true
+#: surface's most anterior point of the right bust, mm. f01's bust front is flat to half a
+#: millimetre over 30 mm, with the nipple at its lateral end (ours mid-front, 15 mm off).
+BUST_APEX_TOLERANCE_MM = {"f01_avg_young_female": 18.0, "f02_heavier_older_female": 8.0}
+
+
+@pytest.mark.parametrize("woman", sorted(BUST_APEX_TOLERANCE_MM))
+def test_bust_point_is_the_apex_of_the_true_bust(woman):
+    # ISO 8559-1's bust point: the bust's most prominent point. The meta's own BP lies at its
+    # girth's maximum, which can be the chest's peak under the arms, 20-45 mm above the apex
+    # (docs/landmarks.md); the true surface tells which point the bust stands out at.
+    from population_support import _truth_to_body
+
+    from MTMWorkbench.core.readers import read_scan
+
+    true_ply = BODIES_DIR / woman / f"{woman}_true.ply"
+    if not true_ply.is_file():
+        pytest.skip(f"no true surface for {woman}")
+    meta = body_meta(woman)
+    surface = read_scan(true_ply).points
+    level = meta["ground_truth"]["landmarks"]["bust_point_right"]["xyz"][2]
+    bust = surface[(surface[:, 0] > 10.0) & (surface[:, 0] < 160.0) & (np.abs(surface[:, 2] - level) < 60.0)]
+    model = model_of(woman)
+    apex = _truth_to_body(meta, model.body.frame, bust[np.argmax(bust[:, 1])])[0]
+    assert np.linalg.norm(model.landmarks["BP"] - apex) <= BUST_APEX_TOLERANCE_MM[woman]
 
 
 def test_landmarks_lie_on_the_surface_in_order(body_id):

@@ -148,15 +148,26 @@ def _bust_apex_level(body, measurements):
 
 
 def _bust_point(body, measurements):
-    level = _bust_apex_level(body, measurements)
+    return bust_point_at(body, _bust_apex_level(body, measurements))
+
+
+def bust_point_at(body, level):
+    """The right bust's most anterior point in the torso section at ``level``, mm.
+
+    The front of a fitted bust section is often flat to within a millimetre over
+    centimetres, so its single most anterior sample wanders along it: the point is the
+    middle of what lies within :data:`BUST_FRONT_MM` of the front. BP is this point at
+    the bust's most prominent level (:func:`find_landmarks`).
+
+    Returns
+    -------
+    ndarray, shape (3,)
+    """
     bust = _section_curve(body, level)
     right = bust[bust[:, 0] > 10.0]
     if len(right) == 0:
         raise GeometryError("landmark BP", f"no torso section at the bust level {level:.0f} mm "
                                            + give_hint("BP"))
-    # The front of a fitted bust section is often flat to within a millimetre over
-    # centimetres, so its single most anterior sample wanders along it: BP is the middle
-    # of what lies within half a millimetre of the front.
     front = right[right[:, 1] >= right[:, 1].max() - BUST_FRONT_MM]
     return np.array([0.5 * (front[:, 0].min() + front[:, 0].max()), right[:, 1].max(), level])
 

@@ -40,6 +40,12 @@ SEAM_ALLOWANCE_BY_CLASS_MM = {"neck": 6.0, "armhole": 6.0, "shoulder": 12.0, "si
 #: against the mesh's other edges when flattening a scheme: they keep their 3D lengths.
 STRUCTURE_STIFFNESS = 1e4
 
+#: A scheme's on-grain stretches (a side seam, see core/schemes.Piece.on_grain) are turned
+#: to within this of the grain on the pattern, degrees: a bodice block's side seam may lean
+#: a little, and turning it the last degrees onto the grain costs shape (on the sample the
+#: front's largest strain 24 -> 33 %, its bust dart shut), while the report flags 10.
+ON_GRAIN_WITHIN_DEG = 8.0
+
 #: The flattening's bound on the relative area error |A2d - A3d| / A3d.
 AREA_TOLERANCE = 1e-4
 

@@ -455,6 +455,34 @@ def test_straight_paths_already_straight_keep_a_developable_piece_exact():
             assert distance_to_chord(piece.uv, path) < 1e-9 * np.ptp(piece.uv, axis=0).max()
 
 
+def chord_angle_deg(uv, chord, path):
+    a = uv[chord[1]] - uv[chord[0]]
+    b = uv[path[-1]] - uv[path[0]]
+    return float(np.degrees(np.arccos(abs(a @ b) / (np.linalg.norm(a) * np.linalg.norm(b)))))
+
+
+@pytest.mark.parametrize("method", ["newton", "relax"])
+def test_a_chord_turns_to_within_its_bound_of_a_straight_path(method):
+    # A cylinder unrolls to a rectangle: the chord from a bottom corner to three columns in
+    # at the top leans 13.9 degrees off the ruling (the fold); turned to within 5 of it.
+    vertices, triangles = cylinder_patch(n_around=20, n_up=10)
+    ruling, chord = np.arange(0, 200, 20), (19, 9 * 20 + 16)
+    free = flatten(vertices, triangles, method=method, straight_paths=[ruling])
+    assert chord_angle_deg(free.uv, chord, ruling) == pytest.approx(13.9, abs=0.1)
+    turned = flatten(vertices, triangles, method=method, straight_paths=[ruling],
+                     parallel_chords=[(*chord, 0)], parallel_within_deg=5.0)
+    assert chord_angle_deg(turned.uv, chord, ruling) == pytest.approx(5.0, abs=1e-6)
+    assert distance_to_chord(turned.uv, ruling) < 1e-9 * np.ptp(turned.uv, axis=0).max()
+    assert turned.energy > free.energy and turned.flips == 0
+    assert abs(turned.area_error_pct) <= 100 * 1e-4 * (1 + 1e-9)
+    # within its bound already: nothing to do, the same piece to the bit
+    left = flatten(vertices, triangles, method=method, straight_paths=[ruling],
+                   parallel_chords=[(*chord, 0)], parallel_within_deg=20.0)
+    assert np.array_equal(left.uv, free.uv)
+    with pytest.raises(ValueError, match="not a straight path"):
+        flatten(vertices, triangles, straight_paths=[ruling], parallel_chords=[(*chord, 1)])
+
+
 def test_two_vertex_straight_paths_change_nothing_and_bad_paths_raise():
     vertices, triangles, path = cap_rim_arc()
     free = flatten(vertices, triangles)

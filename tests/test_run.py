@@ -266,7 +266,12 @@ def test_one_function_call_from_a_freecadcmd_script(tmp_path):
     cut, net = lines["1"], lines["14"]
     assert Polygon(cut).buffer(1e-6).contains(Polygon(net))
     assert max(Polygon(net).exterior.distance(Point(p)) for p in cut) < 1e-6  # every cut vertex is the net's
-    assert 0 < shoelace(cut) - shoelace(net) < 0.1 * shoelace(net)  # the closed darts' wedges
+    # the cut line bridges each open dart's mouth: the front's darts' triangles (legs, opening;
+    # the legs bow out a little on the pattern)
+    darts = [d for d in json.loads((out / "A" / "report.json").read_text())["darts"]
+             if d["piece"] == "front" and "dropped" not in d]
+    wedges = sum(0.5 * d["leg_a_mm"] * d["leg_b_mm"] * np.sin(np.radians(d["opening_deg"])) for d in darts)
+    assert darts and wedges < shoelace(cut) - shoelace(net) < 1.2 * wedges
     # the size and customer given reach the files, in the version asked for
     assert doc.dxfversion == "AC1015" and doc.header["$INSUNITS"] == 4
     assert "Size: 38" in [e.dxf.text for e in block if e.dxftype() == "TEXT"]
@@ -297,6 +302,7 @@ def test_a_scheme_whose_lines_do_not_meet_stops_naming_it(tmp_path):
     scheme = load_scheme("A")
     scheme["name"] = "broken"
     scheme["pieces"]["front"]["boundary"] = ["FNP", "SWP", "SNP"]  # no line joins FNP and SWP
+    scheme["pieces"]["front"].pop("on_grain")  # its side seam is gone
     path = tmp_path / "broken.json"
     path.write_text(json.dumps(scheme))
     run = run_cli("run", SAMPLE, "--scheme", path, "--out", tmp_path / "out")
@@ -429,6 +435,22 @@ def test_scheme_a_has_its_darts_opened_drawn_and_drilled(run_all):
         if level["name"] in ("bust", "waist"):
             meant = level["length_3d_mm"] + 0.5 * level["ease_target_mm"]
             assert level["length_2d_mm"] == pytest.approx(meant, rel=0.025), level
+
+
+def test_scheme_a_side_seams_hang_on_the_grain_and_its_lines_run_on(run_all):
+    # The side seams are on the grain (to within ON_GRAIN_WITHIN_DEG, 8 degrees); the waist
+    # darts take the waist's suppression, which the side seams took before (18 and 15
+    # degrees off the grain on the sample, the waist darts shut); every line still runs on
+    # at every seam end, the waist across its darts' edges too.
+    from MTMWorkbench.defaults import ON_GRAIN_WITHIN_DEG
+
+    out, _ = run_all
+    report = json.loads((out / "A" / "report.json").read_text())
+    sides = [row for row in report["grain"] if row["seam"] == "side"]
+    assert len(sides) == 2 and all(row["angle_deg"] <= ON_GRAIN_WITHIN_DEG + 0.5 for row in sides), sides
+    darts = {d["name"]: d for d in report["darts"]}
+    assert darts["front-waist"]["opening_deg"] > 5.0 and darts["back-waist"]["opening_deg"] > 2.0
+    assert all(abs(row["angle_deg"] - 180.0) <= 5.0 for row in report["junctions"]), report["junctions"]
 
 
 def _laid_out_cut_lines(doc):

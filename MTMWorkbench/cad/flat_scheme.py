@@ -16,8 +16,8 @@ from MTMWorkbench.cad.face_mesher import Slit, mesh_faces, shared_book
 from MTMWorkbench.cad.pieces import build_pieces, stretch_edges
 from MTMWorkbench.core.ease import EASE_NAMES, ease_displacement
 from MTMWorkbench.core.flattening import flatten
-from MTMWorkbench.core.schemes import as_scheme, cycle_stretches, stretch_name
-from MTMWorkbench.defaults import MESH_MAX_AREA_ERROR, MESH_SIZE_MM, STRUCTURE_STIFFNESS
+from MTMWorkbench.core.schemes import DART_CORNERS, as_scheme, cycle_stretches, stretch_name
+from MTMWorkbench.defaults import MESH_MAX_AREA_ERROR, MESH_SIZE_MM, ON_GRAIN_WITHIN_DEG, STRUCTURE_STIFFNESS
 from MTMWorkbench.errors import GeometryError
 
 #: Bounds reached by Yang & Zhang (Tables 1 and 2): worst area error and worst
@@ -38,6 +38,30 @@ def stretch_names(pieces):
         for (a, b), edge in zip(cycle_stretches(piece["boundary"]), stretch_edges(piece)):
             names[edge.hashCode()] = stretch_name(a, b)
     return names
+
+
+def _on_grain_paths(spec, corners, boundary_nodes, vertices):
+    """The mesh nodes of each of a piece's on-grain stretches, in the spec's order; where a
+    dart's mouth splits one (``corners``: the piece's cycle with its darts' corners), its
+    longer part."""
+    paths = []
+    cycle = list(corners)
+    for a, b in spec.on_grain:
+        between = _corners_between(cycle, a, b)
+        if any(not c.endswith(DART_CORNERS) for c in between[1:-1]):  # the stretch runs b -> a
+            between = _corners_between(cycle, b, a)
+        parts = [boundary_nodes.get(stretch_name(p, q)) for p, q in (between[:2], between[-2:])]
+        parts = [np.asarray(nodes) for nodes in parts if nodes is not None]
+        if parts:
+            paths.append(max(parts, key=lambda nodes: float(np.linalg.norm(np.diff(vertices[nodes], axis=0),
+                                                                           axis=1).sum())))
+    return paths
+
+
+def _corners_between(cycle, a, b):
+    """The corners from ``a`` on to ``b`` round the cycle, both included."""
+    i, j = cycle.index(a), cycle.index(b)
+    return [cycle[(i + k) % len(cycle)] for k in range((j - i) % len(cycle) + 1)]
 
 
 def _fold_path(piece_name, fold, boundary_nodes):
@@ -297,10 +321,14 @@ def _mesh_and_flatten(model, pieces, darts, h, structure_stiffness, ease, book, 
             _name_dart_stretches(mesh, own, model.landmarks)
             corners = dart_cycle(corners, own, mesh.boundary_nodes)
         paths = [np.asarray(nodes) for nodes in mesh.boundary_nodes.values()]
-        straight = _fold_path(name, pieces[name]["spec"].fold, mesh.boundary_nodes)
+        spec = pieces[name]["spec"]
+        straight = _fold_path(name, spec.fold, mesh.boundary_nodes)
+        on_grain = _on_grain_paths(spec, corners, mesh.boundary_nodes, mesh.vertices) if straight else []
         garment = garment_vertices(mesh.vertices, ease, model.stack, model.measurements, model.landmarks)
         flat = flatten(garment, mesh.triangles, structure_edges=paths, structure_stiffness=structure_stiffness,
-                       straight_paths=straight, held_corners=_corner_nodes(mesh, crossing & set(corners)))
+                       straight_paths=straight, parallel_chords=[(int(p[0]), int(p[-1]), 0) for p in on_grain],
+                       parallel_within_deg=ON_GRAIN_WITHIN_DEG,
+                       held_corners=_corner_nodes(mesh, crossing & set(corners)))
         lines = {}
         for line, nodes in mesh.boundary_nodes.items():
             nodes = np.asarray(nodes)

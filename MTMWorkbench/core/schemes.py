@@ -51,7 +51,7 @@ def canonical_seam_class(name):
 
 
 _TOP_KEYS = ("version", "name", "about", "pieces", "seams", "classes", "darts", "seam_allowance")
-_PIECE_KEYS = ("boundary", "lines", "grain", "fold", "cut")
+_PIECE_KEYS = ("boundary", "lines", "grain", "fold", "cut", "on_grain")
 _SEAM_KEYS = ("name", "a", "b", "from", "to")
 DEFAULT_GRAIN = (0.0, 0.0, 1.0)
 
@@ -99,6 +99,10 @@ class Piece:
         The stretch laid on the fold of the fabric (centre front or back), by its corners.
     cut : int
         How many times the piece is cut from fabric (1 on the fold, else 2: left and right).
+    on_grain : tuple of (str, str)
+        Stretches that hang on the grain: straight and parallel to the fold on the pattern
+        (a side seam), the darts taking up the turn. Where a dart's mouth splits one, its
+        longer part.
     """
 
     name: str
@@ -107,6 +111,7 @@ class Piece:
     grain: Tuple[float, float, float] = DEFAULT_GRAIN
     fold: Optional[Tuple[str, str]] = None
     cut: int = 2
+    on_grain: Tuple[Tuple[str, str], ...] = ()
 
     @property
     def stretch_names(self):
@@ -339,6 +344,8 @@ class Scheme:
             spec = {"boundary": list(piece.boundary), "grain": list(piece.grain)}
             if piece.fold:
                 spec["fold"] = list(piece.fold)
+            if piece.on_grain:
+                spec["on_grain"] = [list(pair) for pair in piece.on_grain]
             spec["cut"] = piece.cut
             lines = {f"{s.start}-{s.end}": s.line for s in piece.stretches if s.line}
             if lines:
@@ -620,8 +627,20 @@ class _Checker:
         cut = spec.get("cut", 1 if fold else 2)
         if type(cut) is not int or cut < 1:
             self.fail(element, f"'cut' must be a whole number of pieces cut, 1 or more, got {json.dumps(cut)}")
+        on_grain = spec.get("on_grain", [])
+        if not isinstance(on_grain, list):
+            self.fail(element, "'on_grain' must be a list of stretches, each its two landmarks")
+        if on_grain and fold is None:
+            self.fail(element, "'on_grain' stretches hang parallel to the fold: the piece needs a 'fold'")
+        named = {frozenset((s.start, s.end)) for s in stretches}
+        for pair in on_grain:
+            if not isinstance(pair, list) or len(pair) != 2 or frozenset(pair) not in named:
+                self.fail(element, f"'on_grain': {json.dumps(pair)} is not a stretch of its boundary")
+            if frozenset(pair) == frozenset(fold):
+                self.fail(element, "'on_grain': the fold itself is on the grain already")
         return Piece(name=name, boundary=tuple(cycle), stretches=stretches,
-                     grain=tuple(float(g) for g in grain), fold=fold, cut=cut)
+                     grain=tuple(float(g) for g in grain), fold=fold, cut=cut,
+                     on_grain=tuple(tuple(pair) for pair in on_grain))
 
     def stretches(self, element, cycle, lines):
         if not isinstance(lines, dict):

@@ -26,7 +26,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 from shapely.geometry import Point, Polygon
 
-from MTMWorkbench.core.schemes import dart_corner
+from MTMWorkbench.core.schemes import DART_CORNERS, dart_corner, stretch_name
 from MTMWorkbench.pattern.fit import outline_angle
 from MTMWorkbench.pattern.piece import NOTCH_TOLERANCE, cut_line, outward_normal, piece_cut_line, with_darts_closed
 from MTMWorkbench.pattern.types import Notch
@@ -87,15 +87,21 @@ def turned(points, turn_deg):
 
 
 def _free_line(piece, corner, fixed):
-    """The one stretch at ``corner`` that is not in ``fixed`` (seams, folds) nor part of a
-    dart (a dart's legs, its edge's two parts), or None."""
+    """The one stretch at ``corner`` that is not in ``fixed`` (seams, folds) nor a dart's
+    leg, or None. A dart's edge is cut in two at its mouth; the part at ``corner`` is free
+    (a waistline from the side seam to a waist dart)."""
     at = piece.landmarks.get(corner)
     if at is None:
         return None
     touching = [name for name, pts in piece.stretches.items()
                 if min(np.linalg.norm(pts[0] - at), np.linalg.norm(pts[-1] - at)) < 1e-6]
-    free = [name for name in touching if name not in fixed and not any(map(dart_corner, name.split("-")))]
+    free = [name for name in touching if name not in fixed and not _is_leg(name)]
     return free[0] if len(touching) == 2 and len(free) == 1 else None
+
+
+def _is_leg(stretch):
+    """Does the stretch run to a dart's apex (a leg, from its mouth or its twin)?"""
+    return any(dart_corner(part) and part.endswith(DART_CORNERS[1]) for part in stretch.split("-"))
 
 
 def _rebuilt(piece, changed):
@@ -171,6 +177,10 @@ def true_pattern(pieces, scheme):
     for fold in scheme.folds:
         fixed[fold.piece].add(fold.stretch.name)
         ends += [(end, [fold.piece]) for end in (fold.stretch.start, fold.stretch.end)]
+    for dart in scheme.darts:  # a dart's mouth cuts its edge in two: a seam's parts stay seam
+        if dart.piece in fixed and dart.edge_name in fixed[dart.piece]:
+            m1, _, m2 = dart.corners
+            fixed[dart.piece].update(stretch_name(c, m) for c in dart.edge for m in (m1, m2))
     pieces = list(pieces)
     done = {}  # (piece, corner, line) -> Truing
     crossing = _crossing_seams(scheme)

@@ -16,7 +16,8 @@ from MTMWorkbench.core.flattening.materials import (base_stiffness, orthotropic_
 from MTMWorkbench.core.flattening.output import FlatPieceResult, turn_upright
 from MTMWorkbench.core.flattening.relaxation import relax_nodes
 from MTMWorkbench.core.flattening.solver import AreaBand, Objective, solve_global, untangle
-from MTMWorkbench.core.flattening.straight import StraightLines, check_straight_paths
+from MTMWorkbench.core.flattening.straight import (StraightLines, check_parallel_chords, check_straight_paths,
+                                                   chord_directions, turned_towards)
 from MTMWorkbench.core.flattening.topology import topology, validate
 from MTMWorkbench.defaults import AREA_TOLERANCE, STRUCTURE_STIFFNESS
 
@@ -31,7 +32,7 @@ def flatten(vertices, triangles, *, edge_stiffness=None, grain=None, warp_weft=(
             structure_edges=None, structure_stiffness=STRUCTURE_STIFFNESS, seed_triangle=None,
             method="newton", move_bound=None, area_tolerance=DEFAULT_AREA_TOLERANCE,
             max_iterations=None, tol=DEFAULT_TOL, initial="rotation", straight_paths=None,
-            held_corners=None):
+            held_corners=None, parallel_chords=(), parallel_within_deg=0.0):
     """Flatten a triangle mesh piece into the plane by the energy model.
 
     Every edge is a strut of stiffness EA with energy ``1/2 EA (l2d - l3d)^2 / l3d``
@@ -107,6 +108,15 @@ def flatten(vertices, triangles, *, edge_stiffness=None, grain=None, warp_weft=(
         :mod:`.corners`; corners of 150 degrees or more are left free). Sewn pieces'
         corners then add up to what the body's do where they meet.
 
+    parallel_chords : sequence of (int, int, int), optional
+        ``(a, b, j)``: the chord from vertex a to vertex b comes out parallel to straight
+        path j (a side seam's ends on the grain of a piece cut on the fold; the seam may
+        still curve between them). The chord is turned onto the path's direction from the
+        relaxed piece a few degrees at a time; a dart the piece holds opens or closes to
+        take up the turn.
+    parallel_within_deg : float
+        The chords are turned to within this of their paths' directions (0: parallel).
+
     Returns
     -------
     FlatPieceResult
@@ -172,6 +182,7 @@ def flatten(vertices, triangles, *, edge_stiffness=None, grain=None, warp_weft=(
     lines = None
     precondition = solve_laplacian
     paths = check_straight_paths(straight_paths, edges, n) if straight_paths is not None else []
+    chords, parallel = check_parallel_chords(parallel_chords, straight_paths, paths, n)
     if paths:
         # L-BFGS stays in the subspace of straight paths (every step is an image of the
         # preconditioner, a combination of earlier steps, or a scaling); the node
@@ -179,25 +190,22 @@ def flatten(vertices, triangles, *, edge_stiffness=None, grain=None, warp_weft=(
         lines = StraightLines(paths, uv, laplacian)
         uv = lines.project(uv)
         precondition = lines
-    folded = count_folded(uv, topo.triangles, triangle_areas)
-    if folded:
-        uv, untangled = untangle(uv, springs, topo, triangle_areas, precondition, band)
-        if not untangled:
-            raise GeometryError(STAGE, f"could not unfold {folded} triangles of the initial "
-                                "flattening (a fold or pleat in the piece?)")
-        warnings.append(f"unfolded {folded} triangles of the initial flattening")
-    if method == "newton":
-        objective = Objective(springs, topo.triangles, topo.triangle_edges, triangle_areas)
-        uv, iterations, converged = solve_global(uv, objective, precondition,
-                                                 topo.boundary_halfedges, band,
-                                                 max_iterations, tol, move_bound)
-    else:
-        uv = uv * band.scale(start_area(uv, topo.boundary_halfedges, band))
-        if move_bound is None:
-            move_bound = 0.25 * float(np.median(rest))
-        uv, iterations, converged = relax_nodes(uv, springs, topo.triangles,
-                                                topo.boundary_halfedges, band,
-                                                max_iterations, tol, move_bound, lines)
+    uv = _unfold(uv, springs, topo, triangle_areas, precondition, band, warnings)
+    uv, iterations, converged = _solve(method, uv, springs, topo, triangle_areas, precondition, band,
+                                       max_iterations, tol, move_bound, rest, lines)
+    if parallel:
+        # Turning a chord onto a path's direction in one go folds the piece where the turn
+        # is taken up: from the relaxed piece, a few degrees at a time.
+        paths = paths + chords
+        start = chord_directions(paths, uv)
+        turn = max(np.degrees(np.arccos(np.clip(abs(start[i] @ start[j]), 0.0, 1.0))) for i, j in parallel)
+        steps = int(np.ceil((turn - parallel_within_deg) / PARALLEL_STEP_DEG))
+        for step in range(1, steps + 1):
+            directions = turned_towards(start, parallel, step / steps, parallel_within_deg)
+            lines = StraightLines(paths, uv, laplacian, directions)
+            uv = _unfold(lines.project(uv), springs, topo, triangle_areas, lines, band, warnings)
+            uv, iterations, converged = _solve(method, uv, springs, topo, triangle_areas, lines, band,
+                                               max_iterations, tol, move_bound, rest, lines)
     uv = turn_upright(uv, vertices, topo.triangles, triangle_areas,
                       (0.0, 0.0, 1.0) if grain is None else grain)
     springs = strain_springs
@@ -215,6 +223,37 @@ def flatten(vertices, triangles, *, edge_stiffness=None, grain=None, warp_weft=(
         iterations=iterations, seconds=time.perf_counter() - started, method=method,
         triangles=topo.triangles, rest_lengths=rest, stiffness=stiffness,
         converged=converged, warnings=warnings)
+
+
+#: Largest turn of a parallel path's line between two relaxations, degrees.
+PARALLEL_STEP_DEG = 4.0
+
+
+def _unfold(uv, springs, topo, triangle_areas, precondition, band, warnings):
+    """``uv`` with no triangle folded (``untangle``), or GeometryError."""
+    folded = count_folded(uv, topo.triangles, triangle_areas)
+    if not folded:
+        return uv
+    uv, untangled = untangle(uv, springs, topo, triangle_areas, precondition, band)
+    if not untangled:
+        raise GeometryError(STAGE, f"could not unfold {folded} triangles of the initial "
+                            "flattening (a fold or pleat in the piece?)")
+    warnings.append(f"unfolded {folded} triangles of the initial flattening")
+    return uv
+
+
+def _solve(method, uv, springs, topo, triangle_areas, precondition, band, max_iterations, tol, move_bound, rest,
+           lines):
+    """Relax ``uv`` by ``method``: (uv, iterations, converged)."""
+    if method == "newton":
+        objective = Objective(springs, topo.triangles, topo.triangle_edges, triangle_areas)
+        return solve_global(uv, objective, precondition, topo.boundary_halfedges, band, max_iterations, tol,
+                            move_bound)
+    uv = uv * band.scale(start_area(uv, topo.boundary_halfedges, band))
+    if move_bound is None:
+        move_bound = 0.25 * float(np.median(rest))
+    return relax_nodes(uv, springs, topo.triangles, topo.boundary_halfedges, band, max_iterations, tol, move_bound,
+                       lines)
 
 
 def _corner_springs(held_corners, structure_edges, vertices, springs, structure_stiffness):

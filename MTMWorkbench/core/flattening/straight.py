@@ -10,6 +10,26 @@ from MTMWorkbench.core.flattening.energy import factor_definite
 from MTMWorkbench.core.flattening.topology import path_edges
 
 
+def chord_directions(paths, uv):
+    """Unit direction of each path's chord in ``uv``, shape (k, 2)."""
+    chords = np.array([uv[path[-1]] - uv[path[0]] for path in paths])
+    return chords / np.linalg.norm(chords, axis=1, keepdims=True)
+
+
+def turned_towards(directions, parallel, fraction, within_deg=0.0):
+    """``directions`` (k, 2) with path i of each ``(i, j)`` in ``parallel`` turned by
+    ``fraction`` of the angle from its direction to within ``within_deg`` of path j's (the
+    sense nearest its own)."""
+    turned = directions.copy()
+    for i, j in parallel:
+        target = directions[j] if directions[i] @ directions[j] >= 0.0 else -directions[j]
+        angle = np.arctan2(directions[i, 0] * target[1] - directions[i, 1] * target[0], directions[i] @ target)
+        angle = np.sign(angle) * max(0.0, abs(angle) - np.radians(within_deg))
+        c, s = np.cos(fraction * angle), np.sin(fraction * angle)
+        turned[i] = [c * directions[i, 0] - s * directions[i, 1], s * directions[i, 0] + c * directions[i, 1]]
+    return turned
+
+
 def check_straight_paths(straight_paths, edges, n):
     """Checked straight paths as vertex arrays; two-vertex paths (always straight) dropped."""
     paths = []
@@ -23,10 +43,30 @@ def check_straight_paths(straight_paths, edges, n):
     return paths
 
 
+def check_parallel_chords(parallel_chords, straight_paths, paths, n):
+    """``parallel_chords`` (a, b, j) as two-vertex lines to add to ``paths`` (the checked
+    straight paths) and the (line, path) pairs to make parallel, indices into the lines."""
+    kept = {}
+    for number, path in enumerate(straight_paths or []):
+        for index, checked in enumerate(paths):
+            if len(checked) == len(path) and np.array_equal(checked, np.asarray(path)):
+                kept[number] = index
+    chords, pairs = [], []
+    for a, b, j in parallel_chords:
+        if not (0 <= a < n and 0 <= b < n) or a == b:
+            raise ValueError(f"parallel chord ({a}, {b}) is not two vertices of the mesh")
+        if j not in kept:
+            raise ValueError(f"parallel chord ({a}, {b}): {j} is not a straight path of three or more vertices")
+        pairs.append((len(paths) + len(chords), kept[j]))
+        chords.append(np.array([a, b], dtype=np.int64))
+    return chords, pairs
+
+
 class StraightLines:
     """Flat positions with each straight path on one line: the subspace ``x = Z z``.
 
-    A path keeps the direction d of its chord in the start ``uv``; its nodes slide along
+    A path keeps the direction d of its chord in the start ``uv`` (or its row of
+    ``directions``, where that is finite); its nodes slide along
     the line (one coordinate each) and the line may shift across (one offset for the
     path), so that scaling and translating the piece stay in the subspace (the area bound
     scales). A vertex on two paths sits where their lines cross. Solves with
@@ -43,7 +83,7 @@ class StraightLines:
         Number of straight paths through each vertex (0, 1 or 2).
     """
 
-    def __init__(self, paths, uv, laplacian):
+    def __init__(self, paths, uv, laplacian, directions=None):
         n = len(uv)
         chords = np.array([uv[path[-1]] - uv[path[0]] for path in paths])
         chord_lengths = np.linalg.norm(chords, axis=1)
@@ -53,6 +93,10 @@ class StraightLines:
             raise GeometryError(STAGE, f"straight path {int(np.argmin(chord_lengths))} "
                                 "starts and ends at one point")
         direction = chords / chord_lengths[:, None]
+        if directions is not None:
+            given = np.all(np.isfinite(directions), axis=1)
+            direction[given] = directions[given] / np.linalg.norm(directions[given], axis=1, keepdims=True)
+        self.direction = direction
         normal = np.stack([-direction[:, 1], direction[:, 0]], axis=1)
         self.paths_at = np.zeros(n, dtype=np.int64)
         through = np.full((n, 2), -1)  # the (up to two) paths through each vertex

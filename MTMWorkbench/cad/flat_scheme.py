@@ -99,6 +99,9 @@ class FlattenedPiece:
         Each dart cut: its opening at the apex and the width of its mouth (the intake).
     dropped : dict name -> str
         The scheme's darts on this piece left out, and why.
+    off_grain : str
+        Why the piece's on-grain stretches were left where the flattening put them ("" where
+        they were turned onto the grain or it has none).
     """
 
     mesh: object
@@ -109,6 +112,7 @@ class FlattenedPiece:
     corners: Tuple[str, ...] = ()
     darts: Dict[str, Tuple[float, float]] = field(default_factory=dict)
     dropped: Dict[str, str] = field(default_factory=dict)
+    off_grain: str = ""
 
     def __post_init__(self):
         if self.garment_vertices is None:
@@ -176,6 +180,12 @@ def garment_vertices(vertices, ease, stack, measurements, landmarks):
 #: itself); the piece is flattened without it, degrees.
 MIN_DART_OPENING_DEG = 1.0
 
+#: A piece turned onto the grain is kept while its largest edge strain stays within this
+#: many times the piece's as it lies: the strain the turn adds gathers at the darts' tips (on
+#: the sample 14 -> 24 %); past twice that the darts cannot take the turn (a heavy woman's
+#: front whose darts all shut: 13 -> 42 % at the armpit).
+ON_GRAIN_STRAIN_FACTOR = 2.0
+
 
 def dart_opening(mesh, uv, dart):
     """A flattened dart's opening at its apex (degrees; negative: the legs overlap) and the
@@ -210,6 +220,12 @@ def flatten_scheme(model, scheme, h=MESH_SIZE_MM, structure_stiffness=STRUCTURE_
     and the scheme's darts cut (a dart that would not open, see
     :data:`MIN_DART_OPENING_DEG`, is left out and listed in each piece's ``dropped``).
 
+    A piece with ``on_grain`` stretches and darts is flattened again with them turned onto
+    the grain (its darts, those that would not open before included, take up the turn);
+    that is kept where a dart opens and no edge strains more than
+    :data:`ON_GRAIN_STRAIN_FACTOR` times as much as before, else the piece stays as it lay
+    and says why in ``off_grain``.
+
     Returns
     -------
     dict name -> FlattenedPiece
@@ -217,16 +233,59 @@ def flatten_scheme(model, scheme, h=MESH_SIZE_MM, structure_stiffness=STRUCTURE_
     """
     pieces = pieces or build_pieces(model, scheme)
     scheme = as_scheme(scheme)
-    darts = list(scheme.darts)
-    dropped = {}
-    result, again = {}, list(pieces)
     book = shared_book([p["face"] for p in pieces.values()], h, "curvature", max_area_error, stretch_names(pieces))
+    args = (h, structure_stiffness, ease, book, max_area_error)
+    result, dropped = _flatten_dropping(model, pieces, list(scheme.darts), args, on_grain=False)
+    grained = [n for n, p in pieces.items() if p["spec"].on_grain and p["spec"].fold
+               and any(d.piece == n for d in scheme.darts)]
+    if grained:
+        unmeshable = {name for name, why in dropped.items() if why.startswith(UNMESHABLE)}
+        darts = [d for d in scheme.darts if d.piece in grained and d.name not in unmeshable]
+        turned, turned_dropped = _flatten_dropping(model, {n: pieces[n] for n in grained}, darts, args,
+                                                   on_grain=True)
+        for name in grained:
+            why = _off_grain(result[name], turned[name])
+            if why:
+                result[name].off_grain = why
+                continue
+            result[name] = turned[name]
+            for dart in (d for d in scheme.darts if d.piece == name):
+                dropped.pop(dart.name, None)
+                if dart.name in turned_dropped:
+                    dropped[dart.name] = turned_dropped[dart.name]
+    for dart in scheme.darts:
+        if dart.name in dropped:
+            result[dart.piece].dropped[dart.name] = dropped[dart.name]
+    return result
+
+
+def _off_grain(natural, turned):
+    """Why a piece's turned flattening is not kept ("" where it is): its darts must take up
+    the turn, with no edge strained more than :data:`ON_GRAIN_STRAIN_FACTOR` times as much
+    as in the piece flattened as it lies."""
+    if not turned.darts:
+        return "no dart would open to take up the turn onto the grain"
+    natural_max, turned_max = (float(np.abs(r.flat.edge_strain).max()) for r in (natural, turned))
+    if turned_max > ON_GRAIN_STRAIN_FACTOR * natural_max:
+        return (f"turning it onto the grain would strain the piece {100 * turned_max:.0f} % "
+                f"(as it lies {100 * natural_max:.0f} %)")
+    return ""
+
+
+#: How a dart left out because its piece could not be meshed with its slit is listed.
+UNMESHABLE = "the piece could not be meshed with its slit"
+
+
+def _flatten_dropping(model, pieces, darts, args, on_grain):
+    """Flatten ``pieces`` with ``darts``, leaving out those that cannot be cut or would not
+    open: (name -> FlattenedPiece, dart name -> why it was left out)."""
+    h, _, _, book, max_area_error = args
+    dropped, result, again = {}, {}, list(pieces)
     while True:  # each try that fails leaves out at least one dart, so this ends
         try:
             # only the pieces whose darts changed are meshed again, with the same book: the
             # others keep their meshes, and the seams their nodes
-            result.update(_mesh_and_flatten(model, {n: pieces[n] for n in again}, darts, h, structure_stiffness,
-                                            ease, book, max_area_error))
+            result.update(_mesh_and_flatten(model, {n: pieces[n] for n in again}, darts, *args, on_grain=on_grain))
         except GeometryError:
             uncut = uncuttable_darts(model, pieces, darts, h, max_area_error)
             if not uncut:
@@ -242,14 +301,10 @@ def flatten_scheme(model, scheme, h=MESH_SIZE_MM, structure_stiffness=STRUCTURE_
                 shut.update({d.name: "the piece's outline would cross itself with it" for d in darts
                              if d.piece == name and d.name not in shut})
         if not shut:
-            break
+            return result, dropped
         dropped.update(shut)
         again = [name for name in pieces if any(d.piece == name and d.name in shut for d in darts)]
         darts = [d for d in darts if d.name not in shut]
-    for dart in scheme.darts:
-        if dart.name in dropped:
-            result[dart.piece].dropped[dart.name] = dropped[dart.name]
-    return result
 
 
 def _slit(dart, landmarks):
@@ -270,7 +325,7 @@ def uncuttable_darts(model, pieces, darts, h, max_area_error=MESH_MAX_AREA_ERROR
                        max_area_error=max_area_error, edge_names=stretch_names({dart.piece: piece}),
                        slits={dart.piece: [_slit(dart, model.landmarks)]})
         except GeometryError as exc:
-            uncut[dart.name] = f"the piece could not be meshed with its slit ({exc.problem})"
+            uncut[dart.name] = f"{UNMESHABLE} ({exc.problem})"
     return uncut
 
 
@@ -303,7 +358,7 @@ def _corner_nodes(mesh, names):
     return nodes
 
 
-def _mesh_and_flatten(model, pieces, darts, h, structure_stiffness, ease, book, max_area_error):
+def _mesh_and_flatten(model, pieces, darts, h, structure_stiffness, ease, book, max_area_error, on_grain=False):
     slits = {}
     for dart in darts:
         if dart.piece in pieces:
@@ -323,10 +378,13 @@ def _mesh_and_flatten(model, pieces, darts, h, structure_stiffness, ease, book, 
         paths = [np.asarray(nodes) for nodes in mesh.boundary_nodes.values()]
         spec = pieces[name]["spec"]
         straight = _fold_path(name, spec.fold, mesh.boundary_nodes)
-        on_grain = _on_grain_paths(spec, corners, mesh.boundary_nodes, mesh.vertices) if straight else []
+        # A side seam turns onto the grain only where a dart can take up the turn; without
+        # one the turn would strain the piece (up to 40 % at the armpit on a heavy woman).
+        grain_paths = _on_grain_paths(spec, corners, mesh.boundary_nodes, mesh.vertices) \
+            if on_grain and straight and own else []
         garment = garment_vertices(mesh.vertices, ease, model.stack, model.measurements, model.landmarks)
         flat = flatten(garment, mesh.triangles, structure_edges=paths, structure_stiffness=structure_stiffness,
-                       straight_paths=straight, parallel_chords=[(int(p[0]), int(p[-1]), 0) for p in on_grain],
+                       straight_paths=straight, parallel_chords=[(int(p[0]), int(p[-1]), 0) for p in grain_paths],
                        parallel_within_deg=ON_GRAIN_WITHIN_DEG,
                        held_corners=_corner_nodes(mesh, crossing & set(corners)))
         lines = {}

@@ -480,6 +480,11 @@ def scheme_report(scan, scheme, pieces, results, pattern_pieces=(), levels=None,
     if pattern_pieces:
         meshes = {name: (r.mesh.vertices, r.flat.triangles, r.flat.uv) for name, r in results.items()}
         fit = fit_tables(scheme, meshes, pattern_pieces, levels or {}, ease=level_ease(levels or {}, ease or {}))
+        for row in fit[2]:  # why an on-grain seam was left where the flattening put it
+            stretches = {stretch_name(*pair) for pair in scheme.piece(row["piece"]).on_grain}
+            side = next(s for s in scheme.seams if s.name == row["seam"]).side(row["piece"])
+            if results[row["piece"]].off_grain and stretches & set(side.stretches):
+                row["note"] = results[row["piece"]].off_grain
     return make_report(os.path.basename(scan), scheme.name, piece_rows, curve_rows, seam_rows,
                        bounds=METHOD_BOUNDS_PCT.get(scheme.name), levels=fit[0], junctions=fit[1], grain=fit[2],
                        ease=ease or {}, truing=[vars(t) for t in truings], darts=dart_rows)

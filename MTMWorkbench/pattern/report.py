@@ -522,10 +522,10 @@ def _fit_markdown(report):
                   "and blended back; seams keep their lengths. Angles above are after truing.", ""]
         lines += _table(["Piece", "At", "Line", "Turned, deg", "Length change, mm"], rows, 3) + [""]
     rows = [[row["piece"], row["seam"], row.get("class", ""), f"{row['angle_deg']:.1f}",
-             "**check**" if ("grain", f"{row['piece']} {row['seam']}") in flagged else "ok"]
+             "**check**" if ("grain", f"{row['piece']} {row['seam']}") in flagged else "ok", row.get("note", "")]
             for row in report.get("grain", [])]
     if rows:
-        lines += _table(["Piece", "Seam", "Class", "Off grain, deg", ""], rows, 3)
+        lines += _table(["Piece", "Seam", "Class", "Off grain, deg", "", "Note"], rows, 3)
     return lines
 
 

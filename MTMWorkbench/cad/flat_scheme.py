@@ -7,6 +7,7 @@ as much as possible"). A piece cut on the fold (its spec's ``fold``, a pair of l
 has that stretch laid out exactly straight: the fabric is folded along a straight line.
 """
 
+import copy
 from dataclasses import dataclass, field
 from typing import Dict, Tuple
 
@@ -180,11 +181,12 @@ def garment_vertices(vertices, ease, stack, measurements, landmarks):
 #: itself); the piece is flattened without it, degrees.
 MIN_DART_OPENING_DEG = 1.0
 
-#: A piece turned onto the grain is kept while its largest edge strain stays within this
-#: many times the piece's as it lies: the strain the turn adds gathers at the darts' tips (on
-#: the sample 14 -> 24 %); past twice that the darts cannot take the turn (a heavy woman's
-#: front whose darts all shut: 13 -> 42 % at the armpit).
-ON_GRAIN_STRAIN_FACTOR = 2.0
+#: A piece turned onto the grain is kept while its RMS edge strain stays within this many
+#: times the piece's as it lies (the whole piece's, not the largest edge's: the strain the
+#: turn adds gathers at the darts' tips, where the largest edge strain moves with the
+#: solver's path by several points). On the sample the front's RMS goes 3.0 -> 4.3 % and
+#: the back's, which lies nearly flat, 1.0 -> 2.0 %.
+ON_GRAIN_STRAIN_FACTOR = 2.5
 
 
 def dart_opening(mesh, uv, dart):
@@ -222,9 +224,9 @@ def flatten_scheme(model, scheme, h=MESH_SIZE_MM, structure_stiffness=STRUCTURE_
 
     A piece with ``on_grain`` stretches and darts is flattened again with them turned onto
     the grain (its darts, those that would not open before included, take up the turn);
-    that is kept where a dart opens and no edge strains more than
-    :data:`ON_GRAIN_STRAIN_FACTOR` times as much as before, else the piece stays as it lay
-    and says why in ``off_grain``.
+    that is kept where a dart opens and the piece's RMS strain stays within
+    :data:`ON_GRAIN_STRAIN_FACTOR` times its RMS strain as it lay, else the piece stays as
+    it lay and says why in ``off_grain``.
 
     Returns
     -------
@@ -234,7 +236,7 @@ def flatten_scheme(model, scheme, h=MESH_SIZE_MM, structure_stiffness=STRUCTURE_
     pieces = pieces or build_pieces(model, scheme)
     scheme = as_scheme(scheme)
     book = shared_book([p["face"] for p in pieces.values()], h, "curvature", max_area_error, stretch_names(pieces))
-    args = (h, structure_stiffness, ease, book, max_area_error)
+    args = (h, structure_stiffness, ease, book, max_area_error, {})
     result, dropped = _flatten_dropping(model, pieces, list(scheme.darts), args, on_grain=False)
     grained = [n for n, p in pieces.items() if p["spec"].on_grain and p["spec"].fold
                and any(d.piece == n for d in scheme.darts)]
@@ -261,14 +263,14 @@ def flatten_scheme(model, scheme, h=MESH_SIZE_MM, structure_stiffness=STRUCTURE_
 
 def _off_grain(natural, turned):
     """Why a piece's turned flattening is not kept ("" where it is): its darts must take up
-    the turn, with no edge strained more than :data:`ON_GRAIN_STRAIN_FACTOR` times as much
-    as in the piece flattened as it lies."""
+    the turn, with the piece's RMS edge strain within :data:`ON_GRAIN_STRAIN_FACTOR` times
+    its RMS strain as it lies."""
     if not turned.darts:
         return "no dart would open to take up the turn onto the grain"
-    natural_max, turned_max = (float(np.abs(r.flat.edge_strain).max()) for r in (natural, turned))
-    if turned_max > ON_GRAIN_STRAIN_FACTOR * natural_max:
-        return (f"turning it onto the grain would strain the piece {100 * turned_max:.0f} % "
-                f"(as it lies {100 * natural_max:.0f} %)")
+    natural_rms, turned_rms = natural.flat.rms_strain_pct, turned.flat.rms_strain_pct
+    if turned_rms > ON_GRAIN_STRAIN_FACTOR * natural_rms:
+        return (f"turning it onto the grain would strain the piece {turned_rms:.1f} % RMS "
+                f"(as it lies {natural_rms:.1f} %)")
     return ""
 
 
@@ -279,7 +281,7 @@ UNMESHABLE = "the piece could not be meshed with its slit"
 def _flatten_dropping(model, pieces, darts, args, on_grain):
     """Flatten ``pieces`` with ``darts``, leaving out those that cannot be cut or would not
     open: (name -> FlattenedPiece, dart name -> why it was left out)."""
-    h, _, _, book, max_area_error = args
+    h, _, _, book, max_area_error, _ = args
     dropped, result, again = {}, {}, list(pieces)
     while True:  # each try that fails leaves out at least one dart, so this ends
         try:
@@ -358,13 +360,21 @@ def _corner_nodes(mesh, names):
     return nodes
 
 
-def _mesh_and_flatten(model, pieces, darts, h, structure_stiffness, ease, book, max_area_error, on_grain=False):
+def _mesh_and_flatten(model, pieces, darts, h, structure_stiffness, ease, book, max_area_error, meshed,
+                      on_grain=False):
     slits = {}
     for dart in darts:
         if dart.piece in pieces:
             slits.setdefault(dart.piece, []).append(_slit(dart, model.landmarks))
-    meshes = mesh_faces([p["face"] for p in pieces.values()], h=h, names=list(pieces), size_function=book.h,
-                        max_area_error=max_area_error, book=book, slits=slits)
+    # A piece is meshed once per set of slits (``meshed``: (name, dart names) -> mesh, kept
+    # as the mesher made it): the pass onto the grain starts from the darts the first began with.
+    keys = {name: (name, tuple(sorted(s.name for s in slits.get(name, ())))) for name in pieces}
+    todo = [name for name in pieces if keys[name] not in meshed]
+    if todo:
+        fresh = mesh_faces([pieces[n]["face"] for n in todo], h=h, names=todo, size_function=book.h,
+                           max_area_error=max_area_error, book=book, slits={n: slits[n] for n in todo if n in slits})
+        meshed.update({keys[name]: mesh for name, mesh in fresh.items()})
+    meshes = {name: copy.deepcopy(meshed[keys[name]]) for name in pieces}
     result = {}
     # Where seams cross, truing across one seam cannot make the others run on: the
     # flattening keeps those corners' 3D angles (see core.flattening.corners).

@@ -204,8 +204,10 @@ def flatten(vertices, triangles, *, edge_stiffness=None, grain=None, warp_weft=(
             directions = turned_towards(start, parallel, step / steps, parallel_within_deg)
             lines = StraightLines(paths, uv, laplacian, directions)
             uv = _unfold(lines.project(uv), springs, topo, triangle_areas, lines, band, warnings)
+            # the steps on the way only need the piece near its balance; the last, converged
+            budget = max_iterations if step == steps else min(max_iterations, PARALLEL_STEP_ITERATIONS)
             uv, iterations, converged = _solve(method, uv, springs, topo, triangle_areas, lines, band,
-                                               max_iterations, tol, move_bound, rest, lines)
+                                               budget, tol, move_bound, rest, lines)
     uv = turn_upright(uv, vertices, topo.triangles, triangle_areas,
                       (0.0, 0.0, 1.0) if grain is None else grain)
     springs = strain_springs
@@ -227,6 +229,8 @@ def flatten(vertices, triangles, *, edge_stiffness=None, grain=None, warp_weft=(
 
 #: Largest turn of a parallel path's line between two relaxations, degrees.
 PARALLEL_STEP_DEG = 4.0
+#: Solver steps (or sweeps) for each turn on the way to the last.
+PARALLEL_STEP_ITERATIONS = 60
 
 
 def _unfold(uv, springs, topo, triangle_areas, precondition, band, warnings):

@@ -134,3 +134,29 @@ def test_a_dart_whose_slit_its_piece_cannot_be_meshed_with_is_left_out(monkeypat
     landmarks = {k: (0.0, 0.0, 0.0) for k in ("SNP", "SP", "SBP", "BWP", "SWP")}
     uncut = flat_scheme.uncuttable_darts(SimpleNamespace(landmarks=landmarks), {"back": {"face": None}}, darts, 10.0)
     assert list(uncut) == ["shoulder"] and "could not be meshed with its slit" in uncut["shoulder"]
+
+
+def test_a_turn_onto_the_grain_that_cannot_be_flattened_leaves_the_pieces_as_they_lie(monkeypatch):
+    """The policy, with a flattening that fails once the side seams turn: the run goes on
+    with the pieces as they lie, and each says why its side seam is off the grain."""
+    from types import SimpleNamespace
+
+    import MTMWorkbench.cad.flat_scheme as flat_scheme
+    from MTMWorkbench.core.schemes import load_scheme
+    from MTMWorkbench.errors import GeometryError
+
+    scheme = load_scheme("A")
+    lying = {name: SimpleNamespace(off_grain="", dropped={}, darts={}) for name in ("front", "back")}
+
+    def flatten_dropping(model, pieces, darts, args, on_grain):
+        if on_grain:
+            raise GeometryError("flatten", "could not unfold 3 triangles of the initial flattening")
+        return dict(lying), {}
+
+    monkeypatch.setattr(flat_scheme, "_flatten_dropping", flatten_dropping)
+    monkeypatch.setattr(flat_scheme, "shared_book", lambda *args, **kwargs: None)
+    monkeypatch.setattr(flat_scheme, "stretch_names", lambda pieces: {})
+    pieces = {name: {"spec": scheme.piece(name), "face": None} for name in ("front", "back")}
+    result = flat_scheme.flatten_scheme(SimpleNamespace(landmarks={}), scheme, pieces=pieces)
+    assert result == lying
+    assert all("could not be flattened (could not unfold 3 triangles" in r.off_grain for r in result.values())

@@ -243,9 +243,14 @@ def flatten_scheme(model, scheme, h=MESH_SIZE_MM, structure_stiffness=STRUCTURE_
     if grained:
         unmeshable = {name for name, why in dropped.items() if why.startswith(UNMESHABLE)}
         darts = [d for d in scheme.darts if d.piece in grained and d.name not in unmeshable]
-        turned, turned_dropped = _flatten_dropping(model, {n: pieces[n] for n in grained}, darts, args,
-                                                   on_grain=True)
-        for name in grained:
+        try:
+            turned, turned_dropped = _flatten_dropping(model, {n: pieces[n] for n in grained}, darts, args,
+                                                       on_grain=True)
+        except GeometryError as exc:  # the pieces as they lie stand: the turn is an extra
+            turned, turned_dropped = {}, {}
+            for name in grained:
+                result[name].off_grain = f"the turn onto the grain could not be flattened ({exc.problem})"
+        for name in (n for n in grained if n in turned):
             why = _off_grain(result[name], turned[name])
             if why:
                 result[name].off_grain = why

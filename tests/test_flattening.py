@@ -9,6 +9,8 @@ import pytest
 from MTMWorkbench.cli import main
 from MTMWorkbench.core.flattening import flatten, mesh_edges
 from MTMWorkbench.core.flattening.energy import LaplacianSolver, Springs
+from MTMWorkbench.core.flattening.held_lines import LineStruts
+from MTMWorkbench.core.level_lines import level_line
 from MTMWorkbench.core.flattening.relaxation import relax_nodes
 from MTMWorkbench.core.flattening.solver import AreaBand, Objective, untangle
 from MTMWorkbench.core.flattening.topology import default_seed, topology, validate
@@ -653,3 +655,47 @@ def test_a_twist_is_found_whatever_the_seed_and_a_cap_with_a_hole_is_no_tube():
     vertices, triangles = sphere_cap(n_rings=10)
     piece = flatten(vertices[1:], triangles[6:] - 1)
     assert piece.flips == 0 and abs(piece.area_error_pct) <= 0.01 * (1 + 1e-9)
+
+
+def test_a_held_level_across_a_dome_keeps_its_length_where_the_rim_is_held():
+    # A cap whose axis is horizontal (+y): the level z = 0 runs over its apex. With the
+    # rim held (a piece's outline), the lines across the apex come out short; held, that
+    # one keeps its length.
+    vertices, triangles = sphere_cap(n_rings=14)
+    vertices = vertices[:, [0, 2, 1]] * [1.0, 1.0, -1.0]
+    rim = np.arange(1 + 3 * 13 * 14, len(vertices))
+    rim = np.append(rim, rim[0])
+    line = level_line(vertices, triangles, 0.0)
+    arc = 100.0 * np.radians(120.0)
+    assert line.length(vertices) == pytest.approx(arc, rel=0.01)
+    free = flatten(vertices, triangles, structure_edges=[rim])
+    held = flatten(vertices, triangles, structure_edges=[rim], held_lines=[line])
+    assert line.length(free.uv) < 0.97 * line.length(vertices)  # 4.2 % short
+    # against a rim ten times stiffer still: to a fifth of that
+    short = 1 - line.length(free.uv) / line.length(vertices)
+    assert abs(line.length(held.uv) / line.length(vertices) - 1) < 0.2 * short
+    assert held.flips == 0 and abs(held.area_error_pct) <= 100 * 1e-3 + 1e-9
+    # A line parallel to it, not held, stays short: the struts act on their line only.
+    other = level_line(vertices, triangles, 40.0)
+    assert other.length(held.uv) < 0.99 * other.length(vertices)
+    with pytest.raises(ValueError, match="newton"):
+        flatten(vertices, triangles, held_lines=[line], method="relax")
+
+
+def test_objective_gradient_with_held_lines_matches_finite_differences():
+    vertices, triangles = sphere_cap(n_rings=4)
+    start = flatten(vertices, triangles, max_iterations=0)
+    lines = LineStruts([level_line(vertices, triangles, 95.0)], vertices, 50.0, 1e-6)
+    assert len(lines) > 6
+    springs = Springs(start.edges, start.rest_lengths, start.stiffness, len(vertices), lines=lines)
+    _, triangle_edges = mesh_edges(start.triangles)
+    objective = Objective(springs, start.triangles, triangle_edges, triangle_areas(vertices, start.triangles))
+    x = start.uv * np.array([1.0, 0.97])
+    energy, cache = objective.value(x)
+    grad = objective.gradient(cache)
+    rng = np.random.default_rng(2)
+    for _ in range(5):
+        direction = rng.normal(size=x.shape)
+        h = 1e-6
+        numeric = (objective.value(x + h * direction)[0] - objective.value(x - h * direction)[0]) / (2 * h)
+        assert np.vdot(grad, direction) == pytest.approx(numeric, rel=1e-6)

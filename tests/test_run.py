@@ -389,6 +389,11 @@ def test_the_report_measures_the_body_levels_junctions_and_grain(run_all, scheme
     assert 2.0 * levels["waist"]["length_3d_mm"] == pytest.approx(measured.waist_girth, rel=0.01)
     for row in levels.values():
         assert row["ease_mm"] == pytest.approx(2.0 * (row["length_2d_mm"] - row["length_3d_mm"]))
+        # the half pattern is (girth + ease) / 2 along every level, darts closed: the
+        # flattening holds the levels and the lowered underarm leaves the girths alone
+        # (before, the sample's bust in A was 1.9 % short: 62 of its 80 mm)
+        meant = row["length_3d_mm"] + 0.5 * row["ease_target_mm"]
+        assert row["length_2d_mm"] == pytest.approx(meant, abs=2.0), row
     plan = load_scheme(scheme)
     ends = {(end, (seam.a, seam.b)) for seam in plan.seams for end in (seam.start, seam.end)}
     ends |= {(end, (fold.piece,)) for fold in plan.folds for end in (fold.stretch.start, fold.stretch.end)}
@@ -426,15 +431,6 @@ def test_scheme_a_has_its_darts_opened_drawn_and_drilled(run_all):
     # the SVG carries what the PDF does: the fold, every landmark's name
     assert texts.count(("fold-text", "place on fold")) == 2
     assert {"SNP", "SP", "SXP", "SWP", "FNP", "BNP", "bust.apex"} <= {n for c, n in texts if c == "landmark-name"}
-    # with its darts, scheme A's half pattern holds the bust and the waist with their ease
-    # to within 2.5 %: the flattening takes some of the ease added on the surface back where
-    # it compresses (the sample's bust -1.9 %, 62 of its 80 mm, since the armhole is a smooth
-    # loop and the back's darts open less); levels equal to (girth + ease) / 2 need the ease
-    # corrected after the flattening (issue 13)
-    for level in report["levels"]:
-        if level["name"] in ("bust", "waist"):
-            meant = level["length_3d_mm"] + 0.5 * level["ease_target_mm"]
-            assert level["length_2d_mm"] == pytest.approx(meant, rel=0.025), level
 
 
 def test_scheme_a_side_seams_hang_on_the_grain_and_its_lines_run_on(run_all):

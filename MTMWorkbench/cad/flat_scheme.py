@@ -17,7 +17,9 @@ from MTMWorkbench.cad.face_mesher import Slit, mesh_faces, shared_book
 from MTMWorkbench.cad.pieces import build_pieces, stretch_edges
 from MTMWorkbench.core.ease import EASE_NAMES, ease_displacement
 from MTMWorkbench.core.flattening import flatten
+from MTMWorkbench.core.level_lines import level_line
 from MTMWorkbench.core.schemes import DART_CORNERS, as_scheme, cycle_stretches, stretch_name
+from MTMWorkbench.core.tape import BELOW_ARMPIT_MM as TAPE_BELOW_ARMPIT_MM
 from MTMWorkbench.defaults import MESH_MAX_AREA_ERROR, MESH_SIZE_MM, ON_GRAIN_WITHIN_DEG, STRUCTURE_STIFFNESS
 from MTMWorkbench.errors import GeometryError
 
@@ -164,6 +166,20 @@ def ease_levels(measurements, landmarks):
     m = measurements
     return {"hip": m.hip_height, "waist": m.waist_height, "bust": m.bust_height, "armpit": m.armpit_height,
             "neck": float(landmarks["SNP"][2])}
+
+
+#: The waist level is taken this far above the waistline, inside the pieces (the waistline
+#: is their lower edge), mm.
+WAIST_LEVEL_INSIDE_MM = 2.0
+
+
+def fit_levels(measurements):
+    """The horizontal body levels a pattern maker checks a bodice at (name -> height, mm):
+    the waist, the bust and just below the armpit (the high bust of the tape measures). The
+    flattening holds them at their length and the report measures them."""
+    m = measurements
+    return {"waist": m.waist_height + WAIST_LEVEL_INSIDE_MM, "bust": m.bust_height,
+            "below armpit": m.armpit_height - TAPE_BELOW_ARMPIT_MM}
 
 
 def garment_vertices(vertices, ease, stack, measurements, landmarks):
@@ -398,7 +414,10 @@ def _mesh_and_flatten(model, pieces, darts, h, structure_stiffness, ease, book, 
         grain_paths = _on_grain_paths(spec, corners, mesh.boundary_nodes, mesh.vertices) \
             if on_grain and straight and own else []
         garment = garment_vertices(mesh.vertices, ease, model.stack, model.measurements, model.landmarks)
+        # the body's levels, as the report reads them: cut on the body, held on the garment
+        levels = [level_line(mesh.vertices, mesh.triangles, z) for z in fit_levels(model.measurements).values()]
         flat = flatten(garment, mesh.triangles, structure_edges=paths, structure_stiffness=structure_stiffness,
+                       held_lines=[line for line in levels if len(line)],
                        straight_paths=straight, parallel_chords=[(int(p[0]), int(p[-1]), 0) for p in grain_paths],
                        parallel_within_deg=ON_GRAIN_WITHIN_DEG,
                        held_corners=_corner_nodes(mesh, crossing & set(corners)))

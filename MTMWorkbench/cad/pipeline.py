@@ -18,14 +18,13 @@ from typing import Dict
 
 import numpy as np
 
-from MTMWorkbench.cad.flat_scheme import METHOD_BOUNDS_PCT, flatten_scheme
+from MTMWorkbench.cad.flat_scheme import METHOD_BOUNDS_PCT, fit_levels, flatten_scheme
 from MTMWorkbench.cad.pieces import build_pieces
 from MTMWorkbench.cad.run_model import folder_name, save_run_model
 from MTMWorkbench.cad.torso_model import TorsoModel, document_torso_model
 from MTMWorkbench.core.readers import scan_stem
 from MTMWorkbench.core.schemes import scheme_names
 from MTMWorkbench.core.schemes import as_scheme, cycle_stretches, load_scheme, stretch_name
-from MTMWorkbench.core.tape import BELOW_ARMPIT_MM as TAPE_BELOW_ARMPIT_MM
 from MTMWorkbench.defaults import DXF_VERSION, EASE_MM, MESH_SIZE_MM, SCHEMES, SEAM_ALLOWANCE_MM
 from MTMWorkbench.errors import MTMError
 from MTMWorkbench.pattern.layout import layout
@@ -289,7 +288,7 @@ def _run_scheme(job, stages):
     flat_pieces, truings = true_pattern(flat_pieces, scheme)
     pattern = layout(flat_pieces, gap=30.0, scheme=name, body=body_name)
     pattern.size, pattern.customer = job.size, job.customer
-    report = scheme_report(scan, scheme, pieces, results, flat_pieces, body_levels(model.body), ease=job.ease,
+    report = scheme_report(scan, scheme, pieces, results, flat_pieces, fit_levels(model.measurements), ease=job.ease,
                            truings=truings)
     final = os.path.join(out, folder_name(name))
     staging = tempfile.mkdtemp(prefix=f".{folder_name(name)}-", dir=out)
@@ -427,7 +426,7 @@ def _landmark_names():
 def scheme_report(scan, scheme, pieces, results, pattern_pieces=(), levels=None, ease=None, truings=()):
     """The ``report.json`` dict of one scheme (anything :func:`as_scheme` takes) from
     :func:`flatten_scheme`'s results; with the pattern pieces and the body's levels
-    (name -> height, mm, see :func:`body_levels`) its fit tables too (levels, seam
+    (name -> height, mm, see :func:`~MTMWorkbench.cad.flat_scheme.fit_levels`) its fit tables too (levels, seam
     junctions, grain: :func:`MTMWorkbench.pattern.fit.fit_tables`), each level against
     the body plus the ``ease`` the run added (name -> mm), and the ``truings``
     (:func:`MTMWorkbench.pattern.truing.true_pattern`) that made them."""
@@ -494,22 +493,6 @@ def level_ease(levels, ease):
     """The girth ease meant at each body level of the fit report (name -> mm): the waist's
     and the bust's their own; just below the armpit the bust's (held up to the armpit)."""
     return {name: float(ease.get("bust" if name == "below armpit" else name, 0.0)) for name in levels}
-
-
-#: The waist level is taken this far above the waistline, inside the pieces (the waistline
-#: is their lower edge), mm.
-WAIST_LEVEL_INSIDE_MM = 2.0
-#: "Just below the armpit": the high bust level of the tape measures, below the lower armpit.
-BELOW_ARMPIT_MM = TAPE_BELOW_ARMPIT_MM
-
-
-def body_levels(body):
-    """The horizontal body levels a pattern maker checks a bodice at: name -> height, mm."""
-    from MTMWorkbench.core.measurements import measure
-
-    measured = measure(body)
-    return {"waist": measured.waist_height + WAIST_LEVEL_INSIDE_MM, "bust": measured.bust_height,
-            "below armpit": body.levels.armpit_z - BELOW_ARMPIT_MM}
 
 
 # --- files -----------------------------------------------------------------------------------

@@ -14,6 +14,8 @@ Pure numpy. Lengths in mm, angles in degrees.
 
 import numpy as np
 
+from MTMWorkbench.core.level_lines import level_line
+
 #: Outline directions at a corner are read this far along the outline from it, mm: past
 #: the mesh's last few edges, short of the stretch's own curving.
 CORNER_REACH_MM = 8.0
@@ -24,7 +26,7 @@ def level_lengths(vertices, triangles, uv, height):
 
     Each triangle the plane crosses holds one straight segment of the level; the segment's
     ends are mapped to the pattern by the same edge parameters (the flattening is linear on
-    each triangle).
+    each triangle; see :mod:`MTMWorkbench.core.level_lines`).
 
     Parameters
     ----------
@@ -43,34 +45,10 @@ def level_lengths(vertices, triangles, uv, height):
         it, so a level along the piece's top edge is counted (by the triangles below it)
         and one along its bottom edge is not: take such a level a little inside.
     """
-    vertices = np.asarray(vertices, dtype=np.float64)
-    uv = np.asarray(uv, dtype=np.float64)
-    triangles = np.asarray(triangles, dtype=np.int64)
-    # A vertex exactly on the level counts as above it, so no segment is counted twice.
-    above = vertices[:, 2] >= height
-    corners = above[triangles]
-    crossed = corners.any(axis=1) & ~corners.all(axis=1)
-    if not crossed.any():
+    line = level_line(vertices, triangles, height)
+    if not len(line):
         return 0.0, 0.0
-    ends_3d, ends_2d = [], []
-    for a, b in ((0, 1), (1, 2), (2, 0)):
-        i, j = triangles[crossed, a], triangles[crossed, b]
-        cut = above[i] != above[j]
-        zi, zj = vertices[i, 2], vertices[j, 2]
-        with np.errstate(invalid="ignore", divide="ignore"):
-            t = np.where(cut, (height - zi) / (zj - zi), np.nan)
-        ends_3d.append(vertices[i] + t[:, None] * (vertices[j] - vertices[i]))
-        ends_2d.append(uv[i] + t[:, None] * (uv[j] - uv[i]))
-    # Exactly two of a crossed triangle's three edges are cut.
-    points_3d = np.stack(ends_3d, axis=1)
-    points_2d = np.stack(ends_2d, axis=1)
-    cut = np.isfinite(points_3d[:, :, 0])
-    first = np.argmax(cut, axis=1)
-    second = 2 - np.argmax(cut[:, ::-1], axis=1)
-    rows = np.arange(len(first))
-    length_3d = np.linalg.norm(points_3d[rows, second] - points_3d[rows, first], axis=1).sum()
-    length_2d = np.linalg.norm(points_2d[rows, second] - points_2d[rows, first], axis=1).sum()
-    return float(length_3d), float(length_2d)
+    return line.length(vertices), line.length(uv)
 
 
 def _along(polygon, start, distance, step):

@@ -42,14 +42,17 @@ def solve_pinned(lu, rhs):
 
 
 class Springs:
-    """The struts of eq. 1: edges, rest lengths l3d and stiffness EA."""
+    """The struts of eq. 1: edges, rest lengths l3d and stiffness EA; ``lines`` (optional,
+    :class:`~.held_lines.LineStruts`): struts along lines across the piece, which only the
+    global solver and the preconditioner see."""
 
-    def __init__(self, edges, rest_lengths, stiffness, n):
+    def __init__(self, edges, rest_lengths, stiffness, n, lines=None):
         self.i, self.j = edges[:, 0], edges[:, 1]
         self.rest = rest_lengths
         self.k = stiffness
         self.k_over_rest = stiffness / rest_lengths
         self.n = n
+        self.lines = lines
 
     def lengths(self, uv):
         d = uv[self.j] - uv[self.i]
@@ -66,9 +69,10 @@ class Springs:
         """
         w = self.k_over_rest
         i, j = self.i, self.j
-        return sp.coo_matrix((np.concatenate([w, w, -w, -w]),
-                              (np.concatenate([i, j, i, j]), np.concatenate([i, j, j, i]))),
-                             shape=(self.n, self.n)).tocsc()
+        laplacian = sp.coo_matrix((np.concatenate([w, w, -w, -w]),
+                                   (np.concatenate([i, j, i, j]), np.concatenate([i, j, j, i]))),
+                                  shape=(self.n, self.n)).tocsc()
+        return laplacian if self.lines is None else (laplacian + self.lines.laplacian()).tocsc()
 
 
 def signed_double_areas(uv, triangles):

@@ -10,6 +10,7 @@ from MTMWorkbench.core.flattening.corners import corner_struts
 from MTMWorkbench.core.flattening.energy import (LaplacianSolver, Springs, count_folded,
                                                  enclosed_area, signed_double_areas,
                                                  start_area)
+from MTMWorkbench.core.flattening.held_lines import SHORTEST_SEGMENT, LineStruts
 from MTMWorkbench.core.flattening.initial import bfs_flattening, rotation_field_flattening
 from MTMWorkbench.core.flattening.materials import (base_stiffness, orthotropic_factor,
                                                     structure_mask, tangent_grain)
@@ -19,7 +20,7 @@ from MTMWorkbench.core.flattening.solver import AreaBand, Objective, solve_globa
 from MTMWorkbench.core.flattening.straight import (StraightLines, check_parallel_chords, check_straight_paths,
                                                    chord_directions, turned_towards)
 from MTMWorkbench.core.flattening.topology import topology, validate
-from MTMWorkbench.defaults import AREA_TOLERANCE, STRUCTURE_STIFFNESS
+from MTMWorkbench.defaults import AREA_TOLERANCE, HELD_LINE_STIFFNESS, STRUCTURE_STIFFNESS
 
 METHODS = ("newton", "relax")
 
@@ -32,7 +33,8 @@ def flatten(vertices, triangles, *, edge_stiffness=None, grain=None, warp_weft=(
             structure_edges=None, structure_stiffness=STRUCTURE_STIFFNESS, seed_triangle=None,
             method="newton", move_bound=None, area_tolerance=DEFAULT_AREA_TOLERANCE,
             max_iterations=None, tol=DEFAULT_TOL, initial="rotation", straight_paths=None,
-            held_corners=None, parallel_chords=(), parallel_within_deg=0.0):
+            held_corners=None, parallel_chords=(), parallel_within_deg=0.0, held_lines=(),
+            held_line_stiffness=HELD_LINE_STIFFNESS):
     """Flatten a triangle mesh piece into the plane by the energy model.
 
     Every edge is a strut of stiffness EA with energy ``1/2 EA (l2d - l3d)^2 / l3d``
@@ -116,6 +118,13 @@ def flatten(vertices, triangles, *, edge_stiffness=None, grain=None, warp_weft=(
         take up the turn.
     parallel_within_deg : float
         The chords are turned to within this of their paths' directions (0: parallel).
+    held_lines : sequence of MTMWorkbench.core.level_lines.LevelLine, optional
+        Lines across the piece (body levels, such as the bust line) held at their length
+        like the structure lines: a strut along each segment (see :mod:`.held_lines`).
+        ``method="newton"`` only.
+    held_line_stiffness : float
+        Their EA per unit length against the mesh's mean EA (default
+        :data:`MTMWorkbench.defaults.HELD_LINE_STIFFNESS`).
 
     Returns
     -------
@@ -149,6 +158,9 @@ def flatten(vertices, triangles, *, edge_stiffness=None, grain=None, warp_weft=(
                                 topo.triangles)
         stiffness = stiffness * orthotropic_factor(tangent, vertices, topo.triangles,
                                                    topo.triangle_edges, edges, warp_weft)
+    if len(held_lines) and method != "newton":
+        raise ValueError("held_lines need method='newton'")
+    fabric_ea = float(np.mean(stiffness))
     if structure_edges is not None and len(structure_edges):
         if not structure_stiffness > 0:
             raise ValueError("structure_stiffness must be positive")
@@ -178,6 +190,12 @@ def flatten(vertices, triangles, *, edge_stiffness=None, grain=None, warp_weft=(
     if held is not None:
         # The start is the mesh's own; the corner struts join the relaxation only.
         springs, laplacian = held, held.laplacian()
+        solve_laplacian = LaplacianSolver(laplacian)
+    if len(held_lines):
+        struts = LineStruts(held_lines, vertices, float(held_line_stiffness) * fabric_ea,
+                            SHORTEST_SEGMENT * float(np.median(rest)))
+        springs = Springs(np.stack([springs.i, springs.j], axis=1), springs.rest, springs.k, n, lines=struts)
+        laplacian = springs.laplacian()
         solve_laplacian = LaplacianSolver(laplacian)
     lines = None
     precondition = solve_laplacian

@@ -81,6 +81,7 @@ class Objective:
         # Untangling (a folded start): instead of the barrier, a finite penalty
         # untangle * w (threshold - ratio)^2 that pulls folded triangles open.
         self.untangle = untangle
+        self.lines = springs.lines
 
     def value(self, x):
         """Objective at x (n, 2) and a cache for :meth:`gradient` and step bounds."""
@@ -88,6 +89,10 @@ class Objective:
         length = np.sqrt(d[:, 0] ** 2 + d[:, 1] ** 2)
         stretch = length - self.springs.rest
         energy = 0.5 * float(np.dot(self.springs.k_over_rest, stretch * stretch))
+        held = None
+        if self.lines is not None:
+            held = self.lines.stretch(x)
+            energy += self.lines.energy(held)
         side1, side2 = self.side1 @ x, self.side2 @ x
         ratio = 0.5 * (side1[:, 0] * side2[:, 1] - side1[:, 1] * side2[:, 0]) / self.area_3d
         near = np.flatnonzero(ratio < self.threshold)
@@ -98,12 +103,14 @@ class Objective:
             if np.any(squeeze <= 0):
                 return np.inf, None
             energy += float(np.sum(self.weight[near] * (squeeze - 1.0 - np.log(squeeze))))
-        return energy, (x, d, length, stretch, side1, side2, near, squeeze, ratio)
+        return energy, (x, d, length, stretch, side1, side2, near, squeeze, ratio, held)
 
     def gradient(self, cache):
-        x, d, length, stretch, _, _, near, squeeze, _ = cache
+        x, d, length, stretch, _, _, near, squeeze, _, held = cache
         force = (self.springs.k_over_rest * stretch / np.maximum(length, 1e-300))[:, None] * d
         grad = self.edge_diff_t @ force
+        if held is not None:
+            grad += self.lines.gradient(held)
         if len(near):
             # d/d(area) of the barrier w (x - 1 - log x) (or of the penalty), then
             # d(area)/d(corner) = 1/2 R(next - prev) with R(x, y) = (y, -x).

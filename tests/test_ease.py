@@ -46,11 +46,12 @@ def test_across_back_stands_the_back_off_and_armhole_depth_lowers_the_underarm()
     heights, sections = ellipse_stack()
     landmarks = {"SXP": np.array([150.0, 0.0, 1250.0]), "SWP": np.array([150.0, 0.0, 1000.0]),
                  "BAP": np.array([140.0, -40.0, 1300.0]), "SNP": np.array([60.0, -20.0, 1400.0])}
-    ease = dict.fromkeys(EASE_NAMES, 0.0) | {"across_back": 10.0, "armhole_depth": 20.0}
+    ease = dict.fromkeys(EASE_NAMES, 0.0) | {"across_back": 10.0}
     back, front = np.array([[0.0, -100.0, 1300.0]]), np.array([[0.0, 100.0, 1300.0]])
     assert ease_displacement(back, heights, sections, LEVELS, landmarks, ease)[0] == pytest.approx(
         [0.0, -10.0 / np.pi, 0.0], abs=1e-6)
     assert ease_displacement(front, heights, sections, LEVELS, landmarks, ease)[0] == pytest.approx([0, 0, 0])
+    ease["armhole_depth"] = 20.0
     at_armpit = ease_displacement(landmarks["SXP"][None], heights, sections, LEVELS, landmarks, ease)[0]
     assert at_armpit[2] == pytest.approx(-20.0)
     far = ease_displacement(np.array([[0.0, 100.0, 1000.0]]), heights, sections, LEVELS, landmarks, ease)[0]
@@ -74,3 +75,18 @@ def test_ease_options():
                      ("bust=nan", "number")):
         with pytest.raises(MTMError, match=why):
             parse_ease([bad], default)
+
+
+def test_lowering_the_underarm_leaves_the_girths_as_they_were():
+    # The lowering tilts each level round the armpit (20 mm at SXP, gone 100 mm away),
+    # which would lengthen it by 2-3 mm; the girth stand-off takes that back.
+    heights, sections = ellipse_stack()
+    landmarks = {"SXP": np.array([150.0, 0.0, 1250.0])}
+    ease = dict.fromkeys(EASE_NAMES, 0.0) | {"armhole_depth": 20.0}
+    for z in (1200.0, 1230.0, 1250.0, 1280.0):
+        ring = sections[np.searchsorted(heights, z)].copy()
+        moved = ring + ease_displacement(ring, heights, sections, LEVELS, landmarks, ease)
+        tilted = ring.copy()
+        tilted[:, 2] = moved[:, 2]
+        assert perimeter(tilted) - perimeter(ring) > 1.0, z  # what the lowering alone adds
+        assert perimeter(moved) == pytest.approx(perimeter(ring), abs=0.1), z

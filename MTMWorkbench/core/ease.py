@@ -14,7 +14,9 @@ that carry an ease (hip, waist, bust, held up to the armpit, then to the neck). 
   the armpit and at the side neck point;
 * ``armhole_depth``: the underarm is lowered by the ease at the armpit point, fading out
   with the distance from it (a bump of :data:`ARMHOLE_REACH_MM`), so the armhole deepens
-  and the side seam shortens by as much.
+  and the side seam shortens by as much. The bump tilts the levels round the armpit,
+  which lengthens them (3 mm on the sample's half bust line); the girth stand-off at
+  each height gives that back, so the girths stay what the girth eases make them.
 
 The displacement is a function of position only, so the vertices two pieces share at a
 seam move alike and the seam still sews. Pure numpy; mm.
@@ -171,9 +173,28 @@ def ease_displacement(points, heights, sections, levels, landmarks, ease):
         behind = np.clip((side_y - points[:, 1]) / SIDE_BLEND_MM + 0.5, 0.0, 1.0)
         level = _tent(z, levels["armpit"], float(landmarks["BAP"][2]), float(landmarks["SNP"][2]))
         offset = offset + behind * level * ease["across_back"] / np.pi
-    displacement = normals * offset[:, None]
     if ease["armhole_depth"] > 0.0:
         sxp = np.asarray(landmarks["SXP"], dtype=float)
-        r = np.linalg.norm(points - sxp, axis=1) / ARMHOLE_REACH_MM
-        displacement[:, 2] -= ease["armhole_depth"] * np.clip(1.0 - r ** 2, 0.0, None) ** 2
-    return displacement
+        # Lowering the underarm tilts the levels round it, which lengthens them: the girth
+        # stand-off gives that back (a convex outline offset by d gains 2 pi d).
+        offset = offset - np.interp(z, heights, _lowering_excess(sections, sxp, ease["armhole_depth"])) / (2.0 * np.pi)
+        displacement = normals * offset[:, None]
+        displacement[:, 2] -= _lowering(points, sxp, ease["armhole_depth"])
+        return displacement
+    return normals * offset[:, None]
+
+
+def _lowering(points, sxp, depth):
+    """How far the underarm's lowering moves each point down, mm: ``depth`` at SXP, falling
+    as (1 - (r / reach)^2)^2 with the distance r from it."""
+    r = np.linalg.norm(np.asarray(points, dtype=float) - sxp, axis=-1) / ARMHOLE_REACH_MM
+    return depth * np.clip(1.0 - r ** 2, 0.0, None) ** 2
+
+
+def _lowering_excess(sections, sxp, depth):
+    """The length each section outline (N, M, 3) gains where the lowering tilts it, mm (N,)."""
+    sections = np.asarray(sections, dtype=float)
+    drop = _lowering(sections, sxp, depth)
+    step = np.linalg.norm(np.roll(sections[..., :2], -1, axis=1) - sections[..., :2], axis=-1)
+    rise = np.roll(drop, -1, axis=1) - drop
+    return (np.sqrt(step ** 2 + rise ** 2) - step).sum(axis=1)

@@ -1,6 +1,7 @@
 """Gaps tracked through the front view's occupancy image (core/silhouette.py), exact images."""
 
 import numpy as np
+import pytest
 
 from MTMWorkbench.core.silhouette import CoronalImage, track_gap
 
@@ -51,3 +52,22 @@ def test_a_gap_with_parallel_walls_is_followed_to_its_end():
     trail = track_gap(CoronalImage(occupied=occupied, cell=1.0, x0=0.0, z0=0.0), 0, (39, 42), +1, 58,
                       narrowing=True)
     assert trail[-1][0] == 40
+
+
+def test_the_arm_gap_is_the_one_that_runs_up_to_the_armpit_not_the_widest():
+    from MTMWorkbench.core.torso import _arm_gap
+
+    # The front view on a 2 mm grid: a torso (|x| < 150), an arm beside it (x 170-230)
+    # joining it at z = 1250, and a blob past the hand (x 330-340, z 900-950) whose gap to
+    # the arm is 100 mm wide against the arm gap's 20.
+    x, z = np.meshgrid(np.arange(-400.0, 401.0, 2.0), np.arange(800.0, 1501.0, 2.0))
+    x, z = x.ravel(), z.ravel()
+    body = (np.abs(x) < 150) | ((np.abs(x) >= 170) & (np.abs(x) <= 230) & (z >= 900)) | (
+        (np.abs(x) < 230) & (z >= 1250))
+    blob = (x >= 330) & (x <= 340) & (z >= 900) & (z <= 950)
+    keep = body | blob
+    points = np.column_stack([x[keep], np.zeros(keep.sum()), z[keep]])
+    trail, image = _arm_gap(points, +1, 2.0, 800.0, 1700.0, 0.0)
+    row, a, b = trail[-1]
+    assert image.z_top(row) == pytest.approx(1250.0, abs=2.5)
+    assert image.x_of(a) == pytest.approx(150.0, abs=2.5) and image.x_of(b) == pytest.approx(170.0, abs=2.5)

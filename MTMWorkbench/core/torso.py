@@ -177,6 +177,12 @@ def find_crotch(slicer, stature):
                                  f"but no pelvis loop follows " + give_hint("CROTCH"))
 
 
+#: How many of the front view's widest gaps beside the torso are followed up when looking
+#: for the arm's (a heavy man's mesh: the gap past his hand was the widest in half the grid
+#: phases, and its top put the armpit 76 mm low).
+ARM_GAP_CANDIDATES = 6
+
+
 def _arm_gap(points, sign, cell, crotch_z, stature, phase):
     """The arm-torso gap of one side in the front view: its trail of (row, start, stop)
     from the crotch level up to where it closes, and the image; None if there is none."""
@@ -185,17 +191,27 @@ def _arm_gap(points, sign, cell, crotch_z, stature, phase):
     mirrored = np.column_stack([side[:, 0] * sign, side[:, 1], side[:, 2]])
     image = CoronalImage.of(mirrored, cell, phase)
     middle = image.col_of(0.0)
-    widest = None
+    candidates = []
     for row in range(image.row_of(crotch_z + 0.1 * (stature - crotch_z)), image.row_of(0.85 * stature)):
-        for a, b in empty_runs(image.occupied[row]):
-            if a > middle and (widest is None or b - a > widest[0]):
-                widest = (b - a, row, (a, b))
-    if widest is None:
+        candidates += [(b - a, row, (a, b)) for a, b in empty_runs(image.occupied[row]) if a > middle]
+    # The arm gap runs from the hand up to the armpit: of the widest few (past the hand or
+    # between the fingers a gap may be wider), the one that runs longest (a hole near the
+    # armpit may reach higher, for a few rows).
+    best, tracked, followed = None, set(), 0
+    for _, row, run in sorted(candidates, key=lambda c: (-c[0], c[1], c[2])):
+        if followed == ARM_GAP_CANDIDATES:
+            break
+        if (row, run) in tracked:
+            continue  # a row of a gap already followed
+        followed += 1
+        up = track_gap(image, row, run, +1, image.occupied.shape[0] - 2, narrowing=True)
+        down = track_gap(image, row, run, -1, image.row_of(crotch_z))
+        tracked.update((r, (a, b)) for r, a, b in up + down)
+        if best is None or len(up) + len(down) > len(best) + 1:
+            best = down[::-1] + up[1:]
+    if best is None:
         return None
-    _, row, run = widest
-    up = track_gap(image, row, run, +1, image.occupied.shape[0] - 2, narrowing=True)
-    down = track_gap(image, row, run, -1, image.row_of(crotch_z))
-    return down[::-1] + up[1:], image
+    return best, image
 
 
 def find_armpit(slicer, side, crotch_z, stature):

@@ -194,24 +194,25 @@ def _arm_gap(points, sign, cell, crotch_z, stature, phase):
     candidates = []
     for row in range(image.row_of(crotch_z + 0.1 * (stature - crotch_z)), image.row_of(0.85 * stature)):
         candidates += [(b - a, row, (a, b)) for a, b in empty_runs(image.occupied[row]) if a > middle]
-    # The arm gap runs from the hand up to the armpit: of the widest few (past the hand or
-    # between the fingers a gap may be wider), the one that runs longest (a hole near the
-    # armpit may reach higher, for a few rows).
-    best, tracked, followed = None, set(), 0
+    # The arm gap runs from the hand up to the armpit: past the hand or between the
+    # fingers a gap may be wider, but it is short (a hole near the armpit too).
+    trails, tracked = [], set()
     for _, row, run in sorted(candidates, key=lambda c: (-c[0], c[1], c[2])):
-        if followed == ARM_GAP_CANDIDATES:
+        if len(trails) == ARM_GAP_CANDIDATES:
             break
         if (row, run) in tracked:
             continue  # a row of a gap already followed
-        followed += 1
         up = track_gap(image, row, run, +1, image.occupied.shape[0] - 2, narrowing=True)
         down = track_gap(image, row, run, -1, image.row_of(crotch_z))
         tracked.update((r, (a, b)) for r, a, b in up + down)
-        if best is None or len(up) + len(down) > len(best) + 1:
-            best = down[::-1] + up[1:]
-    if best is None:
+        trails.append(down[::-1] + up[1:])
+    if not trails:
         return None
-    return best, image
+    # Where a gap stops depends a little on where it is followed from (a narrower start
+    # may run on past the armpit's hole): the widest of those that run at least half as
+    # long as the longest.
+    longest = max(len(trail) for trail in trails)
+    return next(trail for trail in trails if 2 * len(trail) >= longest), image
 
 
 def find_armpit(slicer, side, crotch_z, stature):

@@ -35,6 +35,16 @@ def test_meshes_and_flat_pieces_of_pattern_pieces_follow_the_scheme():
         assert front.Flips == 0 and abs(front.AreaErrorPercent) <= 0.0101
         # the back of scheme A is on the fold too; nothing else is
         assert [f.StraightLines for f in flats] == [["FNP-FWP"], ["BNP-BWP"]]
+        # the body levels are held, as in a scheme's run: the front's bust line keeps the
+        # length it has on the eased surface (it lay 5.8 % short when not held)
+        from MTMWorkbench.cad.flat_piece import garment_of, held_levels_of, mesh_arrays
+
+        vertices, triangles = mesh_arrays(front_mesh)
+        held = held_levels_of(front_mesh, vertices, triangles)
+        assert len(held) == 3
+        garment = garment_of(front_mesh, vertices)
+        for line in held:
+            assert line.length(uv) == pytest.approx(line.length(garment), rel=0.002)
 
 
 def test_the_pattern_pieces_ease_goes_into_their_flat_pieces_and_changing_it_reflattens():

@@ -82,13 +82,34 @@ def structure_paths(obj, names):
     return [lines[n] for n in names if len(lines[n]) > 1]
 
 
-def garment_of(source, vertices):
-    """``vertices`` moved out by the wearing ease of the Pattern pieces that ``source`` (a
-    Piece mesh of one of its pieces) was meshed from; as they are for any other mesh."""
+def _pattern_pieces_of(source):
+    """The Pattern pieces object a Piece mesh was meshed from (None for any other mesh)."""
     link = getattr(source, "Source", None)
     torso_piece = link[0] if isinstance(link, tuple) and link else None
     parent = getattr(torso_piece, "Pieces", None)
-    if parent is None or getattr(parent, "Landmarks", None) is None:
+    return None if parent is None or getattr(parent, "Landmarks", None) is None else parent
+
+
+def held_levels_of(source, vertices, triangles):
+    """The body levels a Piece mesh's flattening holds at their length, as a scheme's run
+    does (:func:`~MTMWorkbench.cad.flat_scheme.fit_levels`); none for any other mesh."""
+    parent = _pattern_pieces_of(source)
+    if parent is None:
+        return []
+    from MTMWorkbench.cad.flat_scheme import fit_levels
+    from MTMWorkbench.cad.scan_points import body_of
+    from MTMWorkbench.core.level_lines import level_line
+    from MTMWorkbench.core.measurements import measure
+
+    heights = fit_levels(measure(body_of(parent.Landmarks.Surface.Sections.Scan))).values()
+    return [line for line in (level_line(vertices, triangles, z) for z in heights) if len(line)]
+
+
+def garment_of(source, vertices):
+    """``vertices`` moved out by the wearing ease of the Pattern pieces that ``source`` (a
+    Piece mesh of one of its pieces) was meshed from; as they are for any other mesh."""
+    parent = _pattern_pieces_of(source)
+    if parent is None:
         return vertices
     from MTMWorkbench.cad.pattern_pieces import ease_of
 
@@ -148,6 +169,7 @@ def flatten_call(obj):
     if source is None:
         raise GeometryError("Source", "no mesh object linked")
     vertices, triangles = mesh_arrays(source)
+    held = held_levels_of(source, vertices, triangles) if str(obj.Method) == "newton" else []
     vertices = garment_of(source, vertices)
     grain = np.array(tuple(obj.GrainDirection), dtype=np.float64)
     if not np.linalg.norm(grain) > 0:
@@ -156,7 +178,8 @@ def flatten_call(obj):
     kwargs = dict(grain=grain, warp_weft=(float(obj.WarpStiffness), float(obj.WeftStiffness)),
                   structure_edges=structure_paths(source, list(obj.StructureLines)), straight_paths=straight,
                   structure_stiffness=float(obj.StructureStiffness), method=str(obj.Method),
-                  area_tolerance=float(obj.AreaTolerance) / 100.0, max_iterations=int(obj.MaxIterations) or None)
+                  area_tolerance=float(obj.AreaTolerance) / 100.0, max_iterations=int(obj.MaxIterations) or None,
+                  held_lines=held)
     return (vertices, triangles), kwargs
 
 

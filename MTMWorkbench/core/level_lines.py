@@ -9,6 +9,7 @@ measures the levels this way, and the flattening holds them at their length.
 Pure numpy; mm.
 """
 
+import hashlib
 from dataclasses import dataclass
 
 import numpy as np
@@ -50,6 +51,13 @@ class LevelLine:
 
     def __len__(self):
         return len(self.t0)
+
+    def content_key(self):
+        """A digest of the segments (a flattening made ahead in a worker is found by it)."""
+        sha = hashlib.sha256()
+        for array in (self.start, self.t0, self.end, self.t1):
+            sha.update(np.ascontiguousarray(array).tobytes())
+        return sha.hexdigest()
 
 
 def level_line(vertices, triangles, height):

@@ -53,9 +53,9 @@ def test_landmarks_near_the_references(body_id):
 
 
 #: The shared women (their true surfaces are in ../shared/bodies): our BP against the true
-#: surface's most anterior point of the right bust, mm. f01's bust front is flat to half a
-#: millimetre over 30 mm, with the nipple at its lateral end (ours mid-front, 15 mm off).
-BUST_APEX_TOLERANCE_MM = {"f01_avg_young_female": 18.0, "f02_heavier_older_female": 8.0}
+#: surface's most anterior point of the right bust, mm (3 and 3 mm; f01's was 15 mm off
+#: when BP's level was searched within 40 mm of the girth's maximum only).
+BUST_APEX_TOLERANCE_MM = {"f01_avg_young_female": 8.0, "f02_heavier_older_female": 8.0}
 
 
 @pytest.mark.parametrize("woman", sorted(BUST_APEX_TOLERANCE_MM))
@@ -203,7 +203,7 @@ def test_user_landmarks_override_detection(tmp_path):
     body = prepared_body(SAMPLE)
     detected = model_of_sample = build_torso_model(body)
     _, (u, v) = detected.geometry.project(detected.landmarks["BP"])
-    moved = detected.geometry.value(u, v + 0.04)  # about 25 mm higher, on the surface
+    moved = detected.geometry.value(u + 0.06, v + 0.04)  # about 25 mm higher and to one side, on the surface
     path = tmp_path / "landmarks.json"
     write_landmarks(path, {"BP": moved}, body.frame)
     edited = build_torso_model(body, landmarks_file=str(path))

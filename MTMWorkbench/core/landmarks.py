@@ -71,12 +71,11 @@ LANDMARKS = {
 #: Depth of the bust's front taken as its apex region, mm.
 BUST_FRONT_MM = 0.5
 
-#: BP's level is the bust's most prominent level within this of the fullest girth's, mm,
-BUST_APEX_REACH_MM = 40.0
-#: where it stands at least this far in front of that reach's two ends, mm,
+#: BP's level is where the right bust's front stands out most within the bust's search
+#: window (the front profile's peak of greatest prominence, at least this, mm)
 BUST_APEX_PROMINENCE_MM = 3.0
-#: and the girth there is within this fraction of the fullest; else the bust level.
-BUST_APEX_GIRTH_FRACTION = 0.015
+#: with the girth there within this fraction of the fullest; else the bust level.
+BUST_APEX_GIRTH_FRACTION = 0.03
 
 #: How far below the shoulder points the sternoclavicular joints (FNP) sit, mm.
 FNP_BELOW_SP_MM = 20.0
@@ -125,11 +124,19 @@ def _section_curve(body, height):
 
 
 def _bust_apex_level(body, measurements):
-    """The level where the right bust stands out most near the fullest girth, mm."""
-    levels, bust = body.levels, measurements.bust_height
+    """The level where the right bust stands out most, mm: of the peaks of its front (the
+    torso section's most anterior y right of the middle) over the bust's search window,
+    the most prominent (:data:`BUST_APEX_PROMINENCE_MM` or more) whose girth is within
+    :data:`BUST_APEX_GIRTH_FRACTION` of the fullest; else the bust level.
+
+    The fullest girth is often flat to a few mm from the bust's apex up to the armpit (a
+    broad chest under the arms), so the apex can lie 50 mm below it; the front's peak is
+    sharp."""
+    from scipy.signal import find_peaks
+
+    levels = body.levels
     armpit = levels.armpit_z
-    low = max(bust - BUST_APEX_REACH_MM, armpit - 0.3 * (armpit - levels.crotch_z))
-    high = min(bust + BUST_APEX_REACH_MM, armpit - 3.0)
+    low, high = armpit - 0.3 * (armpit - levels.crotch_z), armpit - 3.0
     heights = np.linspace(low, high, max(3, int(round((high - low) / 2.0)) + 1))
     probe = SectionProbe(body)
     front = np.full(len(heights), np.nan)
@@ -138,13 +145,17 @@ def _bust_apex_level(body, measurements):
         right = curve[curve[:, 0] > 10.0] if curve is not None else np.empty((0, 2))
         if len(right):
             front[i] = right[:, 1].max()
-    if not np.isfinite(front).any():
-        return bust
-    apex = int(np.nanargmax(front))
-    stands_out = 0 < apex < len(heights) - 1 and front[apex] >= np.nanmax(front[[0, -1]]) + BUST_APEX_PROMINENCE_MM
-    if stands_out and probe.girth(heights[apex]) >= (1.0 - BUST_APEX_GIRTH_FRACTION) * measurements.bust_girth:
-        return float(heights[apex])
-    return bust
+    seen = np.isfinite(front)
+    if seen.sum() < 3:
+        return measurements.bust_height
+    front = np.interp(heights, heights[seen], front[seen])  # a missing section: its neighbours'
+    peaks, props = find_peaks(front, prominence=BUST_APEX_PROMINENCE_MM)
+    full = (1.0 - BUST_APEX_GIRTH_FRACTION) * measurements.bust_girth
+    # the most prominent first; equal prominences to the higher level (ties never hang on order)
+    for k in sorted(range(len(peaks)), key=lambda k: (-round(float(props["prominences"][k]), 6), -peaks[k])):
+        if probe.girth(heights[peaks[k]]) >= full:
+            return float(heights[peaks[k]])
+    return measurements.bust_height
 
 
 def _bust_point(body, measurements):

@@ -35,6 +35,20 @@ def test_ellipse_girth_is_kept_through_noise():
     assert np.abs(radii - ellipse_radius(160.0, 110.0)(np.arctan2(*(samples - centre).T[::-1]))).max() < 1.5
 
 
+def test_a_hole_in_one_flank_is_filled_from_the_other_when_symmetrised():
+    # The arm's shadow: no points on the left flank (x < 0) over 50 degrees of the outline.
+    # Bridged by a chord, that flank is 13 mm of girth short, and half of it would be
+    # averaged into the right; filled from the right's mirror image, the girth is whole.
+    points = noisy_ring(ellipse_radius(160.0, 110.0), noise=0.5, seed=3)
+    angle = np.degrees(np.arctan2(points[:, 1], points[:, 0]))
+    holed = points[np.abs(angle - 180.0 * np.sign(angle)) > 25.0]  # a hole round -x
+    full = ellipse_perimeter(160.0, 110.0)
+    _, _, symmetric = process_section(holed, m=128)
+    assert hull_perimeter(symmetric) == pytest.approx(full, abs=2.0)
+    _, _, as_seen = process_section(holed, m=128, symmetrise=False)
+    assert hull_perimeter(as_seen) < full - 8.0  # the chord across the hole
+
+
 def test_samples_start_at_the_back_centre_at_uniform_angles():
     points = noisy_ring(ellipse_radius(150.0, 100.0), centre=(0.0, -5.0))
     samples, centre, _ = process_section(points, m=64)

@@ -218,20 +218,35 @@ def _widest_unseen_degrees(ordered_xy, centre):
     return float(np.diff(np.append(angles, angles[0] + 360.0)).max())
 
 
-def _bridge_unseen(ordered_xy, centre, bins=SORT_BINS):
+def _bridge_unseen(ordered_xy, centre, bins=SORT_BINS, mirror=False):
     """Ordered outline points with every unseen stretch bridged: points at each empty
     bin's angle, their radius interpolated linearly between the stretch's ends, so that
-    the fitted spline cannot swing out across a hole."""
+    the fitted spline cannot swing out across a hole. With ``mirror`` (a section to be
+    symmetrised about the sagittal plane x = 0), an empty bin whose mirror image was seen
+    takes the mirror's outline instead: a hole in one flank (the arm's shadow) is data
+    missing on that side only, and the chord across it would narrow both sides once the
+    two are averaged (a heavy man's waist girth 8 mm short over 30 mm of height)."""
     offset = ordered_xy - centre
     angle = np.arctan2(offset[:, 1], offset[:, 0])
     radius = np.hypot(offset[:, 0], offset[:, 1])
     step = 2.0 * np.pi / bins
     wanted = -np.pi + (np.arange(bins) + 0.5) * step
-    seen = np.abs(((wanted[:, None] - angle[None, :] + np.pi) % (2.0 * np.pi)) - np.pi).min(axis=1) < 0.75 * step
+
+    def seen_at(angles, of):
+        return np.abs(((angles[:, None] - of[None, :] + np.pi) % (2.0 * np.pi)) - np.pi).min(axis=1) < 0.75 * step
+
+    seen = seen_at(wanted, angle)
     if seen.all():
         return ordered_xy
     fill = wanted[~seen]
     r = np.interp(fill, angle, radius, period=2.0 * np.pi)
+    if mirror:
+        image = ordered_xy * [-1.0, 1.0] - centre
+        image_angle = np.arctan2(image[:, 1], image[:, 0])
+        order = np.argsort(image_angle)
+        image_angle, image_radius = image_angle[order], np.hypot(image[order, 0], image[order, 1])
+        mirrored = seen_at(fill, image_angle)
+        r[mirrored] = np.interp(fill[mirrored], image_angle, image_radius, period=2.0 * np.pi)
     merged_angle = np.concatenate([angle, fill])
     merged = np.vstack([ordered_xy, centre + np.stack([r * np.cos(fill), r * np.sin(fill)], axis=1)])
     return merged[np.argsort(merged_angle, kind="stable")]
@@ -335,7 +350,7 @@ def process_section(points_xy, m=128, symmetrise=True, convex_hull=True, smoothi
     if unseen > MAX_UNSEEN_DEGREES:
         raise GeometryError("sections", f"too few points to close a section ({unseen:.0f} degrees of its outline "
                                         f"unseen, at most {MAX_UNSEEN_DEGREES:.0f})")
-    curve = _fit_closed_curve(_bridge_unseen(ordered, rough_centre), smoothing_mm)
+    curve = _fit_closed_curve(_bridge_unseen(ordered, rough_centre, mirror=symmetrise), smoothing_mm)
     centre = _bounding_centre(curve)
     if symmetrise:
         centre = np.array([0.0, centre[1]])  # rays from the sagittal plane pair up k and M-k

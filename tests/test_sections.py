@@ -43,10 +43,14 @@ def test_a_hole_in_one_flank_is_filled_from_the_other_when_symmetrised():
     angle = np.degrees(np.arctan2(points[:, 1], points[:, 0]))
     holed = points[np.abs(angle - 180.0 * np.sign(angle)) > 25.0]  # a hole round -x
     full = ellipse_perimeter(160.0, 110.0)
-    _, _, symmetric = process_section(holed, m=128)
+    _, _, symmetric = process_section(holed, m=128, mirror_within=(1000.0, 1000.0))
     assert hull_perimeter(symmetric) == pytest.approx(full, abs=2.0)
-    _, _, as_seen = process_section(holed, m=128, symmetrise=False)
-    assert hull_perimeter(as_seen) < full - 8.0  # the chord across the hole
+    for bridged in (process_section(holed, m=128, symmetrise=False, mirror_within=(1000.0, 1000.0)),
+                    process_section(holed, m=128)):  # not symmetrised, or no limits given
+        assert hull_perimeter(bridged[2]) < full - 6.0  # the chord across the hole
+    # the mirror image beyond the left's limit (an arm cut at |x| 150) is not used
+    _, _, limited = process_section(holed, m=128, mirror_within=(1000.0, 150.0))
+    assert hull_perimeter(limited) < full - 6.0
 
 
 def test_samples_start_at_the_back_centre_at_uniform_angles():

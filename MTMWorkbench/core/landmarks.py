@@ -116,10 +116,11 @@ def mirror(point):
 
 
 def _section_curve(body, height):
-    from MTMWorkbench.core.sections import process_section, torso_slab
+    from MTMWorkbench.core.sections import mirror_limits, process_section, torso_slab
 
     slab = torso_slab(body.slicer, body.levels, height)
-    _, _, curve = process_section(slab[:, :2], m=128, convex_hull=False)
+    _, _, curve = process_section(slab[:, :2], m=128, convex_hull=False,
+                                  mirror_within=mirror_limits(body.slicer, body.levels, height))
     return curve
 
 

@@ -21,7 +21,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from MTMWorkbench.core.sections import hull_perimeter, process_section, torso_slab
+from MTMWorkbench.core.sections import hull_perimeter, mirror_limits, process_section, torso_slab
 from MTMWorkbench.errors import GeometryError
 
 
@@ -59,7 +59,8 @@ class SectionProbe:
             slab = torso_slab(self.body.slicer, self.body.levels, height)
             try:
                 # The symmetrised curve: the same one the section stack is built from.
-                _, _, curve = process_section(slab[:, :2], m=64, convex_hull=False)
+                _, _, curve = process_section(slab[:, :2], m=64, convex_hull=False, mirror_within=mirror_limits(
+                    self.body.slicer, self.body.levels, height))
             except GeometryError:
                 curve = None
             self._cache[key] = curve

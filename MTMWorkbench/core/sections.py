@@ -46,6 +46,18 @@ def _angles(m):
     return -np.pi / 2.0 + 2.0 * np.pi * np.arange(m) / m
 
 
+def mirror_limits(slicer, levels, height):
+    """|x| within which a torso section at ``height`` may fill a hole in one flank from the
+    other's mirror image (right, left), mm; None above the armpits. Below them, a gap
+    (:attr:`ScanSampling.gap`) inside each side's arm cut: what the other side's flank
+    holds nearer its cut may be left of its arm (a young man's mesh, 4 mm under the
+    armpit: his left flank taken from the right's gained 13 mm of girth)."""
+    if height >= levels.armpit_z:
+        return None
+    margin = slicer.sampling.gap
+    return tuple(levels.arm_cut_x(side, height) - margin for side in ("right", "left"))
+
+
 def torso_slab(slicer, levels, height, half=None):
     """The torso's points in the slab at ``height``: arms and hands removed, shape (k, 3).
 
@@ -218,14 +230,15 @@ def _widest_unseen_degrees(ordered_xy, centre):
     return float(np.diff(np.append(angles, angles[0] + 360.0)).max())
 
 
-def _bridge_unseen(ordered_xy, centre, bins=SORT_BINS, mirror=False):
+def _bridge_unseen(ordered_xy, centre, bins=SORT_BINS, mirror=None):
     """Ordered outline points with every unseen stretch bridged: points at each empty
     bin's angle, their radius interpolated linearly between the stretch's ends, so that
-    the fitted spline cannot swing out across a hole. With ``mirror`` (a section to be
-    symmetrised about the sagittal plane x = 0), an empty bin whose mirror image was seen
-    takes the mirror's outline instead: a hole in one flank (the arm's shadow) is data
-    missing on that side only, and the chord across it would narrow both sides once the
-    two are averaged (a heavy man's waist girth 8 mm short over 30 mm of height)."""
+    the fitted spline cannot swing out across a hole. With ``mirror`` (|x| limits on the
+    right and the left, for a section to be symmetrised about the sagittal plane x = 0),
+    an empty bin whose mirror image was seen within the limit of its side takes the
+    mirror's outline instead: a hole in one flank (the arm's shadow) is data missing on
+    that side only, and the chord across it would narrow both sides once the two are
+    averaged (a heavy man's waist girth 8 mm short over 30 mm of height)."""
     offset = ordered_xy - centre
     angle = np.arctan2(offset[:, 1], offset[:, 0])
     radius = np.hypot(offset[:, 0], offset[:, 1])
@@ -240,12 +253,13 @@ def _bridge_unseen(ordered_xy, centre, bins=SORT_BINS, mirror=False):
         return ordered_xy
     fill = wanted[~seen]
     r = np.interp(fill, angle, radius, period=2.0 * np.pi)
-    if mirror:
-        image = ordered_xy * [-1.0, 1.0] - centre
+    if mirror is not None:
+        image = ordered_xy * [-1.0, 1.0]
+        image = image[np.abs(image[:, 0]) < np.where(image[:, 0] > 0.0, mirror[0], mirror[1])] - centre
         image_angle = np.arctan2(image[:, 1], image[:, 0])
         order = np.argsort(image_angle)
         image_angle, image_radius = image_angle[order], np.hypot(image[order, 0], image[order, 1])
-        mirrored = seen_at(fill, image_angle)
+        mirrored = seen_at(fill, image_angle) if len(image_angle) else np.zeros(len(fill), dtype=bool)
         r[mirrored] = np.interp(fill[mirrored], image_angle, image_radius, period=2.0 * np.pi)
     merged_angle = np.concatenate([angle, fill])
     merged = np.vstack([ordered_xy, centre + np.stack([r * np.cos(fill), r * np.sin(fill)], axis=1)])
@@ -319,7 +333,7 @@ def _polar(centre, radii, angles):
     return centre + np.stack([radii * np.cos(angles), radii * np.sin(angles)], axis=1)
 
 
-def process_section(points_xy, m=128, symmetrise=True, convex_hull=True, smoothing_mm=0.5):
+def process_section(points_xy, m=128, symmetrise=True, convex_hull=True, smoothing_mm=0.5, mirror_within=None):
     """Steps 1-6 for one slab.
 
     Parameters
@@ -332,6 +346,11 @@ def process_section(points_xy, m=128, symmetrise=True, convex_hull=True, smoothi
         Apply step 4 and step 6.
     smoothing_mm : float
         Expected radial scatter of the scan; the B-spline may deviate by about this much.
+    mirror_within : (float, float), optional
+        With ``symmetrise``: a stretch of the outline the slab does not see is filled from
+        the other side's mirror image where that lies within these |x| on the right (+x)
+        and the left (see :func:`mirror_limits`); elsewhere, and by default, it is
+        bridged straight.
 
     Returns
     -------
@@ -350,7 +369,8 @@ def process_section(points_xy, m=128, symmetrise=True, convex_hull=True, smoothi
     if unseen > MAX_UNSEEN_DEGREES:
         raise GeometryError("sections", f"too few points to close a section ({unseen:.0f} degrees of its outline "
                                         f"unseen, at most {MAX_UNSEEN_DEGREES:.0f})")
-    curve = _fit_closed_curve(_bridge_unseen(ordered, rough_centre, mirror=symmetrise), smoothing_mm)
+    curve = _fit_closed_curve(_bridge_unseen(ordered, rough_centre, mirror=mirror_within if symmetrise else None),
+                              smoothing_mm)
     centre = _bounding_centre(curve)
     if symmetrise:
         centre = np.array([0.0, centre[1]])  # rays from the sagittal plane pair up k and M-k
@@ -574,7 +594,8 @@ def build_sections(slicer, levels, frame, bottom, top, spacing=SECTION_SPACING_M
     for i, h in enumerate(heights):
         slab = torso_slab(slicer, levels, h)
         try:
-            xy, centre, _ = process_section(slab[:, :2], samples, symmetrise, convex_hull)
+            xy, centre, _ = process_section(slab[:, :2], samples, symmetrise, convex_hull,
+                                            mirror_within=mirror_limits(slicer, levels, h))
         except GeometryError as exc:
             raise GeometryError(source or "sections", f"section at {h:.0f} mm: {exc.problem}") from None
         points[i, :, :2] = xy

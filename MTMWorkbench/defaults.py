@@ -41,10 +41,8 @@ SEAM_ALLOWANCE_BY_CLASS_MM = {"neck": 6.0, "armhole": 6.0, "shoulder": 12.0, "si
 STRUCTURE_STIFFNESS = 1e4
 
 #: Relative stiffness of the body levels held across a piece (the bust line, just below the
-#: armpit, the waist; see core/flattening/held_lines.py): they keep their lengths to about
-#: 0.05 %. Ten times softer than the structure lines: as stiff, the solver stalls round the
-#: bust point and the largest edge strain there doubled (B's front side 15 -> 26 % on the
-#: sample), at 10 they gave 1.5 %.
+#: armpit, the waist; each line's whole length, see core/flattening/held_lines.py): they
+#: keep their lengths to about 0.1 %.
 HELD_LINE_STIFFNESS = 1e3
 
 #: A scheme's on-grain stretches (a side seam, see core/schemes.Piece.on_grain) are turned

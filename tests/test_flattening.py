@@ -686,7 +686,7 @@ def test_objective_gradient_with_held_lines_matches_finite_differences():
     vertices, triangles = sphere_cap(n_rings=4)
     start = flatten(vertices, triangles, max_iterations=0)
     lines = LineStruts([level_line(vertices, triangles, 95.0)], vertices, 50.0, 1e-6)
-    assert len(lines) > 6
+    assert len(lines) == 1 and len(lines.owner) > 6  # one line of many segments
     springs = Springs(start.edges, start.rest_lengths, start.stiffness, len(vertices), lines=lines)
     _, triangle_edges = mesh_edges(start.triangles)
     objective = Objective(springs, start.triangles, triangle_edges, triangle_areas(vertices, start.triangles))

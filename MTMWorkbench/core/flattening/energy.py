@@ -43,8 +43,9 @@ def solve_pinned(lu, rhs):
 
 class Springs:
     """The struts of eq. 1: edges, rest lengths l3d and stiffness EA; ``lines`` (optional,
-    :class:`~.held_lines.LineStruts`): struts along lines across the piece, which only the
-    global solver and the preconditioner see."""
+    :class:`~.held_lines.LineStruts`): lines across the piece held at their length, which
+    only the global solver's objective sees (one strut per line: the Laplacian
+    preconditioner has no use for it)."""
 
     def __init__(self, edges, rest_lengths, stiffness, n, lines=None):
         self.i, self.j = edges[:, 0], edges[:, 1]
@@ -69,10 +70,9 @@ class Springs:
         """
         w = self.k_over_rest
         i, j = self.i, self.j
-        laplacian = sp.coo_matrix((np.concatenate([w, w, -w, -w]),
-                                   (np.concatenate([i, j, i, j]), np.concatenate([i, j, j, i]))),
-                                  shape=(self.n, self.n)).tocsc()
-        return laplacian if self.lines is None else (laplacian + self.lines.laplacian()).tocsc()
+        return sp.coo_matrix((np.concatenate([w, w, -w, -w]),
+                              (np.concatenate([i, j, i, j]), np.concatenate([i, j, j, i]))),
+                             shape=(self.n, self.n)).tocsc()
 
 
 def signed_double_areas(uv, triangles):

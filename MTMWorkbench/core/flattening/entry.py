@@ -120,10 +120,10 @@ def flatten(vertices, triangles, *, edge_stiffness=None, grain=None, warp_weft=(
         The chords are turned to within this of their paths' directions (0: parallel).
     held_lines : sequence of MTMWorkbench.core.level_lines.LevelLine, optional
         Lines across the piece (body levels, such as the bust line) held at their length
-        like the structure lines: a strut along each segment (see :mod:`.held_lines`).
-        ``method="newton"`` only.
+        like the structure lines: each line's whole length as one strut (see
+        :mod:`.held_lines`). ``method="newton"`` only.
     held_line_stiffness : float
-        Their EA per unit length against the mesh's mean EA (default
+        Their EA against the mesh's mean EA (default
         :data:`MTMWorkbench.defaults.HELD_LINE_STIFFNESS`).
 
     Returns
@@ -195,8 +195,6 @@ def flatten(vertices, triangles, *, edge_stiffness=None, grain=None, warp_weft=(
         struts = LineStruts(held_lines, vertices, float(held_line_stiffness) * fabric_ea,
                             SHORTEST_SEGMENT * float(np.median(rest)))
         springs = Springs(np.stack([springs.i, springs.j], axis=1), springs.rest, springs.k, n, lines=struts)
-        laplacian = springs.laplacian()
-        solve_laplacian = LaplacianSolver(laplacian)
     lines = None
     precondition = solve_laplacian
     paths = check_straight_paths(straight_paths, edges, n) if straight_paths is not None else []

@@ -73,8 +73,8 @@ LANDMARK_TOLERANCE_MM = {
             "meta: midpoint of the arm-torso gap where the arm joins; ours on the torso's side under the "
             "middle of the arm's inner quarter"),
     "BP": ("bust_point_right", 20.0,
-           "meta: most anterior point of the bust section at the girth's maximum; ours at the bust's most "
-           "prominent level near it (ISO 8559-1's bust point; the girth is flat over centimetres), the middle "
+           "meta: most anterior point of the bust section at the girth's maximum; ours at the level where the "
+           "bust's front peaks most (ISO 8559-1's bust point; the girth is flat over centimetres), the middle "
            "of a flat front; where the scan's front there is 5 mm or more ahead of its front at the meta's "
            "level (the meta's girth peak under the arms, its point on the bust's upper slope) compared at "
            "the meta's level"),

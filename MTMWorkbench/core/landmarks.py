@@ -21,9 +21,9 @@ the construction points (P1, P2, P3) from the feature lines. Rules, in short (de
   neck corner above it;
 * FWP, BWP, SWP: the waistline (the natural waist level of the measurements) at the
   centre front, centre back and its most lateral point;
-* BP: the most anterior point of the right bust at its most prominent level near the bust
-  level (before the hull): a bust's fullest girth often holds within a millimetre over
-  centimetres, its prominence does not;
+* BP: the most anterior point of the right bust at the level where its front peaks most
+  over the bust's search window (before the hull): a bust's fullest girth often holds
+  within a few millimetres from the apex up to the armpit, its prominence does not;
 * SBP (shoulder blade point): the most posterior point of the right back between the
   armpit and the shoulder level, before the hull; the back princess line passes over it;
 * FAP, BAP (armpit fold points): where the armhole plane (through SP and SXP, containing

@@ -75,7 +75,7 @@ LANDMARK_TOLERANCE_MM = {
     "BP": ("bust_point_right", 20.0,
            "meta: most anterior point of the bust section at the girth's maximum; ours at the level where the "
            "bust's front peaks most (ISO 8559-1's bust point; the girth is flat over centimetres), the middle "
-           "of a flat front; where the scan's front there is 5 mm or more ahead of its front at the meta's "
+           "of a flat front; where the scan's front there is 3 mm or more ahead of its front at the meta's "
            "level (the meta's girth peak under the arms, its point on the bust's upper slope) compared at "
            "the meta's level"),
     "FWP": ("waist_front", 15.0, "meta: waist section at x = 0, front; the same rule at our waist level "
@@ -185,11 +185,13 @@ CENTRE_LINE_LANDMARKS = {"FNP": "front", "FWP": "front", "BNP": "back", "BWP": "
 #: does not ask of it: BP is the bust's most prominent point and the bust girth is taken
 #: through it. On a bust whose girth peaks twice, at the apex and again under the arms (the
 #: chest's width there), within a millimetre or two, the meta's level can be the upper peak,
-#: 20-45 mm above the apex on the bust's upper slope. Where the scan's own front at our BP
-#: stands this far ahead of its front at the meta's level, the meta's point is not a bust
-#: apex and what is compared is our rule's point at the meta's level (how the rule places a
-#: bust point across the front); elsewhere our BP itself, mm.
-BP_OFF_APEX_MM = 5.0
+#: 20-45 mm above the apex on the bust's upper slope; on a heavy man's chest, 25-38 mm above
+#: its peak (the true surfaces of three generated men: our BP 4-6 mm from their apexes, the
+#: meta's 27-35 mm). Where the scan's own front at our BP stands this far ahead of its front
+#: at the meta's level (those men: 4.1-8.7 mm; twice the scans' noise), the meta's point is
+#: not a bust apex and what is compared is our rule's point at the meta's level (how the
+#: rule places a bust point across the front); elsewhere our BP itself, mm.
+BP_OFF_APEX_MM = 3.0
 
 
 def bust_point_compared(body, ours, truth, row):

@@ -73,9 +73,9 @@ BUST_FRONT_MM = 0.5
 
 #: BP's level is where the right bust's front stands out most within the bust's search
 #: window (the front profile's peak of greatest prominence, at least this, mm: a bust
-#: stands out 7-20 mm on the women tried; a man's chest undulates by 1-5 mm, muscle and
-#: fat, and a heavy older man's 3 mm bump put his BP 30 mm below the fullest girth)
-BUST_APEX_PROMINENCE_MM = 5.0
+#: stands out 7-20 mm on the women tried, a heavy man's chest 3-9 mm, and there the true
+#: surfaces put the chest's apex 4-6 mm from that peak; sampling noise stays under 1.5 mm)
+BUST_APEX_PROMINENCE_MM = 3.0
 #: with the girth there within this fraction of the fullest; else the bust level.
 BUST_APEX_GIRTH_FRACTION = 0.03
 

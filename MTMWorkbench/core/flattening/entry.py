@@ -25,7 +25,11 @@ from MTMWorkbench.defaults import AREA_TOLERANCE, HELD_LINE_STIFFNESS, STRUCTURE
 METHODS = ("newton", "relax")
 
 DEFAULT_AREA_TOLERANCE = AREA_TOLERANCE
-DEFAULT_TOL = 3e-3
+#: The solver stops when its last STALL_WINDOW steps lowered the energy by less than this
+#: fraction. At 3e-3 a piece could stop after 24 steps (scheme C's front centre on the
+#: sample) and scheme A's front after 86, with 1 % of its edges strained past 12.8 %; at
+#: 1e-3 it takes 361 steps and that 1 % is past 7.9 % (the sample's run a few seconds longer).
+DEFAULT_TOL = 1e-3
 DEFAULT_MAX_ITERATIONS = {"newton": 500, "relax": 300}
 
 

@@ -38,6 +38,8 @@ EDIT_OPTIONS = {
         Preference("MaxAreaError", "float", MESH_MAX_AREA_ERROR, "Curvature sizing's area bound",
                    "The share of the area flat triangles may lose where the surface curves (smaller: finer)",
                    range=(1e-5, 1e-1), decimals=5),
+        Preference("CutDarts", "bool", True, "Cut darts",
+                   "Cut the scheme's darts of a Pattern piece into its mesh (its flattening opens them)"),
     ),
     "FlatPiece": (
         Preference("Method", "choice", "newton", "Method",

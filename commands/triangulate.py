@@ -21,10 +21,11 @@ def selected_part_objects():
     return objects
 
 
-def triangulate(doc, part_objects, h=None, max_area_error=None, sizing="curvature"):
+def triangulate(doc, part_objects, h=None, max_area_error=None, sizing="curvature", cut_darts=True):
     """What the command does: one Piece mesh per object, in one undoable transaction; ``h``
     (mm) and ``max_area_error`` default to the preferences' MeshSize and MeshAreaError,
-    ``sizing`` is "curvature" (finer where the body curves) or "uniform".
+    ``sizing`` is "curvature" (finer where the body curves) or "uniform"; ``cut_darts``:
+    a Pattern piece's mesh has its scheme's darts cut, as a scheme's run has.
 
     Returns the new Piece mesh objects, or None if meshing failed (nothing is left behind).
     """
@@ -37,7 +38,8 @@ def triangulate(doc, part_objects, h=None, max_area_error=None, sizing="curvatur
         pieces = []
         with Progress("Triangulating pieces", len(part_objects)) as progress:
             for part in part_objects:
-                piece = make_piece_mesh(doc, part, h=h, sizing=sizing, max_area_error=max_area_error)
+                piece = make_piece_mesh(doc, part, h=h, sizing=sizing, max_area_error=max_area_error,
+                                        cut_darts=cut_darts)
                 piece.recompute()
                 if "Invalid" in piece.State:
                     raise GeometryError(part.Label, "could not be triangulated (see the report view)")
@@ -86,9 +88,11 @@ class TriangulatePiecesCommand:
             # the panel's values written out, so that the recorded line repeats this mesh
             common.run_recorded(__name__, f"triangulate({common.document_ref(doc)}, [{parts}], "
                                           f"h={values['TargetEdgeLength']!r}, "
-                                          f"max_area_error={values['MaxAreaError']!r}, sizing={values['Sizing']!r})")
+                                          f"max_area_error={values['MaxAreaError']!r}, sizing={values['Sizing']!r}, "
+                                          f"cut_darts={values['CutDarts']!r})")
 
-        start = {"TargetEdgeLength": preferences.value("MeshSize"), "MaxAreaError": preferences.value("MeshAreaError")}
+        start = {"TargetEdgeLength": preferences.value("MeshSize"), "MaxAreaError": preferences.value("MeshAreaError"),
+                 "CutDarts": True}
         names = ", ".join(p.Label for p in objects)
         show_panel(OptionsPanel("Triangulate pieces", EDIT_OPTIONS["PieceMesh"], start, run,
                                 intro=f"One Piece mesh each for: {names}. Starting values: Edit > Preferences > MTM.",

@@ -23,12 +23,31 @@ def test_meshes_and_flat_pieces_of_pattern_pieces_follow_the_scheme():
         meshes = make_piece_meshes(doc, children)
         front_mesh = meshes[[c.PieceName for c in children].index("front")]
         lines = json.loads(front_mesh.BoundaryJson)
-        assert set(lines) == {"FNP-FWP", "FWP-SWP", "SWP-SXP", "FAP-SXP", "FAP-SP", "SNP-SP", "FNP-SNP"}
+        # the scheme's darts are cut, as in a scheme's run: the side seam and the waist each
+        # in two parts at the dart's mouth, the dart's two sides between
+        assert list(front_mesh.Darts) == ["bust", "front-waist"] and not front_mesh.DartsLeftOut
+        assert set(lines) == {"FNP-FWP", "FWP-SWP:1", "FWP-SWP:2", "SWP-SXP:1", "SWP-SXP:2", "FAP-SXP", "FAP-SP",
+                              "SNP-SP", "FNP-SNP", "bust:a", "bust:b", "front-waist:a", "front-waist:b"}
+        assert len(front_mesh.Mesh.Points) == front_mesh.Vertices  # the slits' sides are not merged
         flats = make_flat_pieces(doc, meshes)
         front = flats[meshes.index(front_mesh)]
+        back = flats[1]
+        # the darts open, each sewn leg to leg (the two sides as long as each other)
+        assert [d.split(":")[0] for d in front.Darts] == ["bust", "front-waist"]
+        uv = np.array([tuple(p)[:2] for p in front.FlatPoints])
+        for dart in ("bust", "front-waist"):
+            intake = float(next(d for d in front.Darts if d.startswith(dart)).split("intake ")[1].split(" mm")[0])
+            assert intake > 10.0
+            a, b = (np.linalg.norm(np.diff(uv[lines[f"{dart}:{side}"]], axis=0), axis=1).sum() for side in "ab")
+            assert a == pytest.approx(b, abs=0.2)
+        # a dart that will not open (the sample's back shoulder) is sewn shut, as the run leaves it out
+        assert [d.split(":")[0] for d in back.DartsLeftOut] == ["back-shoulder"]
+        back_lines = json.loads(meshes[1].BoundaryJson)
+        back_uv = np.array([tuple(p)[:2] for p in back.FlatPoints])
+        sides = [back_uv[back_lines["back-shoulder:a"]], back_uv[back_lines["back-shoulder:b"]][::-1]]
+        assert np.abs(sides[0] - sides[1]).max() < 1e-3
         assert front.StraightLines == ["FNP-FWP"] and front.StructureStiffness == DEFAULT_STRUCTURE_STIFFNESS
         assert tuple(front.GrainDirection) == (0.0, 0.0, 1.0)
-        uv = np.array([tuple(p)[:2] for p in front.FlatPoints])
         fold = uv[lines["FNP-FWP"]]
         chord = (fold[-1] - fold[0]) / np.linalg.norm(fold[-1] - fold[0])
         assert np.abs(np.cross(chord, fold - fold[0])).max() < 1e-6  # mm: straight

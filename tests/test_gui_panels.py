@@ -12,7 +12,7 @@ pytestmark = [pytest.mark.gui, pytest.mark.skipif(not CAN_RUN_GUI, reason="needs
 def test_task_panels_run_with_what_was_set_and_cancel_leaves_the_document(tmp_path):
     state = run_gui_macro("gui_panels_macro.py", tmp_path, timeout=240, scan=SAMPLE)
     assert state["triangulate_panel"] == {"title": "Triangulate pieces",
-                                          "fields": ["MaxAreaError", "Sizing", "TargetEdgeLength"]}
+                                          "fields": ["CutDarts", "MaxAreaError", "Sizing", "TargetEdgeLength"]}
     assert state["after_cancel"] == {"meshes": 0, "undo": [], "panel": False}
     mesh = state["mesh"]
     assert mesh["edge"] == 20.0 and mesh["sizing"] == "uniform" and mesh["error"] is None

@@ -132,7 +132,7 @@ def test_a_dart_whose_slit_its_piece_cannot_be_meshed_with_is_left_out(monkeypat
     darts = [SimpleNamespace(**{**vars(dart), "name": "shoulder"}),
              SimpleNamespace(**{**vars(dart), "name": "waist", "edge": ("BWP", "SWP"), "edge_name": "BWP-SWP"})]
     landmarks = {k: (0.0, 0.0, 0.0) for k in ("SNP", "SP", "SBP", "BWP", "SWP")}
-    uncut = flat_scheme.uncuttable_darts(SimpleNamespace(landmarks=landmarks), {"back": {"face": None}}, darts, 10.0)
+    uncut = flat_scheme.uncuttable_darts({"back": {"face": None}}, darts, landmarks, h=10.0)
     assert list(uncut) == ["shoulder"] and "could not be meshed with its slit" in uncut["shoulder"]
 
 
@@ -146,17 +146,59 @@ def test_a_turn_onto_the_grain_that_cannot_be_flattened_leaves_the_pieces_as_the
     from MTMWorkbench.errors import GeometryError
 
     scheme = load_scheme("A")
-    lying = {name: SimpleNamespace(off_grain="", dropped={}, darts={}) for name in ("front", "back")}
+    lying = SimpleNamespace(off_grain="", dropped={}, darts={})
 
-    def flatten_dropping(model, pieces, darts, args, on_grain):
+    def flatten_opening(*args, on_grain):
         if on_grain:
             raise GeometryError("flatten", "could not unfold 3 triangles of the initial flattening")
-        return dict(lying), {}
+        return lying
 
-    monkeypatch.setattr(flat_scheme, "_flatten_dropping", flatten_dropping)
-    monkeypatch.setattr(flat_scheme, "shared_book", lambda *args, **kwargs: None)
-    monkeypatch.setattr(flat_scheme, "stretch_names", lambda pieces: {})
-    pieces = {name: {"spec": scheme.piece(name), "face": None} for name in ("front", "back")}
-    result = flat_scheme.flatten_scheme(SimpleNamespace(landmarks={}), scheme, pieces=pieces)
-    assert result == lying
-    assert all("could not be flattened (could not unfold 3 triangles" in r.off_grain for r in result.values())
+    monkeypatch.setattr(flat_scheme, "_flatten_opening", flatten_opening)
+    front = {"spec": scheme.piece("front"), "name": "front"}
+    darts = [d for d in scheme.darts if d.piece == "front"]
+    result = flat_scheme.flatten_piece(SimpleNamespace(vertices=np.zeros((3, 3))), front, darts, {})
+    assert result is lying
+    assert "could not be flattened (could not unfold 3 triangles" in result.off_grain
+
+
+def _areas(vertices, triangles):
+    v = vertices[triangles]
+    return 0.5 * np.linalg.norm(np.cross(v[:, 1] - v[:, 0], v[:, 2] - v[:, 0]), axis=1)
+
+
+@pytest.mark.parametrize("k", [0.0, 0.5])
+def test_a_slit_sewn_shut_is_the_piece_uncut(k):
+    from MTMWorkbench.core.meshing.slits import close_slit
+
+    slit, mesh, _, legs = flattened_dart(k)
+    shut, renumber = close_slit(mesh, "dart", "right")
+    assert np.abs(shut.vertices[renumber] - mesh.vertices).max() < 1e-3  # each node onto its partner
+    gone = len(legs[1]) - 1  # side b but the apex
+    assert len(shut.vertices) == len(mesh.vertices) - gone and len(shut.triangles) == len(mesh.triangles)
+    # a disc again: one boundary loop, no slit in it, every edge used once or twice
+    edges = np.sort(shut.triangles[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2), axis=1)
+    _, uses = np.unique(edges, axis=0, return_counts=True)
+    assert uses.max() == 2 and len(shut.vertices) - len(uses) + len(shut.triangles) == 1
+    assert len(shut.boundary_loops) == 1 and (uses == 1).sum() == len(shut.boundary_loops[0])
+    assert len(shut.boundary_loops[0]) == len(mesh.boundary_loops[0]) - len(legs[0]) - gone + 1
+    # the edge is whole again and runs corner to corner; the boundary nodes come first
+    right = shut.boundary_nodes["right"]
+    assert set(shut.boundary_nodes) == {"bottom", "right", "top", "left"}
+    assert shut.uv[right[0]] == pytest.approx([R, -R]) and shut.uv[right[-1]] == pytest.approx([R, R])
+    assert set(np.concatenate(list(shut.boundary_nodes.values()))) == set(range(shut.n_boundary))
+    # triangles keep their shapes (the sides lay a micrometre apart), and on the plane the piece flattens exactly
+    assert _areas(shut.vertices, shut.triangles) == pytest.approx(_areas(mesh.vertices, mesh.triangles), abs=1e-3)
+    flat = flatten(shut.vertices, shut.triangles)
+    assert flat.flips == 0
+    if k == 0.0:
+        assert flat.max_strain_pct < 1e-3
+    else:  # a cone uncut does not flatten: the closed dart's excess strains it
+        assert flat.max_strain_pct > 1.0
+
+
+def test_a_mesh_without_the_dart_cannot_have_it_sewn_shut():
+    from MTMWorkbench.core.meshing.slits import close_slit
+
+    _, mesh, _, _ = flattened_dart(0.5)
+    with pytest.raises(GeometryError, match="no slit of this dart"):
+        close_slit(mesh, "waist", "right")

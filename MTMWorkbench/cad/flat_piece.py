@@ -90,19 +90,24 @@ def _pattern_pieces_of(source):
     return None if parent is None or getattr(parent, "Landmarks", None) is None else parent
 
 
+def _fit_heights(parent):
+    """The heights of the body levels a scheme's run holds, for a Pattern pieces object."""
+    from MTMWorkbench.cad.flat_scheme import fit_levels
+    from MTMWorkbench.cad.scan_points import body_of
+    from MTMWorkbench.core.measurements import measure
+
+    return list(fit_levels(measure(body_of(parent.Landmarks.Surface.Sections.Scan))).values())
+
+
 def held_levels_of(source, vertices, triangles):
     """The body levels a Piece mesh's flattening holds at their length, as a scheme's run
     does (:func:`~MTMWorkbench.cad.flat_scheme.fit_levels`); none for any other mesh."""
     parent = _pattern_pieces_of(source)
     if parent is None:
         return []
-    from MTMWorkbench.cad.flat_scheme import fit_levels
-    from MTMWorkbench.cad.scan_points import body_of
     from MTMWorkbench.core.level_lines import level_line
-    from MTMWorkbench.core.measurements import measure
 
-    heights = fit_levels(measure(body_of(parent.Landmarks.Surface.Sections.Scan))).values()
-    return [line for line in (level_line(vertices, triangles, z) for z in heights) if len(line)]
+    return [line for line in (level_line(vertices, triangles, z) for z in _fit_heights(parent)) if len(line)]
 
 
 def garment_of(source, vertices):
@@ -156,31 +161,57 @@ def strain_colors(strain_pct, range_pct):
 
 
 def flatten_call(obj):
-    """The arguments ``(args, kwargs)`` of the :func:`~MTMWorkbench.core.flattening.flatten`
-    call a Flat piece makes: read from its source and properties on the GUI thread, the
-    call itself pure (a command may run it in a worker first, see :mod:`.precomputed`).
+    """The call ``(function, args, kwargs)`` a Flat piece makes: read from its source and
+    properties on the GUI thread, the call itself pure (a command may run it in a worker
+    first, see :mod:`.precomputed`). For most meshes the function is
+    :func:`~MTMWorkbench.core.flattening.flatten`; for a Piece mesh with its scheme's
+    darts cut it is :func:`~MTMWorkbench.cad.flat_scheme.flatten_scheme_piece`, which
+    flattens it as a scheme's run does (every boundary line held, the fold straight, a
+    dart that would not open sewn shut, the side seam turned onto the grain where a dart
+    takes up the turn).
 
     Raises
     ------
     GeometryError
         No source, or a zero grain direction.
     """
+    from MTMWorkbench.core.flattening import flatten
+
     source = obj.Source
     if source is None:
         raise GeometryError("Source", "no mesh object linked")
     vertices, triangles = mesh_arrays(source)
-    held = held_levels_of(source, vertices, triangles) if str(obj.Method) == "newton" else []
-    vertices = garment_of(source, vertices)
+    newton = str(obj.Method) == "newton"
     grain = np.array(tuple(obj.GrainDirection), dtype=np.float64)
     if not np.linalg.norm(grain) > 0:
         raise GeometryError(obj.Label, "GrainDirection must not be the zero vector")
-    straight = structure_paths(source, list(obj.StraightLines)) or None
-    kwargs = dict(grain=grain, warp_weft=(float(obj.WarpStiffness), float(obj.WeftStiffness)),
-                  structure_edges=structure_paths(source, list(obj.StructureLines)), straight_paths=straight,
+    solver = dict(grain=grain, warp_weft=(float(obj.WarpStiffness), float(obj.WeftStiffness)),
                   structure_stiffness=float(obj.StructureStiffness), method=str(obj.Method),
-                  area_tolerance=float(obj.AreaTolerance) / 100.0, max_iterations=int(obj.MaxIterations) or None,
+                  area_tolerance=float(obj.AreaTolerance) / 100.0, max_iterations=int(obj.MaxIterations) or None)
+    darts = tuple(getattr(source, "Darts", ()) or ())
+    parent = _pattern_pieces_of(source)
+    if darts and parent is not None:
+        from MTMWorkbench.cad.flat_scheme import flatten_scheme_piece
+        from MTMWorkbench.cad.landmark_objects import landmark_points
+        from MTMWorkbench.cad.pattern_pieces import scheme_of
+
+        boundary = json.loads(source.BoundaryJson or "{}")
+        args = (scheme_of(parent), source.Source[0].PieceName, vertices, triangles, boundary,
+                landmark_points(parent.Landmarks), darts)
+        kwargs = dict(solver, garment=garment_of(source, vertices), levels=_fit_heights(parent) if newton else [])
+        return flatten_scheme_piece, args, kwargs
+    held = held_levels_of(source, vertices, triangles) if newton else []
+    straight = structure_paths(source, list(obj.StraightLines)) or None
+    kwargs = dict(solver, structure_edges=structure_paths(source, list(obj.StructureLines)), straight_paths=straight,
                   held_lines=held)
-    return (vertices, triangles), kwargs
+    return flatten, (garment_of(source, vertices), triangles), kwargs
+
+
+def _dart_lines(flattened):
+    """What a Flat piece says of its darts: (cut and opened, left out)."""
+    opened = [f"{name}: intake {mouth:.1f} mm, opens {angle:.1f} deg"
+              for name, (angle, mouth) in flattened.darts.items()]
+    return opened, [f"{name}: {why}" for name, why in flattened.dropped.items()]
 
 
 class FlatPiece(StatelessProxy):
@@ -238,6 +269,12 @@ class FlatPiece(StatelessProxy):
         add("App::PropertyArea", "Area2D", "Result", "Area of the flat piece", read_only=True)
         add("App::PropertyBool", "Converged", "Result", "The solver met its stop rule", read_only=True)
         add("App::PropertyStringList", "Warnings", "Result", "What the flattener reported", read_only=True)
+        add("App::PropertyStringList", "Darts", "Result",
+            "The source's darts as flattened: intake at the mouth and opening at the apex", read_only=True)
+        add("App::PropertyStringList", "DartsLeftOut", "Result",
+            "The scheme's darts of the piece sewn shut or not cut, and why", read_only=True)
+        add("App::PropertyString", "OffGrain", "Result",
+            "Why the piece's side seam was left where the flattening put it, not on the grain", read_only=True)
         add("App::PropertyVectorList", "FlatPoints", "Result",
             "Exact flat vertex positions in the piece's own frame (z = 0), the source's vertex order",
             read_only=True)
@@ -258,12 +295,19 @@ class FlatPiece(StatelessProxy):
         from MTMWorkbench.core.flattening import flatten
 
         try:
-            args, kwargs = flatten_call(obj)
-            piece = precomputed.call(flatten, *args, **kwargs)  # made ahead in a worker, if it was
+            function, args, kwargs = flatten_call(obj)
+            result = precomputed.call(function, *args, **kwargs)  # made ahead in a worker, if it was
         except (MTMError, ValueError) as exc:  # ValueError: a parameter the flattener refuses
             self._clear(obj, str(exc))
             raise GeometryError(obj.Label, str(exc)) from None
-        self.store(obj, piece, len(args[0]))
+        if function is flatten:
+            self.store(obj, result, len(args[0]))
+            obj.Darts, obj.DartsLeftOut, obj.OffGrain = [], [], ""
+            return
+        vertices, triangles = args[2], args[3]
+        self.store(obj, result.flat_as_cut(triangles), len(vertices))
+        obj.Darts, obj.DartsLeftOut = _dart_lines(result)
+        obj.OffGrain = result.off_grain
 
     @staticmethod
     def _clear(obj, message):
@@ -279,6 +323,7 @@ class FlatPiece(StatelessProxy):
             setattr(obj, name, 0.0)
         obj.Flips = obj.Iterations = 0
         obj.Converged = False
+        obj.Darts, obj.DartsLeftOut, obj.OffGrain = [], [], ""
         obj.Warnings = [" ".join(message.split())]
 
     @staticmethod
@@ -402,15 +447,14 @@ def _flatten_ahead(objects, run_jobs):
     their recompute picks the results up; a piece whose inputs are bad is left to its
     recompute, which reports it."""
     from MTMWorkbench.cad import precomputed
-    from MTMWorkbench.core.flattening import flatten
 
     jobs = []
     for obj in objects:
         try:
-            args, kwargs = flatten_call(obj)
+            function, args, kwargs = flatten_call(obj)
         except MTMError:
             continue
-        jobs.append((obj.Label, precomputed.job(flatten, *args, **kwargs)))
+        jobs.append((obj.Label, precomputed.job(function, *args, **kwargs)))
     precomputed.keep(run_jobs(jobs))
 
 

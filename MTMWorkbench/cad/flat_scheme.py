@@ -18,6 +18,7 @@ from MTMWorkbench.cad.pieces import build_pieces, stretch_edges
 from MTMWorkbench.core.ease import EASE_NAMES, ease_displacement
 from MTMWorkbench.core.flattening import flatten
 from MTMWorkbench.core.level_lines import level_line
+from MTMWorkbench.core.meshing.slits import close_slit
 from MTMWorkbench.core.schemes import DART_CORNERS, as_scheme, cycle_stretches, stretch_name
 from MTMWorkbench.core.tape import BELOW_ARMPIT_MM as TAPE_BELOW_ARMPIT_MM
 from MTMWorkbench.defaults import MESH_MAX_AREA_ERROR, MESH_SIZE_MM, ON_GRAIN_WITHIN_DEG, STRUCTURE_STIFFNESS
@@ -105,6 +106,9 @@ class FlattenedPiece:
     off_grain : str
         Why the piece's on-grain stretches were left where the flattening put them ("" where
         they were turned onto the grain or it has none).
+    renumber : ndarray of int or None
+        Where darts were sewn shut: the index in ``mesh`` of every node of the mesh as it
+        was cut (with all its slits); None where none was.
     """
 
     mesh: object
@@ -116,12 +120,44 @@ class FlattenedPiece:
     darts: Dict[str, Tuple[float, float]] = field(default_factory=dict)
     dropped: Dict[str, str] = field(default_factory=dict)
     off_grain: str = ""
+    renumber: np.ndarray = None
 
     def __post_init__(self):
         if self.garment_vertices is None:
             self.garment_vertices = self.mesh.vertices
         if not self.corners:
             self.corners = tuple(self.piece["spec"].boundary)
+
+    def flat_as_cut(self, triangles):
+        """The flattening on the nodes of the mesh as it was cut, every slit in it
+        (``triangles``, shape (m, 3), that mesh's): a node of a dart sewn shut lies on its
+        partner, and its edges have their partners' strains.
+
+        Returns
+        -------
+        MTMWorkbench.core.flattening.FlatPieceResult
+        """
+        if self.renumber is None:
+            return self.flat
+        from dataclasses import replace
+
+        from MTMWorkbench.core.flattening.topology import mesh_edges
+
+        flat, renumber = self.flat, self.renumber
+        triangles = np.asarray(triangles, dtype=np.int64).copy()
+        # keep the flattening's orientation: swap two corners where it reordered a triangle
+        mapped, oriented = renumber[triangles], flat.triangles
+        first = np.argmax(oriented == mapped[:, :1], axis=1)
+        rows = np.arange(len(triangles))
+        reversed_ = oriented[rows, (first + 1) % 3] != mapped[:, 1]
+        triangles[reversed_] = triangles[reversed_][:, [0, 2, 1]]
+        edges = mesh_edges(triangles)[0]
+        ends = np.sort(renumber[edges], axis=1)
+        n = len(flat.uv)
+        at = np.searchsorted(flat.edges[:, 0] * n + flat.edges[:, 1], ends[:, 0] * n + ends[:, 1])
+        return replace(flat, uv=flat.uv[renumber], edges=edges, triangles=triangles, edge_strain=flat.edge_strain[at],
+                       rest_lengths=None if flat.rest_lengths is None else flat.rest_lengths[at],
+                       stiffness=None if flat.stiffness is None else flat.stiffness[at])
 
 
 def _name_dart_stretches(mesh, darts, landmarks):
@@ -235,50 +271,136 @@ def flatten_scheme(model, scheme, h=MESH_SIZE_MM, structure_stiffness=STRUCTURE_
     and ``max_area_error`` the curvature size function's bound, see
     :func:`MTMWorkbench.cad.face_mesher.curvature_size_function`), with the wearing ``ease``
     (name -> mm, see :mod:`MTMWorkbench.core.ease`; none by default) added to the surface
-    and the scheme's darts cut (a dart that would not open, see
-    :data:`MIN_DART_OPENING_DEG`, is left out and listed in each piece's ``dropped``).
-
-    A piece with ``on_grain`` stretches and darts is flattened again with them turned onto
-    the grain (its darts, those that would not open before included, take up the turn);
-    that is kept where a dart opens and the piece's RMS strain stays within
-    :data:`ON_GRAIN_STRAIN_FACTOR` times its RMS strain as it lay, else the piece stays as
-    it lay and says why in ``off_grain``.
+    and the scheme's darts cut: the pieces are meshed once, with every dart their meshes
+    can take (:func:`mesh_with_darts`), and each is flattened by :func:`flatten_piece`.
 
     Returns
     -------
     dict name -> FlattenedPiece
-        A piece with a ``fold`` in its spec has its fold stretch exactly straight in ``flat.uv``.
+        A piece with a ``fold`` in its spec has its fold stretch exactly straight in
+        ``flat.uv``; a dart left out is listed, with why, in its piece's ``dropped``.
     """
     pieces = pieces or build_pieces(model, scheme)
     scheme = as_scheme(scheme)
     book = shared_book([p["face"] for p in pieces.values()], h, "curvature", max_area_error, stretch_names(pieces))
-    args = (h, structure_stiffness, ease, book, max_area_error, {})
-    result, dropped = _flatten_dropping(model, pieces, list(scheme.darts), args, on_grain=False)
-    grained = [n for n, p in pieces.items() if p["spec"].on_grain and p["spec"].fold
-               and any(d.piece == n for d in scheme.darts)]
-    if grained:
-        unmeshable = {name for name, why in dropped.items() if why.startswith(UNMESHABLE)}
-        darts = [d for d in scheme.darts if d.piece in grained and d.name not in unmeshable]
+    meshes, cut, uncut = mesh_with_darts(pieces, list(scheme.darts), model.landmarks, h=h, size_function=book.h,
+                                         max_area_error=max_area_error, book=book)
+    # Where seams cross, truing across one seam cannot make the others run on: the
+    # flattening keeps those corners' 3D angles (see core.flattening.corners).
+    crossing = crossing_corners(pieces)
+    levels = list(fit_levels(model.measurements).values())
+    result = {}
+    for name, piece in pieces.items():
+        mesh = meshes[name]
+        garment = garment_vertices(mesh.vertices, ease, model.stack, model.measurements, model.landmarks)
+        result[name] = flatten_piece(mesh, piece, [d for d in cut if d.piece == name], model.landmarks,
+                                     garment=garment, levels=levels, crossing=crossing,
+                                     structure_stiffness=structure_stiffness)
+        left_out = {d.name: uncut[d.name] for d in scheme.darts if d.piece == name and d.name in uncut}
+        result[name].dropped.update(left_out)
+        spec = piece["spec"]
+        if left_out and not result[name].darts and spec.on_grain and spec.fold and not result[name].off_grain:
+            result[name].off_grain = "no dart could be cut to take up the turn onto the grain"
+    return result
+
+
+def mesh_with_darts(pieces, darts, landmarks, **options):
+    """Mesh the pieces with the slits of every dart they can take (a dart whose slit its
+    piece cannot be meshed with is left out, see :func:`uncuttable_darts`).
+
+    Parameters
+    ----------
+    pieces : dict name -> piece
+        Each with its ``face`` (and what :func:`stretch_names` reads).
+    darts : list of Dart
+    landmarks : dict name -> ndarray (3,)
+        mm: the darts' apexes and edge ends.
+    **options
+        :func:`~MTMWorkbench.cad.face_mesher.mesh_faces` options (``h``, ``size_function``,
+        ``max_area_error``, a shared ``book`` so that seams share their nodes, ``edge_names``).
+
+    Returns
+    -------
+    meshes : dict name -> PieceMeshResult
+        Each with its slits' sides and edge parts named as
+        :func:`~MTMWorkbench.core.meshing.slits.slit_boundary` names them.
+    cut : list of Dart
+        The darts cut.
+    uncut : dict dart name -> str
+        The darts left out, and why.
+    """
+    uncut = {}
+    while True:  # each try that fails leaves out at least one dart, so this ends
+        slits = {}
+        for dart in darts:
+            slits.setdefault(dart.piece, []).append(_slit(dart, landmarks))
+        names = list(pieces)
         try:
-            turned, turned_dropped = _flatten_dropping(model, {n: pieces[n] for n in grained}, darts, args,
-                                                       on_grain=True)
-        except GeometryError as exc:  # the pieces as they lie stand: the turn is an extra
-            turned, turned_dropped = {}, {}
-            for name in grained:
-                result[name].off_grain = f"the turn onto the grain could not be flattened ({exc.problem})"
-        for name in (n for n in grained if n in turned):
-            why = _off_grain(result[name], turned[name])
-            if why:
-                result[name].off_grain = why
-                continue
-            result[name] = turned[name]
-            for dart in (d for d in scheme.darts if d.piece == name):
-                dropped.pop(dart.name, None)
-                if dart.name in turned_dropped:
-                    dropped[dart.name] = turned_dropped[dart.name]
-    for dart in scheme.darts:
-        if dart.name in dropped:
-            result[dart.piece].dropped[dart.name] = dropped[dart.name]
+            meshes = mesh_faces([pieces[n]["face"] for n in names], names=names, slits=slits, **options)
+        except GeometryError:
+            stuck = uncuttable_darts(pieces, darts, landmarks, **options)
+            if not stuck:
+                raise  # not the darts: the pieces themselves do not mesh
+            uncut.update(stuck)
+            darts = [d for d in darts if d.name not in stuck]
+            continue
+        return meshes, darts, uncut
+
+
+def flatten_piece(mesh, piece, darts, landmarks, garment=None, levels=(), crossing=frozenset(),
+                  structure_stiffness=STRUCTURE_STIFFNESS, **options):
+    """Flatten one piece meshed with its darts' slits, as a scheme's run does.
+
+    Every boundary stretch is a structure line, the fold (the spec's) is laid straight and
+    the body's ``levels`` are held at their length. A dart that would not open (see
+    :data:`MIN_DART_OPENING_DEG`), or with which the outline would cross itself, is sewn
+    shut (:func:`~MTMWorkbench.core.meshing.slits.close_slit`) and the piece flattened
+    again. A piece with ``on_grain`` stretches, a fold and darts is flattened once more with
+    its side seam turned onto the grain, every dart cut again to take up the turn; that is
+    kept where a dart opens and the RMS strain stays within :data:`ON_GRAIN_STRAIN_FACTOR`
+    times the piece's as it lay, else the piece stays as it lay and says why in ``off_grain``.
+
+    Parameters
+    ----------
+    mesh : PieceMeshResult
+        The piece's mesh with the slits of ``darts`` (see :func:`mesh_with_darts`); its
+        ``boundary_nodes`` named by stretch. ``uv`` may be None.
+    piece : dict
+        The piece (its ``spec``, a :class:`~MTMWorkbench.core.schemes.PieceSpec`, is read).
+    darts : list of Dart
+        The scheme's darts cut into this mesh.
+    landmarks : dict name -> ndarray (3,)
+        mm; they tell which end of a dart's edge is which.
+    garment : ndarray, shape (n, 3), optional
+        The mesh's vertices on the eased garment (what is flattened); the body's by default.
+    levels : sequence of float
+        Heights of the body levels to hold (:func:`fit_levels`), mm; cut on the body.
+    crossing : set of str
+        Corners where three or more pieces meet: their 3D angles are kept.
+    structure_stiffness : float
+    **options
+        More :func:`~MTMWorkbench.core.flattening.flatten` arguments (material, solver).
+
+    Returns
+    -------
+    FlattenedPiece
+        Its ``mesh`` with the darts left out sewn shut (``renumber`` maps the given mesh's
+        nodes onto it), ``dropped`` the darts left out and why.
+    """
+    spec = piece["spec"]
+    garment = mesh.vertices if garment is None else np.asarray(garment, dtype=np.float64)
+    args = (mesh, piece, list(darts), landmarks, garment, levels, crossing, structure_stiffness, options)
+    result = _flatten_opening(*args, on_grain=False)
+    if spec.on_grain and spec.fold and darts:
+        try:
+            turned = _flatten_opening(*args, on_grain=True)
+            why = _off_grain(result, turned)
+        except GeometryError as exc:  # the piece as it lies stands: the turn is an extra
+            why = f"the turn onto the grain could not be flattened ({exc.problem})"
+        if why:
+            result.off_grain = why
+        else:
+            result = turned
     return result
 
 
@@ -299,54 +421,86 @@ def _off_grain(natural, turned):
 UNMESHABLE = "the piece could not be meshed with its slit"
 
 
-def _flatten_dropping(model, pieces, darts, args, on_grain):
-    """Flatten ``pieces`` with ``darts``, leaving out those that cannot be cut or would not
-    open: (name -> FlattenedPiece, dart name -> why it was left out)."""
-    h, _, _, book, max_area_error, _ = args
-    dropped, result, again = {}, {}, list(pieces)
-    while True:  # each try that fails leaves out at least one dart, so this ends
-        try:
-            # only the pieces whose darts changed are meshed again, with the same book: the
-            # others keep their meshes, and the seams their nodes
-            result.update(_mesh_and_flatten(model, {n: pieces[n] for n in again}, darts, *args, on_grain=on_grain))
-        except GeometryError:
-            uncut = uncuttable_darts(model, pieces, darts, h, max_area_error)
-            if not uncut:
-                raise  # not the darts: the pieces themselves do not mesh
-            dropped.update(uncut)  # the same pieces again: a failed call keeps none of its meshes
-            darts = [d for d in darts if d.name not in uncut]
-            continue
-        shut = {d.name: "it would not open: the surface has no excess there" for d in darts
-                if result[d.piece].darts[d.name][0] < MIN_DART_OPENING_DEG}
-        for name, r in result.items():
-            # a dart that will not open may be what crosses the outline: judge the rest without it
-            if r.darts and not any(d.piece == name for d in darts if d.name in shut) and not _simple_outline(r):
-                shut.update({d.name: "the piece's outline would cross itself with it" for d in darts
-                             if d.piece == name and d.name not in shut})
+def flatten_scheme_piece(scheme, piece_name, vertices, triangles, boundary_nodes, landmarks, darts=(), garment=None,
+                         levels=(), structure_stiffness=STRUCTURE_STIFFNESS, **options):
+    """:func:`flatten_piece` for one piece of ``scheme`` meshed elsewhere (a document's
+    Piece mesh, read back as plain arrays: what the GUI's Flat piece flattens, in a worker
+    when it can).
+
+    Parameters
+    ----------
+    scheme : Scheme
+    piece_name : str
+    vertices : ndarray, shape (n, 3)
+        The body mesh, mm.
+    triangles : ndarray, shape (m, 3)
+    boundary_nodes : dict stretch name -> sequence of int
+        Its named boundary lines, the slits' sides and edge parts among them.
+    landmarks : dict name -> ndarray (3,)
+    darts : sequence of str
+        The scheme's darts of this piece cut into the mesh.
+    garment, levels, structure_stiffness, **options
+        As :func:`flatten_piece` takes them.
+
+    Returns
+    -------
+    FlattenedPiece
+    """
+    from MTMWorkbench.core.meshing.advancing_front import PieceMeshResult
+    from MTMWorkbench.core.triangles import boundary_loops
+
+    nodes = {name: np.asarray(path, dtype=np.int64) for name, path in boundary_nodes.items()}
+    on_boundary = np.unique(np.concatenate(list(nodes.values()))) if nodes else np.zeros(0, np.int64)
+    mesh = PieceMeshResult(vertices=np.asarray(vertices, dtype=np.float64), uv=None,
+                           triangles=np.asarray(triangles, dtype=np.int64), boundary_nodes=nodes,
+                           boundary_loops=boundary_loops(triangles), n_boundary=len(on_boundary), stats={})
+    crossing = crossing_corners({name: {"spec": scheme.piece(name)} for name in scheme.piece_names})
+    cut = [d for d in scheme.darts if d.piece == piece_name and d.name in set(darts)]
+    return flatten_piece(mesh, {"name": piece_name, "spec": scheme.piece(piece_name)}, cut, landmarks,
+                         garment=garment, levels=levels, crossing=crossing, structure_stiffness=structure_stiffness,
+                         **options)
+
+
+def _flatten_opening(mesh, piece, darts, landmarks, garment, levels, crossing, structure_stiffness, options,
+                     on_grain):
+    """Flatten a piece with ``darts`` (all cut into ``mesh``), sewing shut those that would
+    not open or would make the outline cross itself, until every dart left opens."""
+    dropped, open_darts = {}, list(darts)
+    while True:  # each round that does not return leaves out at least one dart, so this ends
+        result = _flatten_once(mesh, piece, darts, open_darts, landmarks, garment, levels, crossing,
+                               structure_stiffness, options, on_grain)
+        shut = {d.name: "it would not open: the surface has no excess there" for d in open_darts
+                if result.darts[d.name][0] < MIN_DART_OPENING_DEG}
+        # a dart that will not open may be what crosses the outline: judge the rest without it
+        if result.darts and not shut and not _simple_outline(result):
+            shut = {d.name: "the piece's outline would cross itself with it" for d in open_darts}
         if not shut:
-            return result, dropped
+            result.dropped.update(dropped)
+            return result
         dropped.update(shut)
-        again = [name for name in pieces if any(d.piece == name and d.name in shut for d in darts)]
-        darts = [d for d in darts if d.name not in shut]
+        open_darts = [d for d in open_darts if d.name not in shut]
 
 
 def _slit(dart, landmarks):
     return Slit(dart.name, dart.edge_name, landmarks[dart.apex], landmarks[dart.edge[0]], dart.mouth, dart.short_mm)
 
 
-def uncuttable_darts(model, pieces, darts, h, max_area_error=MESH_MAX_AREA_ERROR):
+def uncuttable_darts(pieces, darts, landmarks, **options):
     """The darts whose slit its piece cannot be meshed with (each tried alone): name -> why.
 
     The slit runs on the surface from the mouth to the apex; where it comes too close to
     another boundary line the advancing front can get stuck. Such a dart is left out, as
-    one that would not open is."""
+    one that would not open is. ``options``: as :func:`mesh_with_darts` takes them (each
+    try has a book of its own)."""
+    options = dict(options, book=None)
+    if callable(options.get("size_function")):
+        options["size_function"] = "curvature"  # the shared book's; each try makes its own
     uncut = {}
     for dart in darts:
         piece = pieces[dart.piece]
         try:
-            mesh_faces([piece["face"]], h=h, names=[dart.piece], size_function="curvature",
-                       max_area_error=max_area_error, edge_names=stretch_names({dart.piece: piece}),
-                       slits={dart.piece: [_slit(dart, model.landmarks)]})
+            mesh_faces([piece["face"]], names=[dart.piece], slits={dart.piece: [_slit(dart, landmarks)]},
+                       **dict(options, edge_names=stretch_names({dart.piece: piece})))
         except GeometryError as exc:
             uncut[dart.name] = f"{UNMESHABLE} ({exc.problem})"
     return uncut
@@ -381,55 +535,46 @@ def _corner_nodes(mesh, names):
     return nodes
 
 
-def _mesh_and_flatten(model, pieces, darts, h, structure_stiffness, ease, book, max_area_error, meshed,
-                      on_grain=False):
-    slits = {}
-    for dart in darts:
-        if dart.piece in pieces:
-            slits.setdefault(dart.piece, []).append(_slit(dart, model.landmarks))
-    # A piece is meshed once per set of slits (``meshed``: (name, dart names) -> mesh, kept
-    # as the mesher made it): the pass onto the grain starts from the darts the first began with.
-    keys = {name: (name, tuple(sorted(s.name for s in slits.get(name, ())))) for name in pieces}
-    todo = [name for name in pieces if keys[name] not in meshed]
-    if todo:
-        fresh = mesh_faces([pieces[n]["face"] for n in todo], h=h, names=todo, size_function=book.h,
-                           max_area_error=max_area_error, book=book, slits={n: slits[n] for n in todo if n in slits})
-        meshed.update({keys[name]: mesh for name, mesh in fresh.items()})
-    meshes = {name: copy.deepcopy(meshed[keys[name]]) for name in pieces}
-    result = {}
-    # Where seams cross, truing across one seam cannot make the others run on: the
-    # flattening keeps those corners' 3D angles (see core.flattening.corners).
-    crossing = crossing_corners(pieces)
-    for name, mesh in meshes.items():
-        own = [d for d in darts if d.piece == name]
-        corners = tuple(pieces[name]["spec"].boundary)
-        if own:
-            _name_dart_stretches(mesh, own, model.landmarks)
-            corners = dart_cycle(corners, own, mesh.boundary_nodes)
-        paths = [np.asarray(nodes) for nodes in mesh.boundary_nodes.values()]
-        spec = pieces[name]["spec"]
-        straight = _fold_path(name, spec.fold, mesh.boundary_nodes)
-        # A side seam turns onto the grain only where a dart can take up the turn; without
-        # one the turn would strain the piece (up to 40 % at the armpit on a heavy woman).
-        grain_paths = _on_grain_paths(spec, corners, mesh.boundary_nodes, mesh.vertices) \
-            if on_grain and straight and own else []
-        garment = garment_vertices(mesh.vertices, ease, model.stack, model.measurements, model.landmarks)
-        # the body's levels, as the report reads them: cut on the body, held on the garment
-        levels = [level_line(mesh.vertices, mesh.triangles, z) for z in fit_levels(model.measurements).values()]
-        flat = flatten(garment, mesh.triangles, structure_edges=paths, structure_stiffness=structure_stiffness,
-                       held_lines=[line for line in levels if len(line)],
-                       straight_paths=straight, parallel_chords=[(int(p[0]), int(p[-1]), 0) for p in grain_paths],
-                       parallel_within_deg=ON_GRAIN_WITHIN_DEG,
-                       held_corners=_corner_nodes(mesh, crossing & set(corners)))
-        lines = {}
-        for line, nodes in mesh.boundary_nodes.items():
-            nodes = np.asarray(nodes)
-            lines[line] = (float(np.linalg.norm(np.diff(garment[nodes], axis=0), axis=1).sum()),
-                           float(np.linalg.norm(np.diff(flat.uv[nodes], axis=0), axis=1).sum()))
-        for dart in own:  # the dart's edge, sewn with the dart closed: its two parts
-            m1, _, m2 = dart.corners
-            parts = [lines[stretch_name(c, m)] for c in dart.edge for m in (m1, m2) if stretch_name(c, m) in lines]
-            lines[dart.edge_name] = (sum(p[0] for p in parts), sum(p[1] for p in parts))
-        result[name] = FlattenedPiece(mesh=mesh, flat=flat, lines=lines, piece=pieces[name], garment_vertices=garment,
-                                      corners=corners, darts={d.name: dart_opening(mesh, flat.uv, d) for d in own})
-    return result
+def _flatten_once(mesh, piece, cut, open_darts, landmarks, garment, levels, crossing, structure_stiffness,
+                  options, on_grain):
+    """One flattening of a piece with the darts ``cut`` into its mesh but ``open_darts``
+    sewn shut."""
+    renumber = None
+    for dart in (d for d in cut if d not in open_darts):
+        mesh, step = close_slit(mesh, dart.name, dart.edge_name)
+        renumber = step if renumber is None else step[renumber]
+    if renumber is None:
+        mesh = copy.deepcopy(mesh)  # its stretches are renamed below
+    else:  # each node's garment point is its own, side a's where two were sewn into one
+        kept = np.empty(len(mesh.vertices), dtype=np.int64)
+        kept[renumber[::-1]] = np.arange(len(renumber))[::-1]  # the first (side a's) wins
+        garment = garment[kept]
+    spec = piece["spec"]
+    corners = tuple(spec.boundary)
+    if open_darts:
+        _name_dart_stretches(mesh, open_darts, landmarks)
+        corners = dart_cycle(corners, open_darts, mesh.boundary_nodes)
+    paths = [np.asarray(nodes) for nodes in mesh.boundary_nodes.values()]
+    straight = _fold_path(piece.get("name", "piece"), spec.fold, mesh.boundary_nodes)
+    # A side seam turns onto the grain only where a dart can take up the turn; without
+    # one the turn would strain the piece (up to 40 % at the armpit on a heavy woman).
+    grain_paths = _on_grain_paths(spec, corners, mesh.boundary_nodes, mesh.vertices) \
+        if on_grain and straight and open_darts else []
+    # the body's levels, as the report reads them: cut on the body, held on the garment
+    held = [level_line(mesh.vertices, mesh.triangles, z) for z in levels]
+    flat = flatten(garment, mesh.triangles, structure_edges=paths, structure_stiffness=structure_stiffness,
+                   held_lines=[line for line in held if len(line)],
+                   straight_paths=straight, parallel_chords=[(int(p[0]), int(p[-1]), 0) for p in grain_paths],
+                   parallel_within_deg=ON_GRAIN_WITHIN_DEG,
+                   held_corners=_corner_nodes(mesh, set(crossing) & set(corners)), **options)
+    lines = {}
+    for line, nodes in mesh.boundary_nodes.items():
+        nodes = np.asarray(nodes)
+        lines[line] = (float(np.linalg.norm(np.diff(garment[nodes], axis=0), axis=1).sum()),
+                       float(np.linalg.norm(np.diff(flat.uv[nodes], axis=0), axis=1).sum()))
+    for dart in open_darts:  # the dart's edge, sewn with the dart closed: its two parts
+        m1, _, m2 = dart.corners
+        parts = [lines[stretch_name(c, m)] for c in dart.edge for m in (m1, m2) if stretch_name(c, m) in lines]
+        lines[dart.edge_name] = (sum(p[0] for p in parts), sum(p[1] for p in parts))
+    return FlattenedPiece(mesh=mesh, flat=flat, lines=lines, piece=piece, garment_vertices=garment, corners=corners,
+                          darts={d.name: dart_opening(mesh, flat.uv, d) for d in open_darts}, renumber=renumber)

@@ -102,6 +102,11 @@ class PieceMesh(StatelessProxy):
         add("App::PropertyFloat", "MaxAreaError", "Piece mesh",
             "Curvature sizing: the share of the area flat triangles may lose where the surface curves "
             "(smaller: finer)", MESH_MAX_AREA_ERROR)
+        add("App::PropertyBool", "CutDarts", "Piece mesh",
+            "Cut the scheme's darts of a Pattern piece into the mesh (its flattening opens them)", True)
+        add("App::PropertyStringList", "Darts", "Quality", "The scheme's darts cut into the mesh", read_only=True)
+        add("App::PropertyStringList", "DartsLeftOut", "Quality",
+            "The scheme's darts of the piece not cut, and why", read_only=True)
         add("App::PropertyInteger", "Triangles", "Quality", "Triangles in the mesh", read_only=True)
         add("App::PropertyInteger", "Vertices", "Quality", "Vertices in the mesh", read_only=True)
         add("App::PropertyAngle", "MinAngle", "Quality", "Smallest angle of any triangle", read_only=True)
@@ -125,10 +130,21 @@ class PieceMesh(StatelessProxy):
             raise GeometryError(obj.Label, "the target edge length must be positive")
         if not 0 < bound < 1:
             raise GeometryError(obj.Label, f"the area bound MaxAreaError must lie between 0 and 1, not {bound:g}")
-        meshes = list(mesh_faces(faces, h=h, size_function="curvature" if obj.Sizing == "curvature" else None,
-                                 max_area_error=bound, edge_names=pattern_piece_edge_names(obj.Source[0], faces))
-                      .values())
-        self.store(obj, meshes)
+        options = dict(h=h, size_function="curvature" if obj.Sizing == "curvature" else None, max_area_error=bound,
+                       edge_names=pattern_piece_edge_names(obj.Source[0], faces))
+        piece, scheme = pattern_piece_spec(obj.Source[0])
+        darts = [d for d in scheme.darts if d.piece == piece["name"]] \
+            if piece is not None and len(faces) == 1 and obj.CutDarts else []
+        if darts:  # as a scheme's run cuts them (a dart the mesher cannot take is left out)
+            from MTMWorkbench.cad.flat_scheme import mesh_with_darts
+
+            meshes, cut, uncut = mesh_with_darts({piece["name"]: dict(piece, face=faces[0])}, darts, piece["points"],
+                                                 **options)
+        else:
+            meshes, cut, uncut = mesh_faces(faces, **options), [], {}
+        self.store(obj, list(meshes.values()))
+        obj.Darts = [d.name for d in cut]
+        obj.DartsLeftOut = [f"{name}: {why}" for name, why in uncut.items()]
 
     @staticmethod
     def store(obj, meshes):
@@ -158,9 +174,10 @@ def _min_angles(mesh):
 
 
 def make_piece_mesh(doc, source, h=MESH_SIZE_MM, sizing="curvature", faces=(), name="PieceMesh",
-                    max_area_error=MESH_MAX_AREA_ERROR):
+                    max_area_error=MESH_MAX_AREA_ERROR, cut_darts=True):
     """Add a Piece mesh of ``source`` (a Part object; ``faces`` e.g. ["Face2"], default all):
-    ``h`` the largest edge, mm, ``max_area_error`` the curvature sizing's bound."""
+    ``h`` the largest edge, mm, ``max_area_error`` the curvature sizing's bound;
+    ``cut_darts``: a Pattern piece's scheme darts are cut into it."""
     from MTMWorkbench.cad.body_container import place_like
 
     obj = place_like(doc.addObject("Mesh::FeaturePython", name), source)
@@ -170,11 +187,13 @@ def make_piece_mesh(doc, source, h=MESH_SIZE_MM, sizing="curvature", faces=(), n
     obj.TargetEdgeLength = h
     obj.Sizing = sizing
     obj.MaxAreaError = max_area_error
+    obj.CutDarts = bool(cut_darts)
     obj.Proxy.attach_view(obj)
     return obj
 
 
-def make_piece_meshes(doc, part_objects, h=MESH_SIZE_MM, sizing="curvature", max_area_error=MESH_MAX_AREA_ERROR):
+def make_piece_meshes(doc, part_objects, h=MESH_SIZE_MM, sizing="curvature", max_area_error=MESH_MAX_AREA_ERROR,
+                      cut_darts=True):
     """One Piece mesh per Part object, then one recompute; the new objects in order.
 
     Raises
@@ -183,7 +202,8 @@ def make_piece_meshes(doc, part_objects, h=MESH_SIZE_MM, sizing="curvature", max
         A piece could not be meshed (its object stays in the document, marked Invalid,
         unless the caller undoes the transaction).
     """
-    objects = [make_piece_mesh(doc, part, h=h, sizing=sizing, max_area_error=max_area_error) for part in part_objects]
+    objects = [make_piece_mesh(doc, part, h=h, sizing=sizing, max_area_error=max_area_error, cut_darts=cut_darts)
+               for part in part_objects]
     doc.recompute()
     failed = [o for o in objects if "Invalid" in o.State]
     if failed:

@@ -337,6 +337,11 @@ class Scheme:
                 return seam_class
         return None
 
+    def content_key(self):
+        """The scheme's data as one string: equal for equal schemes (a computation made
+        ahead is found again by it, see :mod:`MTMWorkbench.cad.precomputed`)."""
+        return json.dumps(self.to_dict(), sort_keys=True)
+
     def to_dict(self):
         """The scheme as the JSON data of a version-1 scheme file."""
         pieces = {}

@@ -162,3 +162,69 @@ def slit_boundary(boundary, surface, edge_name, mouth, apex_uv, spacing, name):
     edge_nodes[name + ":b"] = np.concatenate([[apex_id], ids_b, [twin_id]])
     return replace(boundary, uv=np.vstack([boundary.uv, new_uv]), xyz=np.vstack([boundary.xyz, new_xyz]),
                    loops=[loop] + list(boundary.loops[1:]), edge_nodes=edge_nodes)
+
+
+def close_slit(mesh, name, edge_name):
+    """The mesh with dart ``name``'s slit sewn shut, as if it had never been cut.
+
+    The slit's two sides hold the same points (a micrometre apart), node for node: each
+    node of side b is replaced by its partner on side a, so a dart that will not open is
+    left out without meshing the piece again (the seams keep their nodes, and the
+    triangles round the slit their shapes).
+
+    Parameters
+    ----------
+    mesh : PieceMeshResult
+        Meshed with the slit (:func:`slit_boundary`): its ``boundary_nodes`` hold
+        ``name + ":a"``, ``name + ":b"``, ``edge_name + ":1"`` and ``edge_name + ":2"``.
+    name, edge_name : str
+        The dart's name and the name of the edge its mouth lies on.
+
+    Returns
+    -------
+    mesh : PieceMeshResult
+        A new mesh: side b's nodes gone (the others renumbered, in order, except that side
+        a's, now inside the piece, follow the boundary nodes), ``edge_name`` one edge again,
+        the outer loop without the slit. ``uv`` may be None (a mesh read back from a
+        document has no parameters).
+    renumber : ndarray of int, shape (n,)
+        The new index of every node of ``mesh`` (side b's: their partners').
+    """
+    nodes = dict(mesh.boundary_nodes)
+    try:
+        side_a = np.asarray(nodes.pop(name + ":a"))  # mouth -> apex
+        side_b = np.asarray(nodes.pop(name + ":b"))  # apex -> twin
+        first, second = np.asarray(nodes.pop(edge_name + ":1")), np.asarray(nodes.pop(edge_name + ":2"))
+    except KeyError as exc:
+        raise GeometryError(name, f"the mesh has no slit of this dart (no boundary line {exc.args[0]})") from None
+    partner = side_b[::-1]  # twin -> apex, node for node with side a
+    if len(partner) != len(side_a) or partner[-1] != side_a[-1]:
+        raise GeometryError(name, "the slit's two sides do not pair node for node")
+    n = len(mesh.vertices)
+    merged = np.arange(n)
+    merged[partner[:-1]] = side_a[:-1]
+    gone = np.zeros(n, bool)
+    gone[partner[:-1]] = True
+    inside = np.zeros(n, bool)
+    inside[side_a[1:]] = True
+    boundary = np.zeros(n, bool)
+    boundary[:mesh.n_boundary] = True
+    order = np.concatenate([np.flatnonzero(boundary & ~gone & ~inside), side_a[1:],
+                            np.flatnonzero(~boundary & ~gone & ~inside)])
+    renumber = np.full(n, -1, dtype=np.int64)
+    renumber[order] = np.arange(len(order))
+    renumber = renumber[merged]
+
+    nodes = {key: renumber[np.asarray(path)] for key, path in nodes.items()}
+    # the edge's two parts meet at the mouth and its twin, one and the same node now
+    nodes[edge_name] = renumber[np.concatenate([first, second[1:]])]
+    loops = []
+    for loop in mesh.boundary_loops:
+        loop = np.asarray(loop)
+        keep = ~np.isin(loop, np.concatenate([side_a[1:], partner[:-1]]))
+        loops.append(renumber[loop[keep]])
+    stats = dict(mesh.stats, n_boundary=int((boundary & ~gone & ~inside).sum()))
+    uv = None if mesh.uv is None else mesh.uv[order]
+    return replace(mesh, vertices=mesh.vertices[order], uv=uv, triangles=renumber[mesh.triangles],
+                   boundary_nodes=nodes, boundary_loops=loops, n_boundary=stats["n_boundary"],
+                   stats=stats), renumber

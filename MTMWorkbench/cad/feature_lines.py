@@ -610,10 +610,20 @@ def place_landmarks(geometry, body, measurements, rules=None, given=None, partia
 
 
 def _side_waist_point(geometry, front_waist_point):
-    """The most lateral point of the waistline."""
+    """The most lateral point of the waistline: the middle of its flank (the samples within
+    :data:`FLANK_DEPTH_MM` of the most lateral), as for SXP. The tape-measure body's waist
+    is often straight at the side, where the single most lateral sample wandered 17 mm
+    front or back with the scan's noise."""
     waist = geometry.plane_curves(front_waist_point, np.array([0.0, 0.0, 1.0]), "waistline")
     samples = np.vstack([chain for chain, _ in _polylines(waist)])
-    return geometry.project(samples[np.argmax(samples[:, 0])])[0]
+    return geometry.project(_flank_middle(samples, float(front_waist_point[2])))[0]
+
+
+def _flank_middle(samples, height):
+    """The middle of the side of a level's samples (n, 3): halfway front to back between
+    those within :data:`FLANK_DEPTH_MM` of the most lateral, at their mean |x|."""
+    flank = samples[samples[:, 0] >= samples[:, 0].max() - FLANK_DEPTH_MM]
+    return np.array([flank[:, 0].mean(), 0.5 * (flank[:, 1].min() + flank[:, 1].max()), height])
 
 
 def rule_landmarks(rule, rules=None):
@@ -659,10 +669,7 @@ def _armpit_surface_point(geometry, armpit):
     crossings = [p for p in crossings if p[0] > 0.0]
     if crossings:
         return geometry.project(max(crossings, key=lambda p: p[0]))[0]
-    samples = np.vstack(chains)
-    flank = samples[samples[:, 0] >= samples[:, 0].max() - FLANK_DEPTH_MM]
-    middle = np.array([flank[:, 0].mean(), 0.5 * (flank[:, 1].min() + flank[:, 1].max()), height])
-    return geometry.project(middle)[0]
+    return geometry.project(_flank_middle(np.vstack(chains), height))[0]
 
 
 def _level_crossings(curves, level):

@@ -10,6 +10,8 @@ from .common import QT_TRANSLATE_NOOP
 from MTMWorkbench.cad.view_providers import icon
 from MTMWorkbench.errors import GeometryError
 
+TITLE = "Triangulate pieces"
+
 
 def selected_part_objects():
     """The selected objects that have a shape with faces (pieces, the torso surface, ...)."""
@@ -29,26 +31,34 @@ def triangulate(doc, part_objects, h=None, max_area_error=None, sizing="curvatur
 
     Returns the new Piece mesh objects, or None if meshing failed (nothing is left behind).
     """
-    from MTMWorkbench.cad.piece_mesh import make_piece_mesh
+    from MTMWorkbench.cad import precomputed
+    from MTMWorkbench.cad.piece_mesh import make_piece_mesh, mesh_ahead
+
+    from .background import run_jobs
 
     h = preferences.value("MeshSize") if h is None else h
     max_area_error = preferences.value("MeshAreaError") if max_area_error is None else max_area_error
 
     def work():
-        pieces = []
-        with Progress("Triangulating pieces", len(part_objects)) as progress:
-            for part in part_objects:
-                piece = make_piece_mesh(doc, part, h=h, sizing=sizing, max_area_error=max_area_error,
-                                        cut_darts=cut_darts)
+        pieces = [make_piece_mesh(doc, part, h=h, sizing=sizing, max_area_error=max_area_error, cut_darts=cut_darts)
+                  for part in part_objects]
+        try:
+            # the advancing fronts in a worker, with its progress and Cancel; the meshes are
+            # stored here, on the GUI thread, by each object's recompute
+            mesh_ahead(pieces, lambda jobs: run_jobs(TITLE, jobs))
+        except Exception:
+            precomputed.discard()
+            raise
+        with Progress("Storing the piece meshes", len(part_objects)) as progress:
+            for piece, part in zip(pieces, part_objects):
                 piece.recompute()
                 if "Invalid" in piece.State:
                     raise GeometryError(part.Label, "could not be triangulated (see the report view)")
-                pieces.append(piece)
                 progress.step()
         recompute(doc)
         return pieces
 
-    pieces = run_in_transaction(doc, "Triangulate pieces", work)
+    pieces = run_in_transaction(doc, TITLE, work)
     if pieces:
         common.hide(*part_objects)  # each mesh lies on its piece
     for piece in pieces or ():

@@ -125,6 +125,46 @@ def flatten_in_the_background():
     script = make_flat_pieces(doc, caps[:1])[0]  # the same flattening on the GUI thread
     state["background_done"] = {"pieces": len(pieces or []), "ticks": len(ticks), "error": last_command_error(),
                                 "undo": doc.UndoNames[0], "same": list(pieces[0].FlatPoints) == list(script.FlatPoints)}
+    later(100, triangulate_in_the_background)
+
+
+def triangulate_in_the_background():
+    """A fine mesh of a large patch made in the worker: Cancel undoes everything; run again
+    to the end, the window answers meanwhile and the mesh is a script's."""
+    import Part
+
+    from MTMWorkbench.cad.piece_mesh import make_piece_mesh
+    from MTMWorkbench.commands import background
+    from MTMWorkbench.commands.triangulate import triangulate
+
+    doc = FreeCAD.ActiveDocument
+    wide = doc.addObject("Part::Feature", "WidePatch")
+    wide.Shape = Part.makeCylinder(150.0, 200.0, FreeCAD.Vector(), FreeCAD.Vector(0, 0, 1), 120).Faces[0]
+    doc.recompute()
+    undo, meshes = list(doc.UndoNames), len(objects_of(doc, "PieceMesh"))
+    seen = {}
+
+    def look_then_cancel():
+        dialog = background.active_dialog
+        seen["dialog"] = dialog is not None and dialog.isVisible()
+        seen["text"] = dialog.labelText() if dialog else None
+        if dialog is not None:
+            dialog.cancel()
+
+    later(300, look_then_cancel)
+    triangulate(doc, [wide], h=2.0, sizing="uniform")
+    state["triangulate_cancel"] = dict(seen, error=last_command_error(), undo=list(doc.UndoNames) == undo,
+                                       meshes=len(objects_of(doc, "PieceMesh")) == meshes)
+    ticks = []
+    timer = later_every(100, lambda: ticks.append(1))
+    made = triangulate(doc, [wide], h=2.0, sizing="uniform")
+    timer.stop()
+    script = make_piece_mesh(doc, wide, h=2.0, sizing="uniform")  # the same mesh on the GUI thread
+    script.recompute()
+    state["triangulate_done"] = {
+        "meshes": len(made or []), "ticks": len(ticks), "error": last_command_error(), "undo": doc.UndoNames[0],
+        "triangles": made[0].Triangles if made else 0,
+        "same": bool(made) and made[0].Mesh.Topology == script.Mesh.Topology}
     later(100, import_and_cancel)
 
 

@@ -37,6 +37,14 @@ def test_task_panels_run_with_what_was_set_and_cancel_leaves_the_document(tmp_pa
     assert done["pieces"] == 2 and done["error"] is None and done["undo"] == "Flatten pieces"
     assert done["ticks"] >= 5  # the window's event loop ran while the worker flattened
     assert done["same"]  # the worker's flattening is the one the GUI thread would make
+    # Triangulate pieces meshes in the worker too: Cancel leaves the document, the window
+    # answers meanwhile, and the mesh is the one the GUI thread would make
+    cancelled = state["triangulate_cancel"]
+    assert cancelled["dialog"] and "WidePatch" in cancelled["text"]
+    assert "cancelled" in cancelled["error"] and cancelled["undo"] and cancelled["meshes"]
+    done = state["triangulate_done"]
+    assert done["meshes"] == 1 and done["error"] is None and done["undo"] == "Triangulate pieces"
+    assert done["triangles"] > 10000 and done["ticks"] >= 5 and done["same"]
     assert state["import_fields"] == ["front", "samples", "spacing", "unit", "up"]
     assert state["import_cancelled"] == {"documents": True, "objects": True}
     stopped = state["import_stopped"]

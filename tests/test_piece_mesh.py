@@ -162,3 +162,22 @@ def test_saved_piece_mesh_reopens_and_remeshes_in_a_fresh_freecadcmd(doc, tmp_pa
     assert "Invalid" not in result["state_after"] and "Touched" not in result["state_after"]
     assert result["facets_after"] == result["after"] and 3.0 < piece.Triangles / result["after"] < 5.0
     assert result["min_angle"] >= 20.0
+
+
+def test_the_advancing_front_made_ahead_in_a_worker_gives_the_recompute_its_mesh(doc, monkeypatch):
+    from MTMWorkbench.cad import precomputed
+    from MTMWorkbench.cad.piece_mesh import mesh_ahead
+    from MTMWorkbench.core.meshing import advancing_front
+
+    patch = add_part(doc, "Patch", cylinder_patch())
+    (reference,) = make_piece_meshes(doc, [patch], h=12.0)
+    ahead = make_piece_mesh(doc, patch, h=12.0)
+    precomputed.discard()
+    jobs = []
+    mesh_ahead([ahead], lambda given: jobs.extend(given) or [job() for _, job in given])
+    assert [label for label, _ in jobs] == [ahead.Label] and precomputed.pending() == 1
+    fronts = []
+    monkeypatch.setattr(advancing_front, "advance_front", lambda *a, **k: fronts.append(1) or 1 / 0)
+    ahead.recompute()  # the front is not run again: its answer was kept
+    assert fronts == [] and precomputed.pending() == 0 and "Invalid" not in ahead.State
+    assert ahead.Mesh.Topology == reference.Mesh.Topology and ahead.BoundaryJson == reference.BoundaryJson

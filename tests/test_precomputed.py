@@ -45,3 +45,42 @@ def test_keys_tell_dtype_shape_and_order_apart_and_refuse_what_they_cannot_compa
     assert precomputed.key(f, (), {"x": 1, "y": 2}) == precomputed.key(f, (), {"y": 2, "x": 1})
     with pytest.raises(TypeError, match="cannot key a object"):
         precomputed.key(f, (object(),), {})
+
+
+def test_collecting_records_the_call_deep_inside_and_the_recompute_finds_its_answer():
+    from MTMWorkbench.errors import GeometryError
+
+    made = []
+
+    def front(points, h=1.0):
+        made.append(h)
+        if h < 0:
+            raise GeometryError("mesh", "the advancing front got stuck")
+        return {"n": len(points), "h": h}
+
+    def computation(points, h):  # OCC work, then the pure call, then more work on its answer
+        answer = precomputed.call(front, points * 2.0, h=h)
+        answer["scaled"] = True  # the caller may change what it gets
+        return answer
+
+    precomputed.discard()
+    points = np.ones((5, 3))
+    with precomputed.collecting() as calls:
+        with pytest.raises(precomputed.Deferred):
+            computation(points, 0.5)
+    assert made == [] and len(calls) == 1
+    function, args, kwargs = calls[0]
+    precomputed.keep([precomputed.job_keeping_errors(function, *args, **kwargs)()])
+    assert made == [0.5]
+    with precomputed.collecting() as calls:  # a kept answer serves a collection, unchanged by it
+        assert computation(points, 0.5) == {"n": 5, "h": 0.5, "scaled": True}
+    assert calls == [] and precomputed.pending() == 1
+    assert computation(points, 0.5) == {"n": 5, "h": 0.5, "scaled": True} and made == [0.5]
+    assert precomputed.pending() == 0
+    # an error of the worker's call is raised where the call is made, as it would have been
+    precomputed.keep([precomputed.job_keeping_errors(front, points * 2.0, h=-1.0)()])
+    with pytest.raises(GeometryError, match="stuck"):
+        computation(points, -1.0)
+    assert made == [0.5, -1.0]
+    # arguments without a content key: nothing was made ahead, the call is made here
+    assert precomputed.call(lambda thing: 7, object()) == 7

@@ -30,7 +30,8 @@ import math
 import numpy as np
 from scipy.spatial import cKDTree
 
-from MTMWorkbench.core.meshing import EdgeBook, TrimEdge, mesh_piece
+from MTMWorkbench.cad import precomputed
+from MTMWorkbench.core.meshing import EdgeBook, TrimEdge
 from MTMWorkbench.core.meshing.advancing_front import mesh_boundary
 from MTMWorkbench.core.meshing.boundary import discretise_boundary
 from MTMWorkbench.core.meshing.slits import mouth_node, project_uv, slit_boundary
@@ -140,6 +141,11 @@ class _FrameEvaluator:
         else:
             raise TypeError(kind)
 
+    def content_key(self):
+        fields = sorted((k, np.asarray(v, dtype=np.float64).tolist() if not isinstance(v, str) else v)
+                        for k, v in vars(self).items())
+        return repr(fields)
+
     def evaluate(self, uv):
         uv = as_uv(uv)
         u, v = uv[:, :1], uv[:, 1:]
@@ -208,6 +214,13 @@ class OccSurface:
             evaluator = None
         self._evaluator = evaluator or pointwise
         self.method = method if evaluator is not None else "pointwise"
+
+    def content_key(self):
+        """The fast evaluator's data (a pointwise surface has none: TypeError, so a call on
+        it is never made ahead, see :mod:`MTMWorkbench.cad.precomputed`)."""
+        if not callable(getattr(self._evaluator, "content_key", None)):
+            raise TypeError("a pointwise OCC surface has no content key")
+        return f"{self.method}:{self._evaluator.content_key()}"
 
     def evaluate(self, uv):
         """Points (k, 3) mm and first derivatives (k, 3) at parameters uv (k, 2)."""
@@ -454,12 +467,33 @@ def curvature_size_function(faces_and_surfaces, h=MESH_SIZE_MM, max_area_error=D
             points.append(xyz)
     points = np.concatenate(points)
     tree = cKDTree(points)
-    sizes = _graded(tree, np.concatenate(sizes), float(h), grading)
+    return SizeField(tree, _graded(tree, np.concatenate(sizes), float(h), grading))
 
-    def size(xyz):
-        return sizes[tree.query(np.asarray(xyz, dtype=np.float64).reshape(-1, 3))[1]]
 
-    return size
+class SizeField:
+    """Target edge length at any point: the size of the nearest sample, mm.
+
+    Parameters
+    ----------
+    tree : scipy.spatial.cKDTree
+        The samples, mm.
+    sizes : ndarray, shape (k,)
+        mm, one per sample.
+    """
+
+    def __init__(self, tree, sizes):
+        self.tree, self.sizes = tree, np.asarray(sizes, dtype=np.float64)
+
+    def __call__(self, xyz):
+        """xyz (k, 3) mm -> (k,) mm."""
+        return self.sizes[self.tree.query(np.asarray(xyz, dtype=np.float64).reshape(-1, 3))[1]]
+
+    def content_key(self):
+        import hashlib
+
+        sha = hashlib.sha256(np.ascontiguousarray(self.tree.data).tobytes())
+        sha.update(self.sizes.tobytes())
+        return sha.hexdigest()
 
 
 def _graded(tree, sizes, largest, grading, near=4.0):
@@ -616,13 +650,11 @@ def mesh_face(face, h=MESH_SIZE_MM, book=None, edge_names=None, size_function=No
         if book.edge_names.setdefault(key, edge_name) != edge_name:
             raise ValueError(f"edge {key} is already named {book.edge_names[key]!r}")
     loops = face_loops(forward, book, surface, piece=name)
-    if slits:
-        boundary = discretise_boundary(surface, loops, h=size, book=book, piece=name)
-        for slit in slits:
-            boundary = _cut_slit(boundary, forward, surface, slit, size, name)
-        mesh = mesh_boundary(surface, boundary, h=size, improve=improve)
-    else:
-        mesh = mesh_piece(surface, loops, h=size, book=book, improve=improve, piece=name)
+    boundary = discretise_boundary(surface, loops, h=size, book=book, piece=name)
+    for slit in slits:
+        boundary = _cut_slit(boundary, forward, surface, slit, size, name)
+    # the advancing front is pure numpy: a command may have run this very call in a worker
+    mesh = precomputed.call(mesh_boundary, surface, boundary, h=size, improve=improve)
     exact_area = face_area(surface, mesh, loops, book)
     if reversed_face:
         mesh.triangles = mesh.triangles[:, ::-1].copy()

@@ -122,6 +122,17 @@ class PieceMesh(StatelessProxy):
         obj.setEditorMode("BoundaryJson", 2)  # hidden: for scripts
 
     def execute(self, obj):
+        meshes, cut, uncut = self.compute(obj)
+        self.store(obj, list(meshes.values()))
+        obj.Darts = [d.name for d in cut]
+        obj.DartsLeftOut = [f"{name}: {why}" for name, why in uncut.items()]
+
+    @staticmethod
+    def compute(obj):
+        """The meshes of the object's faces from its source and properties, touching
+        nothing: (name -> PieceMeshResult, darts cut, dart name -> why left out). Under
+        :func:`MTMWorkbench.cad.precomputed.collecting` it stops at the first advancing
+        front not yet made (see :func:`mesh_ahead`)."""
         from MTMWorkbench.cad.face_mesher import mesh_faces
 
         faces = source_faces(obj.Source)
@@ -142,9 +153,7 @@ class PieceMesh(StatelessProxy):
                                                  **options)
         else:
             meshes, cut, uncut = mesh_faces(faces, **options), [], {}
-        self.store(obj, list(meshes.values()))
-        obj.Darts = [d.name for d in cut]
-        obj.DartsLeftOut = [f"{name}: {why}" for name, why in uncut.items()]
+        return meshes, cut, uncut
 
     @staticmethod
     def store(obj, meshes):
@@ -190,6 +199,27 @@ def make_piece_mesh(doc, source, h=MESH_SIZE_MM, sizing="curvature", faces=(), n
     obj.CutDarts = bool(cut_darts)
     obj.Proxy.attach_view(obj)
     return obj
+
+
+def mesh_ahead(objects, run_jobs):
+    """Run the advancing fronts of new Piece meshes in ``run_jobs`` (a worker, see
+    ``commands.background``) before their recompute picks the meshes up: each object's
+    OCC work is done here (on the GUI thread) up to its first front, which the worker
+    makes (a second face's front, or a second try without a dart the mesher could not
+    take, is made by the recompute). An object whose inputs are bad is left to its
+    recompute, which reports it."""
+    from MTMWorkbench.cad import precomputed
+    from MTMWorkbench.errors import MTMError
+
+    jobs = []
+    for obj in objects:
+        with precomputed.collecting() as calls:
+            try:
+                PieceMesh.compute(obj)
+            except (precomputed.Deferred, MTMError):
+                pass
+        jobs += [(obj.Label, precomputed.job_keeping_errors(f, *args, **kwargs)) for f, args, kwargs in calls]
+    precomputed.keep(run_jobs(jobs))
 
 
 def make_piece_meshes(doc, part_objects, h=MESH_SIZE_MM, sizing="curvature", max_area_error=MESH_MAX_AREA_ERROR,

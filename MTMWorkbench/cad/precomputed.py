@@ -6,12 +6,23 @@ work is pure numpy (a flattening), a command can run the same call in a worker f
 :func:`job`, whose answer :func:`keep` stores); ``execute`` then makes it through
 :func:`call`, which returns the stored result when every argument is the same (compared by
 content: arrays by their bytes) and computes it otherwise. A result is used once.
+
+Where the pure call sits deep inside an object's computation (a Piece mesh's advancing
+front, after the OCC work that feeds it), the command first runs that computation under
+:func:`collecting`: the call is recorded instead of made (:class:`Deferred` stops the
+computation there), the command runs the recorded calls in a worker, and the recompute
+finds their answers. A call whose arguments cannot be keyed by content is simply made.
 """
 
+import contextlib
+import copy
+import dataclasses
 import hashlib
 import threading
 
 import numpy as np
+
+from MTMWorkbench.errors import MTMError
 
 _results = {}
 _lock = threading.Lock()
@@ -36,6 +47,12 @@ def _digest(value, sha):
         sha.update(repr(value).encode())
     elif callable(getattr(value, "content_key", None)):  # e.g. a prepared body
         sha.update(f"{type(value).__name__}:{value.content_key()}".encode())
+    elif dataclasses.is_dataclass(value) and not isinstance(value, type):
+        sha.update(f"{type(value).__name__}(".encode())
+        for item in dataclasses.fields(value):
+            sha.update(item.name.encode())
+            _digest(getattr(value, item.name), sha)
+        sha.update(b")")
     else:
         raise TypeError(f"cannot key a {type(value).__name__} by its content")
 
@@ -57,6 +74,47 @@ def job(function, *args, **kwargs):
     return run
 
 
+class _Raised:
+    """What a job kept that raised: :func:`call` raises it again where the call is made."""
+
+    def __init__(self, error):
+        self.error = error
+
+
+def job_keeping_errors(function, *args, **kwargs):
+    """:func:`job`, but a job whose call raises one of the project's errors (a mesher
+    that gets stuck) keeps the error as its answer: the recompute raises it where the call
+    is made, as it would have raised it there (a caller may catch it and try again)."""
+    def run():
+        try:
+            result = function(*args, **kwargs)
+        except MTMError as exc:
+            result = _Raised(exc)
+        return key(function, args, kwargs), result
+
+    return run
+
+
+class Deferred(Exception):
+    """Raised by :func:`call` under :func:`collecting` for a call not made yet."""
+
+
+_collecting = threading.local()
+
+
+@contextlib.contextmanager
+def collecting():
+    """Record, instead of making, the calls :func:`call` is asked for (on this thread):
+    the first call without a kept answer raises :class:`Deferred`, kept answers are used
+    but not used up. Yields the list of ``(function, args, kwargs)`` recorded."""
+    calls = []
+    _collecting.calls = calls
+    try:
+        yield calls
+    finally:
+        _collecting.calls = None
+
+
 def keep(answers):
     """Store the ``(key, result)`` pairs of finished jobs for :func:`call`."""
     with _lock:
@@ -64,10 +122,24 @@ def keep(answers):
 
 
 def call(function, *args, **kwargs):
-    """The result kept for this very call, else the call made here."""
+    """The result kept for this very call, else the call made here (under
+    :func:`collecting`: recorded, and :class:`Deferred` raised)."""
+    try:
+        digest = key(function, args, kwargs)
+    except TypeError:  # an argument without a content key: nothing can have been made ahead
+        return function(*args, **kwargs)
+    calls = getattr(_collecting, "calls", None)
     with _lock:
-        result = _results.pop(key(function, args, kwargs), None)
-    return function(*args, **kwargs) if result is None else result
+        result = _results.get(digest) if calls is not None else _results.pop(digest, None)
+    if result is None and calls is not None:
+        calls.append((function, args, kwargs))
+        raise Deferred(function.__qualname__)
+    if result is None:
+        return function(*args, **kwargs)
+    if isinstance(result, _Raised):
+        raise result.error
+    # collecting, the answer stays kept for the recompute: the caller may change its copy
+    return copy.deepcopy(result) if calls is not None else result
 
 
 def pending():

@@ -88,6 +88,16 @@ class BSplineSurface:
         self.poles_du = derivative_poles(poles, self.knots[0], self.degrees[0], 0)
         self.poles_dv = derivative_poles(poles, self.knots[1], self.degrees[1], 1)
 
+    def content_key(self):
+        """A digest of the surface's data: equal for the same surface (a computation on it
+        made ahead is found again by it)."""
+        import hashlib
+
+        sha = hashlib.sha256(repr((self.degrees, self.periods, self.starts, self.rational)).encode())
+        for array in (self.poles,) + self.knots:
+            sha.update(np.ascontiguousarray(array).tobytes())
+        return sha.hexdigest()
+
     def _wrapped(self, x, axis):
         period = self.periods[axis]
         if period is None:

@@ -93,7 +93,6 @@ def flatten_in_the_background():
     script's."""
     from MTMWorkbench.cad.flat_piece import make_flat_pieces
     from MTMWorkbench.cad.piece_mesh import mesh_of
-    from MTMWorkbench.commands import background
     from MTMWorkbench.commands.flatten import flatten_pieces
     from meshes import sphere_cap
 
@@ -105,16 +104,7 @@ def flatten_in_the_background():
         caps.append(cap)
     doc.recompute()
     undo, flats = list(doc.UndoNames), len(objects_of(doc, "FlatPiece"))
-    seen = {}
-
-    def look_then_cancel():
-        dialog = background.active_dialog
-        seen["dialog"] = dialog is not None and dialog.isVisible()
-        seen["text"] = dialog.labelText() if dialog else None
-        if dialog is not None:
-            dialog.cancel()
-
-    later(700, look_then_cancel)
+    seen = cancel_progress_after(700)
     flatten_pieces(caps)
     state["background_cancel"] = dict(seen, error=last_command_error(), undo=list(doc.UndoNames) == undo,
                                       flats=len(objects_of(doc, "FlatPiece")) == flats)
@@ -134,7 +124,6 @@ def triangulate_in_the_background():
     import Part
 
     from MTMWorkbench.cad.piece_mesh import make_piece_mesh
-    from MTMWorkbench.commands import background
     from MTMWorkbench.commands.triangulate import triangulate
 
     doc = FreeCAD.ActiveDocument
@@ -142,16 +131,7 @@ def triangulate_in_the_background():
     wide.Shape = Part.makeCylinder(150.0, 200.0, FreeCAD.Vector(), FreeCAD.Vector(0, 0, 1), 120).Faces[0]
     doc.recompute()
     undo, meshes = list(doc.UndoNames), len(objects_of(doc, "PieceMesh"))
-    seen = {}
-
-    def look_then_cancel():
-        dialog = background.active_dialog
-        seen["dialog"] = dialog is not None and dialog.isVisible()
-        seen["text"] = dialog.labelText() if dialog else None
-        if dialog is not None:
-            dialog.cancel()
-
-    later(300, look_then_cancel)
+    seen = cancel_progress_after(300)
     triangulate(doc, [wide], h=2.0, sizing="uniform")
     state["triangulate_cancel"] = dict(seen, error=last_command_error(), undo=list(doc.UndoNames) == undo,
                                        meshes=len(objects_of(doc, "PieceMesh")) == meshes)
@@ -166,6 +146,24 @@ def triangulate_in_the_background():
         "triangles": made[0].Triangles if made else 0,
         "same": bool(made) and made[0].Mesh.Topology == script.Mesh.Topology}
     later(100, import_and_cancel)
+
+
+def cancel_progress_after(milliseconds):
+    """Press the worker's progress dialog's Cancel after ``milliseconds``; what it showed
+    goes into the dict returned (``dialog``: it was on screen, ``text``: its label)."""
+    from MTMWorkbench.commands import background
+
+    seen = {}
+
+    def look_then_cancel():
+        dialog = background.active_dialog
+        seen["dialog"] = dialog is not None and dialog.isVisible()
+        seen["text"] = dialog.labelText() if dialog else None
+        if dialog is not None:
+            dialog.cancel()
+
+    later(milliseconds, look_then_cancel)
+    return seen
 
 
 def later_every(milliseconds, step):

@@ -166,10 +166,24 @@ class LandmarkPanel:
         def work():  # recorded, as FreeCAD's panels record their steps
             common.run_recorded("MTMWorkbench.cad.landmark_objects",
                                 f"set_landmark({common.object_ref(self.landmarks)}, {name!r}, ({xyz}))")
+            self._place_ahead(f"Move landmark {name}")
             recompute(self.doc, recorded=True)
             return True
 
         self._change(f"Move landmark {name}", work, name, f"{name} moved; lines recomputed.")
+
+    def _place_ahead(self, title):
+        """The landmarks placed in the worker, the window live meanwhile (Cancel undoes)."""
+        from MTMWorkbench.cad import precomputed
+        from MTMWorkbench.cad.landmark_objects import landmarks_ahead
+
+        from .background import run_jobs
+
+        try:
+            landmarks_ahead([self.landmarks], lambda jobs: run_jobs(title, jobs))
+        except BaseException:
+            precomputed.discard()
+            raise
 
     def reset_selected(self):
         name = self.selected_name()
@@ -180,6 +194,7 @@ class LandmarkPanel:
 
         def work():
             common.run_recorded(None, f"{common.object_ref(self.landmarks)}.Given = {given!r}")
+            self._place_ahead(f"Reset landmark {name}")
             recompute(self.doc, recorded=True)
             return True
 

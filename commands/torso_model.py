@@ -7,7 +7,10 @@ from . import common
 from .common import Progress, report_problem, run_in_transaction
 from .common import QT_TRANSLATE_NOOP
 from MTMWorkbench.cad.view_providers import icon
+from MTMWorkbench.cad import precomputed
 from MTMWorkbench.errors import MTMError
+
+TITLE = "Torso surface and landmarks"
 
 
 def sections_object(doc):
@@ -25,11 +28,19 @@ def build_torso_model_in_active_document():
 
     doc = FreeCAD.ActiveDocument
     if doc is None:
-        report_problem("Torso surface and landmarks", "no document open")
+        report_problem(TITLE, "no document open")
         return None
+    from .background import run_jobs
+
+    def work():
+        try:
+            return add_torso_model(doc, sections_object(doc), run_jobs=lambda jobs: run_jobs(TITLE, jobs))
+        except BaseException:
+            precomputed.discard()
+            raise
+
     with Progress("Torso surface, landmarks and feature lines", 3):
-        result = run_in_transaction(doc, "Torso surface and landmarks",
-                                    lambda: add_torso_model(doc, sections_object(doc)))
+        result = run_in_transaction(doc, TITLE, work)
     if result is not None:
         surface, landmarks, lines = result
         common.hide(surface.Sections)  # the surface runs through them

@@ -165,3 +165,35 @@ def test_the_body_faces_freecads_front_view_and_keeps_body_frame_shapes(model_do
     bp = dict(zip(landmarks.Names, landmarks.Points))["BP"]
     assert bp.y > 50.0  # body frame: the bust in front, +Y
     assert to_body(landmarks, body.Placement.multVec(bp)).isEqual(bp, 1e-9)
+
+
+def test_the_landmarks_placed_ahead_in_a_worker_are_the_recompute_s(model_doc, monkeypatch):
+    """The GUI places the landmarks in a worker (add_torso_model's run_jobs) while the
+    window stays live: the same points, and the recompute does not place them again."""
+    import MTMWorkbench.cad.landmark_objects as landmark_objects
+    from MTMWorkbench.cad import precomputed
+    from MTMWorkbench.cad.import_scan import add_torso_model
+    from MTMWorkbench.cad.landmark_objects import landmark_points
+
+    doc, sections, _, landmarks, _ = model_doc
+    precomputed.discard()
+    jobs, placed = [], []
+    original = landmark_objects.place_landmarks
+
+    def place(*args, **kwargs):
+        placed.append(1)
+        return original(*args, **kwargs)
+
+    monkeypatch.setattr(landmark_objects, "place_landmarks", place)
+    before = {o.Name for o in doc.Objects}
+    try:
+        surface, ahead, lines = add_torso_model(doc, sections, run_jobs=lambda given: jobs.extend(given)
+                                                or [job() for _, job in given])
+        assert [label for label, _ in jobs] == [ahead.Label] and placed == [1]  # once, in the "worker"
+        assert precomputed.pending() == 0 and "Invalid" not in ahead.State
+        mine, theirs = landmark_points(ahead), landmark_points(landmarks)
+        assert set(mine) == set(theirs) and all(np.array_equal(mine[n], theirs[n]) for n in mine)
+    finally:
+        for obj in list(doc.Objects):
+            if obj.Name not in before:
+                doc.removeObject(obj.Name)

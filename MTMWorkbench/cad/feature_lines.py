@@ -64,6 +64,11 @@ class TorsoGeometry:
         self._points = self._fast.grid_points(us, vs).reshape(-1, 3)
         self._tree = cKDTree(self._points)
 
+    def content_key(self):
+        """The surface's B-spline data and the sampling: equal for the same torso (a
+        computation on it made ahead is found again by it)."""
+        return f"{self._fast.content_key()}:{len(self._uv)}"
+
     def nearest_uv(self, points):
         """(u, v) of the surface sample nearest each point, shape (n, 2): a start for Newton."""
         _, index = self._tree.query(np.asarray(points, dtype=float))

@@ -91,11 +91,13 @@ def raise_broken(obj, where=None):
     raise MTMError(where or obj.Label, reason)
 
 
-def add_torso_model(doc, sections_obj, landmarks_file=None, side="right"):
+def add_torso_model(doc, sections_obj, landmarks_file=None, side="right", run_jobs=None):
     """Add Torso surface, Landmarks and Feature line objects built on a Torso sections object.
 
     ``landmarks_file`` (JSON, mm in the scan's axes) sets user landmarks. On failure the
-    objects added so far are removed, leaving the document as it was.
+    objects added so far are removed, leaving the document as it was. ``run_jobs`` (the
+    GUI's worker, see :func:`MTMWorkbench.commands.background.run_jobs`): the landmarks
+    are placed there while the window stays live, once the surface is made here.
 
     Returns
     -------
@@ -113,6 +115,12 @@ def add_torso_model(doc, sections_obj, landmarks_file=None, side="right"):
     try:
         surface = make_torso_surface(doc, sections_obj, side=side)
         landmarks = make_landmarks(doc, surface, given=given)
+        if run_jobs is not None:
+            from MTMWorkbench.cad.landmark_objects import landmarks_ahead
+
+            surface.recompute()  # OCC: here, on the GUI thread
+            if "Invalid" not in surface.State:
+                landmarks_ahead([landmarks], run_jobs)
         lines = make_feature_lines(doc, landmarks)
         doc.recompute()
         broken = [o for o in [surface, landmarks] + lines if "Invalid" in o.State]

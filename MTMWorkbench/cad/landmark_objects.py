@@ -69,22 +69,39 @@ class Landmarks(StatelessProxy):
         import FreeCAD
         import Part
 
+        points = self.compute(obj)
+        names = [n for n in LANDMARKS if n in points]
+        obj.Names = names
+        obj.Points = [FreeCAD.Vector(*points[n]) for n in names]
+        obj.Shape = Part.makeCompound([Part.Vertex(*points[n]) for n in names])
+
+    @staticmethod
+    def compute(obj):
+        """The landmarks (name -> ndarray (3,), mm) from the object's surface, body and
+        given points, touching nothing; the placing itself is pure and may have been made
+        ahead in a worker (:func:`landmarks_ahead`)."""
+        from MTMWorkbench.cad import precomputed
         from MTMWorkbench.cad.scan_points import body_of
 
         if obj.Surface is None:
             raise MTMError(obj.Label, "no Torso surface linked")
         body = body_of(obj.Surface.Sections.Scan)
         given = {name: parse_point(text, name) for name, text in dict(obj.Given).items()}
-        points = place_landmarks(geometry_of(obj.Surface), body, measure(body),
-                                 rules=load_line_rules(obj.RulesFile or LINES_FILE), given=given,
-                                 source="given landmarks")
-        names = [n for n in LANDMARKS if n in points]
-        obj.Names = names
-        obj.Points = [FreeCAD.Vector(*points[n]) for n in names]
-        obj.Shape = Part.makeCompound([Part.Vertex(*points[n]) for n in names])
+        return precomputed.call(place_landmarks, geometry_of(obj.Surface), body, measure(body),
+                                rules=load_line_rules(obj.RulesFile or LINES_FILE), given=given,
+                                source="given landmarks")
 
     def point(self, obj, name):
         return np.array(tuple(obj.Points[list(obj.Names).index(name)]))
+
+
+def landmarks_ahead(objects, run_jobs):
+    """Place the landmarks of Landmarks objects in ``run_jobs`` (a worker, see
+    ``commands.background``) before their recompute picks them up; their Torso surfaces
+    must be computed (OCC, on the GUI thread) first."""
+    from MTMWorkbench.cad import precomputed
+
+    precomputed.run_ahead([(obj.Label, lambda obj=obj: Landmarks.compute(obj)) for obj in objects], run_jobs)
 
 
 def landmark_points(obj):

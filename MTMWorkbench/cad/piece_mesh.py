@@ -203,23 +203,13 @@ def make_piece_mesh(doc, source, h=MESH_SIZE_MM, sizing="curvature", faces=(), n
 
 def mesh_ahead(objects, run_jobs):
     """Run the advancing fronts of new Piece meshes in ``run_jobs`` (a worker, see
-    ``commands.background``) before their recompute picks the meshes up: each object's
-    OCC work is done here (on the GUI thread) up to its first front, which the worker
-    makes (a second face's front, or a second try without a dart the mesher could not
-    take, is made by the recompute). An object whose inputs are bad is left to its
-    recompute, which reports it."""
+    ``commands.background``) before their recompute picks the meshes up
+    (:func:`~MTMWorkbench.cad.precomputed.run_ahead`: each object's OCC work is done here,
+    on the GUI thread, up to its first front; a second face's front, or a second try
+    without a dart the mesher could not take, is made by the recompute)."""
     from MTMWorkbench.cad import precomputed
-    from MTMWorkbench.errors import MTMError
 
-    jobs = []
-    for obj in objects:
-        with precomputed.collecting() as calls:
-            try:
-                PieceMesh.compute(obj)
-            except (precomputed.Deferred, MTMError):
-                pass
-        jobs += [(obj.Label, precomputed.job_keeping_errors(f, *args, **kwargs)) for f, args, kwargs in calls]
-    precomputed.keep(run_jobs(jobs))
+    precomputed.run_ahead([(obj.Label, lambda obj=obj: PieceMesh.compute(obj)) for obj in objects], run_jobs)
 
 
 def make_piece_meshes(doc, part_objects, h=MESH_SIZE_MM, sizing="curvature", max_area_error=MESH_MAX_AREA_ERROR,

@@ -115,6 +115,23 @@ def collecting():
         _collecting.calls = None
 
 
+def run_ahead(computations, run_jobs):
+    """Make ahead, in ``run_jobs`` (a worker, see ``commands.background.run_jobs``), the
+    pure calls inside ``computations`` ((label, function of no arguments) each: an object's
+    computation, touching nothing): each runs under :func:`collecting` up to its first call
+    not made yet, which the worker makes, errors kept (:func:`job_keeping_errors`); what
+    follows it is left to the object's recompute, as is a computation that fails before."""
+    jobs = []
+    for label, compute in computations:
+        with collecting() as calls:
+            try:
+                compute()
+            except (Deferred, MTMError):
+                pass
+        jobs += [(label, job_keeping_errors(f, *args, **kwargs)) for f, args, kwargs in calls]
+    keep(run_jobs(jobs))
+
+
 def keep(answers):
     """Store the ``(key, result)`` pairs of finished jobs for :func:`call`."""
     with _lock:

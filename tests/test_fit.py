@@ -68,3 +68,30 @@ def test_grain_angle_of_a_seam():
     assert grain_angle([[0, 0], [0, 100]], [[0, 0], [100, 100]]) == pytest.approx(45.0)
     assert grain_angle([0.0, 1.0], [[0, 100], [0, 0]]) == pytest.approx(0.0)  # either way along
     assert grain_angle([0.0, 1.0], [[0, 0], [100, 0]]) == pytest.approx(90.0)
+
+
+def test_a_side_seam_split_by_an_open_dart_is_checked_on_its_longer_part():
+    """A front whose side seam runs on the grain below an open side bust dart and turns
+    with the dart above it: on the grain, not the chord across the dart's mouth."""
+    from types import SimpleNamespace
+
+    from MTMWorkbench.core.schemes import load_scheme, stretch_name
+    from MTMWorkbench.pattern.fit import seam_chord
+
+    scheme = load_scheme("A")
+    seam = next(s for s in scheme.seams if set((s.start, s.end)) == {"SXP", "SWP"})
+    dart = next(d for d in scheme.darts if d.name == "bust")
+    m1, _, m2 = dart.corners
+    turn = np.radians(40.0)  # the part above the mouth turned by the dart's opening
+    below = np.array([[200.0, 0.0], [200.0, 100.0]])  # SWP up to the mouth, on the grain
+    above = np.array([[195.0, 105.0], [195.0 + 80.0 * np.sin(turn), 105.0 + 80.0 * np.cos(turn)]])
+    front = SimpleNamespace(name="front", grain=np.array([[0.0, 0.0], [0.0, 1.0]]),
+                            landmarks={"SWP": below[0], "SXP": above[-1], m1: below[-1], m2: above[0]},
+                            stretches={stretch_name("SWP", m1): below, stretch_name(m2, "SXP"): above})
+    assert grain_angle(front.grain, seam_chord(scheme, front, seam)) == pytest.approx(0.0, abs=1e-9)
+    across = np.array([front.landmarks[seam.start], front.landmarks[seam.end]])
+    assert grain_angle(front.grain, across) > 10.0  # what the chord across the open dart said
+    # without the dart's parts the seam is one stretch: its own chord
+    whole = SimpleNamespace(name="front", grain=front.grain, landmarks={"SWP": below[0], "SXP": above[-1]},
+                            stretches={stretch_name("SWP", "SXP"): np.vstack([below, above])})
+    assert np.array_equal(seam_chord(scheme, whole, seam), across)

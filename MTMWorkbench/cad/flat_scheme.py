@@ -47,7 +47,9 @@ def stretch_names(pieces):
 def _on_grain_paths(spec, corners, boundary_nodes, vertices):
     """The mesh nodes of each of a piece's on-grain stretches, in the spec's order; where a
     dart's mouth splits one (``corners``: the piece's cycle with its darts' corners), its
-    longer part."""
+    longer part on ``vertices`` (the garment's: what is flattened, the stretches keeping
+    their lengths, so the part the report checks the grain on, see
+    :func:`MTMWorkbench.pattern.fit.seam_chord`)."""
     paths = []
     cycle = list(corners)
     for a, b in spec.on_grain:
@@ -557,8 +559,9 @@ def _flatten_once(mesh, piece, cut, open_darts, landmarks, garment, levels, cros
     paths = [np.asarray(nodes) for nodes in mesh.boundary_nodes.values()]
     straight = _fold_path(piece.get("name", "piece"), spec.fold, mesh.boundary_nodes)
     # A side seam turns onto the grain only where a dart can take up the turn; without
-    # one the turn would strain the piece (up to 40 % at the armpit on a heavy woman).
-    grain_paths = _on_grain_paths(spec, corners, mesh.boundary_nodes, mesh.vertices) \
+    # one the turn would strain the piece (up to 40 % at the armpit on a heavy woman). Its
+    # longer part is measured on the garment: the armhole's lowering lengthens the upper.
+    grain_paths = _on_grain_paths(spec, corners, mesh.boundary_nodes, garment) \
         if on_grain and straight and open_darts else []
     # the body's levels, as the report reads them: cut on the body, held on the garment
     held = [level_line(mesh.vertices, mesh.triangles, z) for z in levels]

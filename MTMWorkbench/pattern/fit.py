@@ -15,6 +15,7 @@ Pure numpy. Lengths in mm, angles in degrees.
 import numpy as np
 
 from MTMWorkbench.core.level_lines import level_line
+from MTMWorkbench.core.schemes import stretch_name
 
 #: Outline directions at a corner are read this far along the outline from it, mm: past
 #: the mesh's last few edges, short of the stretch's own curving.
@@ -171,7 +172,26 @@ def fit_tables(scheme, meshes, pieces, levels, ease=None):
     for seam in scheme.seams:
         for side in seam.sides:
             piece = by_name[side.piece]
-            chord = [piece.landmarks[seam.start], piece.landmarks[seam.end]]
             grain_rows.append({"piece": side.piece, "seam": seam.name, "class": seam.seam_class or "",
-                               "angle_deg": grain_angle(piece.grain, chord)})
+                               "angle_deg": grain_angle(piece.grain, seam_chord(scheme, piece, seam))})
     return level_rows, junctions, grain_rows
+
+
+def seam_chord(scheme, piece, seam):
+    """The seam's chord on a pattern piece, shape (2, 2): from its start to its end, or,
+    where an open dart's mouth splits it (a side bust dart), its longer part's. A pattern
+    maker checks the grain there: the short part above a side bust dart turns with the
+    dart, and the chord across the open dart would count its opening as the seam's turn
+    (a woman's front: 18 degrees off the grain across a 31-degree dart, 8 along the seam
+    below it); the flattening puts that longer part on the grain too."""
+    ends = (seam.start, seam.end)
+    parts = []
+    for dart in scheme.darts:
+        if dart.piece == piece.name and set(dart.edge) == set(ends):
+            m1, _, m2 = dart.corners
+            parts += [piece.stretches[key] for key in (stretch_name(e, m) for e in ends for m in (m1, m2))
+                      if key in piece.stretches]
+    if not parts:
+        return np.array([piece.landmarks[seam.start], piece.landmarks[seam.end]])
+    longest = max(parts, key=lambda line: float(np.linalg.norm(np.diff(line, axis=0), axis=1).sum()))
+    return np.array([longest[0], longest[-1]])

@@ -410,3 +410,17 @@ def test_a_report_without_fit_tables_has_no_fit_section_and_bad_fit_rows_are_ref
     level = {"name": "bust", "z_mm": 1.0, "length_3d_mm": 1.0, "length_2d_mm": 1.0, "ease_mm": float("nan")}
     with pytest.raises(MTMError, match="ease_mm"):
         make_report("f01", "A", paper_pieces("A"), [], [], levels=[level])
+
+
+def test_a_dart_left_out_reads_as_a_dash_not_a_measured_zero(tmp_path):
+    report = fit_report()
+    darts = [{"piece": "front", "name": "bust", "apex": "BP", "opening_deg": 30.0, "intake_mm": 80.0,
+              "leg_a_mm": 120.0, "leg_b_mm": 120.1},
+             {"piece": "back", "name": "back-shoulder", "apex": "SBP", "opening_deg": 0.0, "intake_mm": 0.0,
+              "leg_a_mm": 0.0, "leg_b_mm": 0.0, "dropped": "it would not open: the surface has no excess there"}]
+    report = make_report("f01", "A", report["pieces"], report["curves"], [], bounds=BOUNDS["A"],
+                         levels=report["levels"], junctions=report["junctions"], grain=report["grain"], darts=darts)
+    write_report_md(report, tmp_path / "report.md")
+    text = (tmp_path / "report.md").read_text()
+    assert "| front | bust | BP | 80.0 | 30.0 | 120.0 | 120.1 |  |" in text
+    assert "| back | back-shoulder | SBP | - | - | - | - | it would not open: the surface has no excess there |" in text

@@ -507,8 +507,11 @@ def _fit_markdown(report):
             for row in report.get("junctions", [])]
     if rows:
         lines += _table(["Seam end", "Pieces", "Angle as sewn, deg", ""], rows, 2) + [""]
-    rows = [[row["piece"], row["name"], row["apex"], f"{row['intake_mm']:.1f}", f"{row['opening_deg']:.1f}",
-             f"{row['leg_a_mm']:.1f}", f"{row['leg_b_mm']:.1f}", row.get("dropped", "")]
+    # a dart left out has no intake, opening or legs: a dash, not a measured 0.0
+    sizes = ("intake_mm", "opening_deg", "leg_a_mm", "leg_b_mm")
+    rows = [[row["piece"], row["name"], row["apex"]]
+            + (["-"] * len(sizes) if row.get("dropped") else [f"{row[k]:.1f}" for k in sizes])
+            + [row.get("dropped", "")]
             for row in report.get("darts", [])]
     if rows:
         lines += ["Darts: the intake is what the flattening opened at the mouth; both legs are sewn together. A dart "
@@ -525,6 +528,9 @@ def _fit_markdown(report):
              "**check**" if ("grain", f"{row['piece']} {row['seam']}") in flagged else "ok", row.get("note", "")]
             for row in report.get("grain", [])]
     if rows:
+        lines += ["Grain: how far each seam's chord turns from the piece's grain line; a seam an open dart's "
+                  "mouth splits is checked on its longer part (the short part above a side bust dart turns "
+                  "with the dart).", ""]
         lines += _table(["Piece", "Seam", "Class", "Off grain, deg", "", "Note"], rows, 3)
     return lines
 

@@ -182,11 +182,14 @@ def fit_lines(results):
              "Per scheme over the cases run through: the body level furthest from its girth plus the ease "
              "(pattern vs body, %; target within 1), the seam junction furthest from running on straight "
              "(degrees off 180; target 5), the side seam furthest off the grain (degrees; target 10), the "
-             "largest edge strain of the flattening (%), and how many cases the report flags. Medians are "
+             "largest edge strain of the flattening and the strain 99 % of the edge length stays within (%; "
+             "the largest is one edge's, at a dart's point it grows as the mesh is refined), and how many cases "
+             "the report flags. Medians are "
              "of each case's worst. Reported here, not part of a case's verdict.", "",
              "| scheme | cases | level, median | level, worst | junction, median | junction, worst | "
-             "side grain, median | side grain, worst | max strain, median | max strain, worst | cases flagged |",
-             "|---|---|---|---|---|---|---|---|---|---|---|"]
+             "side grain, median | side grain, worst | max strain, median | max strain, worst | "
+             "p99 strain, median | cases flagged |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for scheme in sorted(rows):
         cases = rows[scheme]
         flagged = sum(1 for _, s in cases if s.get("fit_flags"))
@@ -198,7 +201,8 @@ def fit_lines(results):
             f"{median(s['worst_side_grain_deg'] for _, s in cases)} | "
             f"{worst(cases, 'worst_side_grain_deg', 'worst_side_grain')} | "
             f"{median(s['max_strain_pct'] for _, s in cases)} | "
-            f"{max(s['max_strain_pct'] for _, s in cases):.1f} | {flagged} of {len(cases)} |")
+            f"{max(s['max_strain_pct'] for _, s in cases):.1f} | "
+            f"{median(s.get('p99_strain_pct') for _, s in cases)} | {flagged} of {len(cases)} |")
     return lines + [""]
 
 

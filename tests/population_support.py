@@ -270,6 +270,8 @@ def fit_summary(report):
             "worst_junction_deg": junction[0], "worst_junction": junction[1],
             "worst_side_grain_deg": side[0], "worst_side_grain": side[1],
             "max_strain_pct": max((p["strain_max_pct"] for p in report["pieces"]), default=None),
+            "p99_strain_pct": max((p["strain_p99_pct"] for p in report["pieces"] if "strain_p99_pct" in p),
+                                  default=None),
             "fit_flags": [f"{table} {what}: {why}" for table, what, why in fit_flags(report)]}
 
 

@@ -699,3 +699,19 @@ def test_objective_gradient_with_held_lines_matches_finite_differences():
         h = 1e-6
         numeric = (objective.value(x + h * direction)[0] - objective.value(x - h * direction)[0]) / (2 * h)
         assert np.vdot(grad, direction) == pytest.approx(numeric, rel=1e-6)
+
+
+def test_the_p99_strain_is_the_one_99_percent_of_the_edge_length_stays_within():
+    from MTMWorkbench.core.flattening.output import FlatPieceResult
+
+    # 99 edges of 1 mm at 1 % and one of 0.5 mm at 30 % (a dart's point): the piece's
+    # strain is 1 %, its largest one edge's
+    strain = np.r_[np.full(99, 0.01), 0.30]
+    lengths = np.r_[np.ones(99), 0.5]
+    flat = FlatPieceResult(uv=np.zeros((3, 2)), energy=0.0, energy_unit=0.0, edge_strain=strain,
+                           edges=np.zeros((100, 2), np.int64), area_3d=1.0, area_2d=1.0, area_error_pct=0.0, flips=0,
+                           iterations=0, seconds=0.0, method="newton", rest_lengths=lengths)
+    assert flat.p99_strain_pct == pytest.approx(1.0) and flat.max_strain_pct == pytest.approx(30.0)
+    # a tenth of the length at 30 %: past the last 1 %, the 99th percentile is 30
+    flat.rest_lengths = np.r_[np.ones(99), 11.0]
+    assert flat.p99_strain_pct == pytest.approx(30.0)

@@ -448,7 +448,7 @@ def scheme_report(scan, scheme, pieces, results, pattern_pieces=(), levels=None,
                            "area_body_mm2": float(mesh.stats["face_area"]),
                            **({"area_net_mm2": float(Polygon(nets[name]).area)} if name in nets else {}),
                            "triangles": int(len(flat.triangles)), "strain_rms_pct": float(flat.rms_strain_pct),
-                           "strain_max_pct": float(flat.max_strain_pct)})
+                           "strain_max_pct": float(flat.max_strain_pct), "strain_p99_pct": float(flat.p99_strain_pct)})
         totals = {}
         for stretch, line in zip(scheme.piece(name).stretch_names, pieces[name]["lines"]):
             length_3d, length_2d = r.lines[stretch]

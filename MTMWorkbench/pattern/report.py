@@ -69,7 +69,7 @@ REFERENCE_KEYS = ("area_surface_mm2", "length_3d_mm")
 CSV_COLUMNS = ("scan", "scheme", "table", "name", "piece", "a", "b",
                "area_surface_mm2", "area_mesh_mm2", "area_pattern_mm2",
                "mesh_error_mm2", "mesh_error_pct", "pattern_error_mm2", "pattern_error_pct",
-               "within_area_bound", "triangles", "strain_rms_pct", "strain_max_pct",
+               "within_area_bound", "triangles", "strain_rms_pct", "strain_max_pct", "strain_p99_pct",
                "length_3d_mm", "length_2d_mm", "length_error_mm", "length_error_pct", "within_line_bound",
                "length_a_mm", "length_b_mm", "difference_mm", "needs_easing",
                "z_mm", "ease_mm", "ease_target_mm", "level_error_pct", "angle_deg", "flagged",
@@ -447,10 +447,13 @@ def report_markdown(report):
               if rows else ["No seams."])
     lines += _fit_markdown(report)
     lines += ["", "## Strain of the flattening", "",
-              "Edge strain (2D - 3D) / 3D of the mesh edges: length-weighted RMS and largest absolute value.", ""]
-    rows = [[p["name"], str(p["triangles"]), f"{p['strain_rms_pct']:.2f}", f"{p['strain_max_pct']:.2f}"]
+              "Edge strain (2D - 3D) / 3D of the mesh edges: length-weighted RMS, the strain 99 % of the edge length "
+              "stays within, and the largest absolute value (one edge's: at a dart's point it grows as the mesh is "
+              "refined).", ""]
+    rows = [[p["name"], str(p["triangles"]), f"{p['strain_rms_pct']:.2f}",
+             f"{p['strain_p99_pct']:.2f}" if "strain_p99_pct" in p else "-", f"{p['strain_max_pct']:.2f}"]
             for p in report["pieces"]]
-    lines += _table(["Piece", "Triangles", "RMS strain, %", "Max strain, %"], rows)
+    lines += _table(["Piece", "Triangles", "RMS strain, %", "P99 strain, %", "Max strain, %"], rows)
     return "\n".join(lines) + "\n"
 
 

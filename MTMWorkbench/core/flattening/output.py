@@ -78,6 +78,18 @@ class FlatPieceResult:
         """Largest absolute edge strain in %."""
         return 100.0 * float(np.abs(self.edge_strain).max())
 
+    @property
+    def p99_strain_pct(self):
+        """The absolute edge strain that 99 % of the piece's edge length stays within, %.
+
+        The largest strain is one edge's: where a dart ends inside a piece with an opening,
+        the plane has a cone point the body has not, and the strain round it grows as the
+        mesh is refined; this one is the piece's."""
+        strain = np.abs(self.edge_strain)
+        order = np.argsort(strain, kind="stable")
+        weight = np.cumsum(self.rest_lengths[order])
+        return 100.0 * float(strain[order][np.searchsorted(weight, 0.99 * weight[-1])])
+
 
 def turn_upright(uv, vertices, triangles, triangle_areas, up):
     """Rotate uv so that the 3D direction ``up`` (3,) or (m, 3) points along +v.

@@ -7,6 +7,11 @@ its properties, keeps the flat mesh (z = 0, the same vertices in the same order)
 ``Mesh``, the exact flat coordinates in ``FlatPoints`` and the figures of merit in
 read-only properties. Its ``Placement`` is the user's: recompute never moves the piece.
 
+The mesh of a scheme's Pattern piece with its darts cut (its Piece mesh's ``Darts``) is
+flattened as the run flattens it (:func:`MTMWorkbench.cad.flat_scheme.flatten_scheme_piece`):
+every boundary line held and the fold laid straight by the scheme, so ``StructureLines`` and
+``StraightLines`` are not read; the material and solver properties are.
+
 Strain colours (blue = compressed, white = unstrained, red = stretched, on a symmetric
 scale of +-``StrainRange`` %) are one colour per vertex in ``StrainColors``, an
 ``App::PropertyColorList`` that FreeCAD's mesh view provider draws when its ``Coloring``
@@ -253,9 +258,11 @@ class FlatPiece(StatelessProxy):
         add("App::PropertyFloatConstraint", "StructureStiffness", "Material",
             "Stiffness multiplier of the structure-line edges (their lengths are kept)", (10.0, 1e-6, 1e6, 1.0))
         add("App::PropertyStringList", "StructureLines", "Material",
-            "Boundary lines of the source (its BoundaryJson) held by StructureStiffness; * = all", ["*"])
+            "Boundary lines of the source (its BoundaryJson) held by StructureStiffness; * = all (a darted "
+            "Pattern piece's mesh: all, by its scheme)", ["*"])
         add("App::PropertyStringList", "StraightLines", "Material",
-            "Boundary lines of the source laid exactly straight (a piece's fold)", [])
+            "Boundary lines of the source laid exactly straight (a piece's fold; a darted Pattern piece's mesh: "
+            "its scheme's fold)", [])
 
         add("App::PropertyFloat", "AreaErrorPercent", "Result", "100 (A2d - A3d) / A3d", read_only=True)
         add("App::PropertyFloat", "RmsStrainPercent", "Result", "Length-weighted RMS edge strain, %",

@@ -210,7 +210,8 @@ def test_fit_summary_and_fit_table_of_made_up_reports():
     import importlib.util
 
     report = {
-        "pieces": [{"name": "front", "strain_max_pct": 4.0}, {"name": "back", "strain_max_pct": 6.5}],
+        "pieces": [{"name": "front", "strain_max_pct": 4.0, "strain_p99_pct": 2.0},
+                   {"name": "back", "strain_max_pct": 6.5, "strain_p99_pct": 3.0}],
         "levels": [{"name": "waist", "length_3d_mm": 300.0, "length_2d_mm": 315.0, "ease_target_mm": 30.0},
                    {"name": "bust", "length_3d_mm": 450.0, "length_2d_mm": 459.0}],
         "junctions": [{"at": "SNP", "pieces": ["front", "back"], "angle_deg": 173.0},
@@ -223,6 +224,7 @@ def test_fit_summary_and_fit_table_of_made_up_reports():
     assert summary["worst_junction"] == "SNP front+back" and summary["worst_junction_deg"] == pytest.approx(-7.0)
     assert summary["worst_side_grain"] == "front" and summary["worst_side_grain_deg"] == pytest.approx(12.0)
     assert summary["max_strain_pct"] == pytest.approx(6.5) and len(summary["fit_flags"]) == 3
+    assert summary["p99_strain_pct"] == pytest.approx(3.0)
     # The waist is 315 against 300 + 30 / 2: exactly its ease, not flagged.
     assert not any(flag.startswith("levels waist") for flag in summary["fit_flags"])
 
@@ -230,11 +232,11 @@ def test_fit_summary_and_fit_table_of_made_up_reports():
     bench = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(bench)
     quiet = dict(summary, worst_level_pct=0.5, worst_junction_deg=1.0, worst_side_grain_deg=2.0,
-                 max_strain_pct=3.0, fit_flags=[])
+                 max_strain_pct=3.0, p99_strain_pct=1.0, fit_flags=[])
     results = [{"id": "a-points", "schemes": {"A": summary}}, {"id": "b-points", "schemes": {"A": quiet}}]
     table = "\n".join(bench.fit_lines(results))
     assert "| A | 2 | 1.2 | +2.0 (bust, `a-points`) | 4.0 | -7.0 (SNP front+back, `a-points`) |" in table
-    assert "| 7.0 | +12.0 (front, `a-points`) | 4.8 | 6.5 | 1 of 2 |" in table
+    assert "| 7.0 | +12.0 (front, `a-points`) | 4.8 | 6.5 | 2.0 | 1 of 2 |" in table
 
 
 def test_a_centre_line_reference_is_carried_onto_the_surface_along_the_depth_axis_made_up():

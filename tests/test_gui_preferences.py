@@ -16,14 +16,15 @@ def test_the_preferences_page_sets_the_commands_starting_values(tmp_path):
     assert state["shown_first"] == {"MeshSize": MESH_SIZE_MM, "Scheme": "all", "SeamAllowance": "by seam class"}
     assert "longest edge" in state["tooltip"]
     assert state["stored"] == {"MeshSize": 15.0, "MeshAreaError": 0.002, "Scheme": "B", "SeamAllowance": 8.0}
-    assert state["panel_start"] == {"TargetEdgeLength": 15.0, "Sizing": "curvature", "MaxAreaError": 0.002}
+    assert state["panel_start"] == {"TargetEdgeLength": 15.0, "Sizing": "curvature", "MaxAreaError": 0.002,
+                                    "CutDarts": True}
     assert state["command_error"] is None
     assert state["mesh"]["edge"] == 15.0 and state["mesh"]["bound"] == 0.002
     assert state["mesh"]["triangles"] > 50
     # recorded in the Python console (and a macro being recorded) as FreeCAD's own commands are
     assert "from MTMWorkbench.commands.triangulate import triangulate" in state["console"]
     assert "triangulate(App.getDocument('Preferences'), [App.getDocument('Preferences').getObject('SpherePatch')], " \
-           "h=15.0, max_area_error=0.002, sizing='curvature')" in state["console"]
+           "h=15.0, max_area_error=0.002, sizing='curvature', cut_darts=True)" in state["console"]
     assert state["run_dialog"] == {"schemes": "B", "seam_allowance": 8.0}
     assert "MTM Workbench help" in state["help_menu"]
     named = ("Import body scan", "Triangulate pieces", "Flatten pieces", "Run the whole pipeline", "MTM Workbench help")

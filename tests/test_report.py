@@ -143,8 +143,8 @@ def test_seam_sides_more_than_1_mm_apart_need_easing():
 
 def test_strain_summary_per_piece():
     strain = section(report_markdown(paper_report("A")), "Strain")
-    assert table_row(strain, "front") == ["front", "1500", "0.41", "2.37"]
-    assert table_row(strain, "back") == ["back", "1510", "1.41", "3.37"]
+    assert table_row(strain, "front") == ["front", "1500", "0.41", "-", "2.37"]  # no p99 given: a dash
+    assert table_row(strain, "back") == ["back", "1510", "1.41", "-", "3.37"]
 
 
 @pytest.mark.parametrize("scheme, worst_area, worst_line", [

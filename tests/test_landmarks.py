@@ -86,7 +86,9 @@ def test_landmarks_lie_on_the_surface_in_order(body_id):
         projected, _ = model.geometry.project(point)
         assert np.linalg.norm(projected - point) < 0.05, name
     assert p["SNP"][2] > p["SP"][2] > p["SXP"][2] > p["BP"][2] > p["FWP"][2]
-    assert p["FWP"][2] == pytest.approx(p["BWP"][2]) == pytest.approx(p["SWP"][2])
+    # SWP is the flank's middle projected onto the surface, whose normal there tilts a little:
+    # it may leave the waist's level by hundredths of a millimetre (0.03-0.05 on f01 and m01)
+    assert p["FWP"][2] == pytest.approx(p["BWP"][2]) and abs(p["SWP"][2] - p["FWP"][2]) < 0.1
     assert p["FWP"][2] == pytest.approx(model.measurements.waist_height)
     assert p["BP"][1] > 0 > p["SBP"][1]  # bust in front, shoulder blade at the back
     for name in ("FNP", "BNP", "FWP", "BWP"):

@@ -625,14 +625,10 @@ def _side_waist_point(geometry, front_waist_point):
 
 
 def _flank_middle(samples, height):
-    """The middle of the side of a level's samples (n, 3): of those within
-    :data:`FLANK_DEPTH_MM` of the most lateral, the one nearest halfway from their front to
-    their back (a sample, so on the level's curve: its projection keeps the height)."""
+    """The middle of the side of a level's samples (n, 3): halfway front to back between
+    those within :data:`FLANK_DEPTH_MM` of the most lateral, at their mean |x|."""
     flank = samples[samples[:, 0] >= samples[:, 0].max() - FLANK_DEPTH_MM]
-    middle = 0.5 * (flank[:, 1].min() + flank[:, 1].max())
-    point = flank[np.argmin(np.abs(flank[:, 1] - middle))].copy()
-    point[2] = height
-    return point
+    return np.array([flank[:, 0].mean(), 0.5 * (flank[:, 1].min() + flank[:, 1].max()), height])
 
 
 def rule_landmarks(rule, rules=None):

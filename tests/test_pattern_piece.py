@@ -528,3 +528,20 @@ def test_a_fold_wavering_across_its_chord_by_nanometres_still_gives_one_cut_line
     piece = folded_rectangle(lambda y: waver * (-1.0) ** np.round(y / row), rows=rows, turn_deg=turn_deg)
     assert_cut_on_the_fold(piece)
     assert signed_area(piece.cut) == pytest.approx(110.0 * 70.0, rel=1e-9)
+
+
+@pytest.mark.parametrize("bow", [-3.0, 0.0, 3.0])
+def test_a_darts_mouth_is_bridged_however_its_legs_bow(bow):
+    # a square with a dart cut from its top edge: mouth (40, 100), apex (50, 60), twin (60, 100);
+    # bow > 0 bows the legs out of the wedge, so its straight triangle touches the net at its
+    # corners only; bow < 0 bows them into it
+    from MTMWorkbench.pattern.piece import with_darts_closed
+    net = Polygon([(0, 0), (100, 0), (100, 100), (60, 100), (55 + bow, 80), (50, 60), (45 - bow, 80),
+                   (40, 100), (0, 100)])
+    landmarks = {"d.m1": np.array([40.0, 100.0]), "d.apex": np.array([50.0, 60.0]), "d.m2": np.array([60.0, 100.0])}
+    closed = with_darts_closed(net, landmarks, [("d.m1", "d.apex", "d.m2")])
+    assert closed.is_valid and closed.area == pytest.approx(100.0 * 100.0, rel=1e-12)
+    assert with_darts_closed(net, landmarks, []).area == pytest.approx(net.area)
+    # a dart whose corners are not on the outline leaves it as it is
+    assert with_darts_closed(net, {**landmarks, "d.apex": np.array([50.0, 50.0])},
+                             [("d.m1", "d.apex", "d.m2")]).area == pytest.approx(net.area)

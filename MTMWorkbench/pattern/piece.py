@@ -361,15 +361,43 @@ def piece_cut_line(where, polygon, stretches, fold, allowances):
 
 def with_darts_closed(net_polygon, landmarks, darts):
     """The net polygon with each dart's open wedge (mouth, apex, twin) filled: the cut line
-    runs straight across a dart's mouth, as the allowance is cut before the dart is sewn."""
-    wedges = [Polygon([landmarks[m1], landmarks[apex], landmarks[m2]]) for m1, apex, m2 in darts]
-    wedges = [w.buffer(0) for w in wedges if w.area > 0]
-    if not wedges:
-        return net_polygon
-    filled = unary_union([net_polygon, *wedges])
-    if filled.geom_type != "Polygon":
-        return net_polygon
-    return orient(Polygon(filled.exterior), 1.0)
+    runs straight across a dart's mouth, as the allowance is cut before the dart is sewn.
+
+    The wedge is the net line's own run from the mouth round the apex to the twin, cut off
+    by the straight chord between the two: the legs bow on the pattern, either way, and a
+    straight-sided triangle in their place may touch the net at its corners only."""
+    filled = orient(net_polygon, 1.0)
+    for dart in darts:
+        filled = _mouth_bridged(filled, [np.asarray(landmarks[c], dtype=float) for c in dart])
+    return filled
+
+
+def _mouth_bridged(polygon, corners):
+    """``polygon`` with the run of its outline from ``corners[0]`` through ``corners[1]`` to
+    ``corners[2]`` replaced by the straight chord; ``polygon`` itself where the corners are
+    not on its outline or the chord would cross it."""
+    ring = np.asarray(polygon.exterior.coords)[:-1]
+    scale = float(np.ptp(ring, axis=0).max())
+    at = []
+    for corner in corners:
+        distance = np.hypot(*(ring - corner).T)
+        nearest = int(np.argmin(distance))
+        if distance[nearest] > 1e-6 * scale:
+            return polygon
+        at.append(nearest)
+    mouth, apex, twin = at
+    n = len(ring)
+    forward = lambda a, b: (b - a) % n  # steps from a to b along the outline
+    if forward(mouth, apex) < forward(mouth, twin):
+        kept = [(twin + k) % n for k in range(forward(twin, mouth) + 1)]
+    else:
+        kept = [(mouth + k) % n for k in range(forward(mouth, twin) + 1)]
+    if len(kept) < 3 or len(kept) == n:
+        return polygon
+    bridged = Polygon(ring[kept])
+    if not bridged.is_valid or bridged.area <= polygon.area:
+        return polygon
+    return orient(bridged, 1.0)
 
 
 def _fold_name(fold):

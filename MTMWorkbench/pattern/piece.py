@@ -387,11 +387,11 @@ def _mouth_bridged(polygon, corners):
         at.append(nearest)
     mouth, apex, twin = at
     n = len(ring)
-    forward = lambda a, b: (b - a) % n  # steps from a to b along the outline
-    if forward(mouth, apex) < forward(mouth, twin):
-        kept = [(twin + k) % n for k in range(forward(twin, mouth) + 1)]
+    steps = lambda a, b: (b - a) % n  # noqa: E731 (from a to b along the outline)
+    if steps(mouth, apex) < steps(mouth, twin):
+        kept = [(twin + k) % n for k in range(steps(twin, mouth) + 1)]
     else:
-        kept = [(mouth + k) % n for k in range(forward(mouth, twin) + 1)]
+        kept = [(mouth + k) % n for k in range(steps(mouth, twin) + 1)]
     if len(kept) < 3 or len(kept) == n:
         return polygon
     bridged = Polygon(ring[kept])

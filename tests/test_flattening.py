@@ -715,3 +715,30 @@ def test_the_p99_strain_is_the_one_99_percent_of_the_edge_length_stays_within():
     # a tenth of the length at 30 %: past the last 1 %, the 99th percentile is 30
     flat.rest_lengths = np.r_[np.ones(99), 11.0]
     assert flat.p99_strain_pct == pytest.approx(30.0)
+
+
+def test_the_soft_stage_caps_only_the_stiff_struts_and_keeps_the_straight_lines():
+    from MTMWorkbench.core.flattening.entry import SOFT_STAGE_STIFFNESS, _softened
+    from MTMWorkbench.core.flattening.straight import StraightLines
+
+    vertices, triangles = plane_patch(n=5)
+    edges, _ = mesh_edges(triangles)
+    rest = edge_lengths(vertices, edges)
+    k = np.ones(len(edges))
+    uv = vertices[:, :2].copy()
+    plain = Springs(edges, rest, k, len(vertices))
+    assert _softened(plain, LaplacianSolver(plain.laplacian()), uv) is None
+    k[:3] = 1e4  # a structure line's struts
+    stiff = Springs(edges, rest, k, len(vertices))
+    soft, precondition = _softened(stiff, LaplacianSolver(stiff.laplacian()), uv)
+    assert isinstance(precondition, LaplacianSolver)
+    assert np.array_equal(soft.k, np.r_[[SOFT_STAGE_STIFFNESS] * 3, k[3:]])
+    assert np.array_equal(soft.rest, rest) and np.array_equal(soft.i, stiff.i) and np.array_equal(soft.j, stiff.j)
+    # a straight path keeps its line in the soft stage
+    path = np.arange(5)  # the first row of the grid
+    lines = StraightLines([path], uv, stiff.laplacian(), np.array([[np.cos(0.1), np.sin(0.1)]]))
+    _, soft_lines = _softened(stiff, lines, uv)
+    assert isinstance(soft_lines, StraightLines) and np.allclose(soft_lines.direction, lines.direction)
+    step = soft_lines(np.random.default_rng(0).normal(size=uv.shape))
+    along = step[path] - step[path[0]]
+    assert np.allclose(along[:, 0] * lines.direction[0, 1] - along[:, 1] * lines.direction[0, 0], 0.0, atol=1e-9)

@@ -266,18 +266,50 @@ def _unfold(uv, springs, topo, triangle_areas, precondition, band, warnings):
     return uv
 
 
+#: Struts stiffer than this times the median edge (the structure lines, the struts across
+#: held corners) are first relaxed at this stiffness, then at their own from there. A
+#: straight-line step cannot turn a stiff strut without stretching it, so at full stiffness
+#: the solver crawls along that valley and stalls short of the minimum; at this stiffness
+#: the lines turn freely and the stiff stage only has their lengths to settle (the sample's
+#: scheme A front: 516 steps to an energy of 14.4 and 33 % largest edge strain, against
+#: 128 + 18 steps to 9.5 and 27 %; every line still within 0.005 mm of its length).
+SOFT_STAGE_STIFFNESS = 100.0
+
+
 def _solve(method, uv, springs, topo, triangle_areas, precondition, band, max_iterations, tol, move_bound, rest,
            lines):
     """Relax ``uv`` by ``method``: (uv, iterations, converged)."""
     if method == "newton":
-        objective = Objective(springs, topo.triangles, topo.triangle_edges, triangle_areas)
-        return solve_global(uv, objective, precondition, topo.boundary_halfedges, band, max_iterations, tol,
-                            move_bound)
+        iterations = 0
+        soft = _softened(springs, precondition, uv)
+        if soft is not None:
+            uv, iterations, _ = _solve_newton(uv, *soft, topo, triangle_areas, band, max_iterations, tol, move_bound)
+        uv, more, converged = _solve_newton(uv, springs, precondition, topo, triangle_areas, band, max_iterations,
+                                            tol, move_bound)
+        return uv, iterations + more, converged
     uv = uv * band.scale(start_area(uv, topo.boundary_halfedges, band))
     if move_bound is None:
         move_bound = 0.25 * float(np.median(rest))
     return relax_nodes(uv, springs, topo.triangles, topo.boundary_halfedges, band, max_iterations, tol, move_bound,
                        lines)
+
+
+def _solve_newton(uv, springs, precondition, topo, triangle_areas, band, max_iterations, tol, move_bound):
+    objective = Objective(springs, topo.triangles, topo.triangle_edges, triangle_areas)
+    return solve_global(uv, objective, precondition, topo.boundary_halfedges, band, max_iterations, tol, move_bound)
+
+
+def _softened(springs, precondition, uv):
+    """(springs, preconditioner) of the soft stage (`SOFT_STAGE_STIFFNESS`), or None where no
+    strut is that stiff."""
+    cap = SOFT_STAGE_STIFFNESS * float(np.median(springs.k))
+    if not springs.k.max() > cap:
+        return None
+    soft = Springs(np.stack([springs.i, springs.j], axis=1), springs.rest, np.minimum(springs.k, cap), springs.n,
+                   lines=springs.lines)
+    if isinstance(precondition, StraightLines):
+        return soft, StraightLines(precondition.paths, uv, soft.laplacian(), precondition.direction)
+    return soft, LaplacianSolver(soft.laplacian())
 
 
 def _corner_springs(held_corners, structure_edges, vertices, springs, structure_stiffness):

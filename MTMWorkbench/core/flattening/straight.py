@@ -76,6 +76,10 @@ class StraightLines:
 
     Attributes
     ----------
+    paths : sequence of ndarray
+        The paths, as given.
+    direction : ndarray, shape (k, 2)
+        Each path's line direction.
     slide : ndarray, shape (n, 2)
         Direction a vertex may move along: its line's for a vertex on one path, zero
         elsewhere.
@@ -97,6 +101,7 @@ class StraightLines:
             given = np.all(np.isfinite(directions), axis=1)
             direction[given] = directions[given] / np.linalg.norm(directions[given], axis=1, keepdims=True)
         self.direction = direction
+        self.paths = paths
         normal = np.stack([-direction[:, 1], direction[:, 0]], axis=1)
         self.paths_at = np.zeros(n, dtype=np.int64)
         through = np.full((n, 2), -1)  # the (up to two) paths through each vertex

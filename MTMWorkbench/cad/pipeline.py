@@ -214,6 +214,9 @@ def run_pipeline(scan, out, schemes=SCHEMES, landmarks_file=None, seam_allowance
         FreeCAD.closeDocument(doc.Name)
 
 
+#: Most scheme workers a core runs at once.
+SCHEMES_PER_CORE = 2
+
 # Set just before the worker processes fork, so they inherit the document and the model.
 _FORKED_JOBS = []
 
@@ -225,9 +228,12 @@ def _run_schemes(jobs, stages, parallel):
     import FreeCAD
 
     order = [job.scheme.name for job in jobs]
-    workers = min(len(jobs), os.cpu_count() or 1)
+    cores = os.cpu_count() or 1
     if parallel is None:
-        parallel = workers > 1 and not FreeCAD.GuiUp and "fork" in multiprocessing.get_all_start_methods()
+        parallel = cores > 1 and not FreeCAD.GuiUp and "fork" in multiprocessing.get_all_start_methods()
+    # one worker a scheme, even past the cores: the schemes then share them to the end (on
+    # two cores, three schemes in two workers left the last two of them one after the other)
+    workers = min(len(jobs), SCHEMES_PER_CORE * cores)
     if not parallel or workers < 2:
         return {job.scheme.name: _run_scheme(job, stages) for job in jobs}
     stages.stop()

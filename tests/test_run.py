@@ -575,3 +575,40 @@ def test_page_one_shows_both_test_squares_at_size_with_no_piece_under_them(run_a
     assert sizes == pytest.approx(sorted(side for side, _ in TEST_SQUARES_MM), abs=1.0)
     for rows, cols in squares:
         assert not black[rows, cols].any(), (paper, rows, cols)
+
+
+def _schemes_waiting_for_the_picture(monkeypatch, tmp_path, draw):
+    """_run_schemes with two workers whose scheme only takes the picture it would write."""
+    from types import SimpleNamespace
+
+    from MTMWorkbench.cad import pipeline
+
+    def scheme_taking_the_picture(job, stages):
+        png = job.diagnosis.png()
+        return pipeline.SchemeRun(scheme=job.scheme.name, folder="", files=[], report={"png": png}, pattern=None)
+
+    monkeypatch.setattr(pipeline, "_run_scheme", scheme_taking_the_picture)
+    later = pipeline.DrawnLater(str(tmp_path))
+    jobs = [SimpleNamespace(scheme=SimpleNamespace(name=name, pieces=[name]), diagnosis=later) for name in "AB"]
+    try:
+        return pipeline._run_schemes(jobs, pipeline._Stages(None), True, draw)
+    finally:
+        later.remove()
+        assert not os.listdir(tmp_path)  # its hidden folder gone
+
+
+def test_scheme_workers_take_the_picture_drawn_meanwhile_and_stop_when_it_fails(monkeypatch, tmp_path):
+    import time
+
+    def slow_picture():
+        time.sleep(0.3)  # the workers ask for it first
+        return b"\x89PNG picture"
+
+    runs = _schemes_waiting_for_the_picture(monkeypatch, tmp_path, slow_picture)
+    assert [runs[name].report["png"] for name in "AB"] == [b"\x89PNG picture"] * 2
+
+    def no_picture():
+        raise ValueError("the picture's own error")
+
+    with pytest.raises(ValueError, match="the picture's own error"):
+        _schemes_waiting_for_the_picture(monkeypatch, tmp_path, no_picture)

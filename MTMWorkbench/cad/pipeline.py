@@ -9,6 +9,7 @@ are written (they are made in a hidden folder that is renamed at the end), so a 
 never leaves a partial ``DIR/<scheme>/``.
 """
 
+import functools
 import os
 import shutil
 import tempfile
@@ -80,7 +81,7 @@ class SchemeJob:
     scan: str
     seam_allowance: object  # None (by seam class), mm everywhere, or class -> mm
     h: float
-    diagnosis: bytes
+    diagnosis: object  # the PNG's bytes, or a DrawnLater the run fills while the schemes run
     ease: Dict[str, float] = field(default_factory=dict)
     size: str = ""
     customer: str = ""
@@ -147,8 +148,9 @@ def run_pipeline(scan, out, schemes=SCHEMES, landmarks_file=None, seam_allowance
         Told when each stage starts.
     unit, up, front : optional overrides of the detected unit and axes.
     parallel : bool, optional
-        Run the schemes in forked processes, one per core (default: when there is more
-        than one core, more than one scheme and no GUI; a forked GUI process is unsafe).
+        Run the schemes in forked processes, one a scheme, up to ``SCHEMES_PER_CORE`` a
+        core (default: when there is more than one core, more than one scheme and no GUI;
+        a forked GUI process is unsafe), the diagnosis picture drawn meanwhile.
     ease : dict name -> mm, optional
         Wearing ease (:mod:`MTMWorkbench.core.ease`; default
         :data:`MTMWorkbench.defaults.EASE_MM`, a close-fitting bodice block; ``{}`` none).
@@ -185,25 +187,31 @@ def run_pipeline(scan, out, schemes=SCHEMES, landmarks_file=None, seam_allowance
     scheme_data = [load_scheme(name) for name in names]  # unknown schemes fail before any work
     stages = _Stages(progress)
     doc = FreeCAD.newDocument("MTMRun", hidden=True)  # no tab flashing up in the GUI
+    diagnosis = None
     try:
         stages.start("scan", f"reading {os.path.basename(scan)} and cutting its torso sections")
         points_obj, sections = import_scan(scan, doc, unit=unit, up=up, front=front, landmarks_file=landmarks_file)
         stages.start("torso", "skinning the torso surface; landmarks and feature lines")
         surface_obj, landmarks_obj, line_objs = add_torso_model(doc, sections, landmarks_file=landmarks_file)
         model = document_torso_model(landmarks_obj, line_objs)
-        stages.start("diagnosis", "drawing the diagnosis picture: levels, arm cuts, sections, landmarks")
-        diagnosis = _diagnosis_png(points_obj, sections, model)
         body_name = scan_stem(scan)
         try:
             os.makedirs(out, exist_ok=True)
         except OSError as exc:
             raise MTMError(out, f"cannot make the output folder: {exc.strerror or exc}") from None
+        parallel = _in_workers(len(scheme_data), parallel)
+        draw = functools.partial(_diagnosis_png, points_obj, sections, model)
+        # in workers, the picture is drawn meanwhile and they take it when they write their files
+        diagnosis = DrawnLater(out) if parallel else None
+        if diagnosis is None:
+            stages.start("diagnosis", "drawing the diagnosis picture: levels, arm cuts, sections, landmarks")
+            diagnosis = draw()
         jobs = [SchemeJob(doc=doc, model=model, scheme=scheme, surface_obj=surface_obj, landmarks_obj=landmarks_obj,
                           out=out, body_name=body_name, scan=scan, seam_allowance=seam_allowance, h=h,
                           diagnosis=diagnosis, ease=ease, size=(size or "").strip(),
                           customer=(customer or "").strip(), dxf_version=dxf_version)
                 for scheme in scheme_data]
-        runs = _run_schemes(jobs, stages, parallel)
+        runs = _run_schemes(jobs, stages, parallel, draw)
         stages.start("compare", "comparing the schemes")
         reports = [r.report for r in runs.values()]
         write_comparison_md(reports, os.path.join(out, "report.md"))
@@ -211,6 +219,8 @@ def run_pipeline(scan, out, schemes=SCHEMES, landmarks_file=None, seam_allowance
         return PipelineRun(schemes=runs, comparison=comparison_markdown(reports), seconds=stages.seconds, model=model)
     finally:
         stages.stop()
+        if isinstance(diagnosis, DrawnLater):
+            diagnosis.remove()
         FreeCAD.closeDocument(doc.Name)
 
 
@@ -221,30 +231,93 @@ SCHEMES_PER_CORE = 2
 _FORKED_JOBS = []
 
 
-def _run_schemes(jobs, stages, parallel):
-    """Each job's scheme, in forked workers when that helps; name -> SchemeRun."""
+def _in_workers(schemes, parallel):
+    """Do the schemes run in forked workers? ``parallel`` as given, or by default when there
+    is more than one core and scheme, no GUI (a forked GUI process is unsafe) and fork."""
     import multiprocessing
 
     import FreeCAD
 
-    order = [job.scheme.name for job in jobs]
     cores = os.cpu_count() or 1
     if parallel is None:
         parallel = cores > 1 and not FreeCAD.GuiUp and "fork" in multiprocessing.get_all_start_methods()
+    return bool(parallel) and min(schemes, SCHEMES_PER_CORE * cores) >= 2
+
+
+class DrawnLater:
+    """The diagnosis picture, drawn by the run while the scheme workers run: a worker that
+    writes its files first waits for it (a hidden folder in the output folder carries it)."""
+
+    #: How long a worker waits for the picture before giving up, s.
+    WAIT_S = 600.0
+
+    def __init__(self, out):
+        self.folder = tempfile.mkdtemp(prefix=".diagnosis-", dir=out)
+
+    def _path(self, name):
+        return os.path.join(self.folder, name)
+
+    def put(self, png):
+        with open(self._path("picture.part"), "wb") as handle:
+            handle.write(png)
+        os.replace(self._path("picture.part"), self._path("picture.png"))
+
+    def failed(self, message):
+        with open(self._path("failed.part"), "w") as handle:
+            handle.write(message)
+        os.replace(self._path("failed.part"), self._path("failed"))
+
+    def png(self):
+        """The picture's bytes, once drawn; MTMError if drawing it failed or took too long."""
+        waited = 0.0
+        while not os.path.exists(self._path("picture.png")):
+            if os.path.exists(self._path("failed")):
+                raise MTMError("diagnosis", "the picture could not be drawn")
+            if waited > self.WAIT_S:
+                raise MTMError("diagnosis", f"the picture was not drawn within {self.WAIT_S:.0f} s")
+            time.sleep(0.05)
+            waited += 0.05
+        with open(self._path("picture.png"), "rb") as handle:
+            return handle.read()
+
+    def remove(self):
+        shutil.rmtree(self.folder, ignore_errors=True)
+
+
+def _run_schemes(jobs, stages, parallel, draw=None):
+    """Each job's scheme, in forked workers when ``parallel`` (`_in_workers`); name ->
+    SchemeRun. With workers, ``draw()`` makes the diagnosis picture meanwhile, for the
+    jobs' `DrawnLater`."""
+    import multiprocessing
+
+    order = [job.scheme.name for job in jobs]
+    if not parallel:
+        return {job.scheme.name: _run_scheme(job, stages) for job in jobs}
     # one worker a scheme, even past the cores: the schemes then share them to the end (on
     # two cores, three schemes in two workers left the last two of them one after the other)
-    workers = min(len(jobs), SCHEMES_PER_CORE * cores)
-    if not parallel or workers < 2:
-        return {job.scheme.name: _run_scheme(job, stages) for job in jobs}
+    workers = min(len(jobs), SCHEMES_PER_CORE * (os.cpu_count() or 1))
+    later = jobs[0].diagnosis if isinstance(jobs[0].diagnosis, DrawnLater) else None
     stages.stop()
     # the schemes with most pieces take longest: start them first
     jobs = sorted(jobs, key=lambda job: -len(job.scheme.pieces))
     _FORKED_JOBS[:] = [(job, stages.progress) for job in jobs]
+    drawing_error = None
     try:
         with multiprocessing.get_context("fork").Pool(workers) as pool:
-            outcomes = pool.map(_forked_scheme, range(len(jobs)), chunksize=1)
+            pending = pool.map_async(_forked_scheme, range(len(jobs)), chunksize=1)
+            if later is not None:
+                started = time.perf_counter()
+                try:
+                    later.put(draw())
+                except BaseException as exc:  # the workers must not wait for it
+                    later.failed(str(exc))
+                    drawing_error = exc
+                stages.seconds["diagnosis"] = time.perf_counter() - started
+            outcomes = pending.get()
     finally:
         _FORKED_JOBS.clear()
+    if drawing_error is not None:
+        raise drawing_error
     runs = {}
     for kind, payload, seconds in sorted(outcomes, key=lambda o: o[0] != "error"):
         for stage, value in seconds.items():
@@ -530,5 +603,5 @@ def _write_files(folder, pattern, report, results, pieces, surface_obj, diagnosi
     write_report_json(report, path("report.json"))
     write_report_md(report, path("report.md"))
     write_report_csv(report, path("report.csv"))
-    write_bytes(path("diagnosis.png"), diagnosis)
+    write_bytes(path("diagnosis.png"), diagnosis.png() if isinstance(diagnosis, DrawnLater) else diagnosis)
     return [path(f) for f in FILES if f != "model.FCStd"] + strain

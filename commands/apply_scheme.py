@@ -28,19 +28,96 @@ def scheme_summary(name):
     return text + (f"\nDarts: {', '.join(darts)}." if darts else "")
 
 
+class OutlinePreview:
+    """A scheme's piece outlines drawn over the torso in the 3D view while its chooser is
+    open: each piece's boundary along its feature lines, where the cut would run. Nothing in
+    the document changes (the lines are a scene-graph overlay, gone when the panel closes)."""
+
+    COLOUR = (1.0, 0.8, 0.0)
+    WIDTH = 4.0
+
+    def __init__(self, landmarks_obj, view=None):
+        self.landmarks_obj = landmarks_obj
+        self.view = view
+        self.model = None
+        self.node = None
+        #: The polylines shown (body-frame mm), or the one-line reason none are.
+        self.shown, self.problem = [], None
+
+    def _model(self):
+        from MTMWorkbench.cad.feature_line_objects import FeatureLine
+        from MTMWorkbench.cad.torso_model import document_torso_model
+
+        if self.model is None:
+            lines = [o for o in self.landmarks_obj.Document.Objects
+                     if isinstance(getattr(o, "Proxy", None), FeatureLine) and o.Landmarks == self.landmarks_obj]
+            self.model = document_torso_model(self.landmarks_obj, lines or None)
+        return self.model
+
+    def show(self, scheme):
+        """Draw ``scheme``'s outlines (a built-in name or a scheme file's path; None: nothing)."""
+        from MTMWorkbench.cad.pieces import scheme_outlines
+        from MTMWorkbench.errors import MTMError
+
+        self.clear()
+        if scheme is None:
+            return
+        try:
+            outlines = scheme_outlines(self._model(), scheme)
+        except (MTMError, OSError, ValueError) as exc:
+            self.problem = str(exc)
+            return
+        self.shown = [polyline for polylines in outlines.values() for polyline in polylines]
+        self._draw(self.shown)
+
+    def _draw(self, polylines):
+        from pivy import coin
+
+        from MTMWorkbench.cad.body_container import to_world
+
+        view = self.view or (Gui.ActiveDocument.ActiveView if Gui.ActiveDocument else None)
+        if view is None or not hasattr(view, "getSceneGraph"):
+            return
+        node = coin.SoSeparator()
+        style = coin.SoDrawStyle()
+        style.lineWidth = self.WIDTH
+        colour = coin.SoBaseColor()
+        colour.rgb = self.COLOUR
+        # drawn over the torso, not hidden inside it where the surface bulges past a chord
+        light = coin.SoLightModel()
+        light.model = coin.SoLightModel.BASE_COLOR
+        coordinates = coin.SoCoordinate3()
+        points = [to_world(self.landmarks_obj, FreeCAD.Vector(*p)) for line in polylines for p in line]
+        coordinates.point.setValues(0, len(points), [(p.x, p.y, p.z) for p in points])
+        lines = coin.SoLineSet()
+        lines.numVertices.setValues(0, len(polylines), [len(line) for line in polylines])
+        for child in (style, light, colour, coordinates, lines):
+            node.addChild(child)
+        view.getSceneGraph().addChild(node)
+        self.view, self.node = view, node
+
+    def clear(self):
+        if self.node is not None:
+            self.view.getSceneGraph().removeChild(self.node)
+        self.node, self.shown, self.problem = None, [], None
+
+
 class SchemePanel:
     """The scheme chooser, a task panel: the schemes in a list, the chosen one's description
     beside it and the picture of every scheme's pieces below; "Scheme file..." takes a path
-    (typed, or through Browse). OK closes it and calls ``on_accept(scheme)`` with a built-in
-    name or the file's path; Cancel leaves everything as it was."""
+    (typed, or through Browse). With a ``preview`` (:class:`OutlinePreview`) the chosen
+    scheme's outlines show on the torso as the choice changes. OK closes it and calls
+    ``on_accept(scheme)`` with a built-in name or the file's path; Cancel leaves everything
+    as it was."""
 
-    def __init__(self, title, on_accept, first=None):
+    def __init__(self, title, on_accept, first=None, preview=None):
         from PySide import QtCore, QtGui
 
         from MTMWorkbench.core.schemes import list_schemes
 
         self.title = title
         self.on_accept = on_accept
+        self.preview = preview
         self.form = QtGui.QWidget()
         self.form.setWindowTitle(title)
         self.form.setWindowIcon(QtGui.QIcon(icon("ApplyScheme.svg")))
@@ -74,6 +151,7 @@ class SchemePanel:
             layout.addWidget(picture)
         layout.addStretch(1)
         self.schemes.currentTextChanged.connect(self.describe)
+        self.path.editingFinished.connect(self.show_outlines)
         self.schemes.itemDoubleClicked.connect(lambda _: self.accept())
         names = [self.schemes.item(i).text() for i in range(self.schemes.count())]
         if first and first not in names and first.lower().endswith(".json"):
@@ -88,6 +166,16 @@ class SchemePanel:
         self.file_row.setVisible(name == OTHER)
         self.about.setText("A scheme of your own: a JSON file as docs/schemes.md describes (pieces as cycles of "
                            "landmarks, seams, darts)." if name == OTHER else scheme_summary(name))
+        self.show_outlines()
+
+    def show_outlines(self):
+        if self.preview is None:
+            return
+        scheme = self.choice()
+        if self.schemes.currentItem() is not None and self.schemes.currentItem().text() == OTHER \
+                and not (scheme and os.path.isfile(scheme)):
+            scheme = None
+        self.preview.show(scheme)
 
     def browse(self):
         from PySide import QtGui
@@ -126,21 +214,33 @@ class SchemePanel:
             self.about.setText(f"No scheme file {scheme!r}: type its path or Browse to it." if scheme
                                else "Type the scheme file's path or Browse to it.")
             return False
+        self._end_preview()
         options_panel.close_panel()
         self.on_accept(scheme)
         return True
 
     def reject(self):
+        self._end_preview()
         options_panel.close_panel()
         return True
 
+    def _end_preview(self):
+        if self.preview is not None:
+            self.preview.clear()
 
-def open_scheme_panel(title, on_accept, first=None):
-    """Show the scheme chooser (``first`` chosen at the start, else the preferences' scheme);
-    False when another task panel is open."""
+
+def open_scheme_panel(title, on_accept, first=None, landmarks_obj=None):
+    """Show the scheme chooser (``first`` chosen at the start, else the preferences' scheme),
+    previewing the chosen scheme's outlines on ``landmarks_obj``'s torso; False when another
+    task panel is open."""
     from MTMWorkbench.cad import preferences
 
-    return options_panel.show_panel(SchemePanel(title, on_accept, first=first or preferences.value("Scheme")))
+    preview = OutlinePreview(landmarks_obj) if landmarks_obj is not None else None
+    shown = options_panel.show_panel(SchemePanel(title, on_accept, first=first or preferences.value("Scheme"),
+                                                 preview=preview))
+    if not shown and preview is not None:
+        preview.clear()
+    return shown
 
 
 def change_scheme(parent, scheme):
@@ -218,7 +318,8 @@ class ChangeSchemeCommand:
             if scheme != current:
                 common.run_recorded(__name__, f"change_scheme({ref}, {scheme!r})")
 
-        open_scheme_panel(f"Change the cutting scheme of {parent.Label}", on_accept, first=current)
+        open_scheme_panel(f"Change the cutting scheme of {parent.Label}", on_accept, first=current,
+                          landmarks_obj=parent.Landmarks)
 
 
 def selected_pattern_pieces():
@@ -248,5 +349,8 @@ class ApplySchemeCommand:
         return doc is not None and bool(landmarks_objects(doc)) and not (control and control.activeDialog())
 
     def Activated(self):
+        from .landmarks_panel import landmarks_object
+
         open_scheme_panel("Apply cutting scheme",
-                          lambda scheme: common.run_recorded(__name__, f"apply_scheme_in_active_document({scheme!r})"))
+                          lambda scheme: common.run_recorded(__name__, f"apply_scheme_in_active_document({scheme!r})"),
+                          landmarks_obj=landmarks_object(FreeCAD.ActiveDocument))

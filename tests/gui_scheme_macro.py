@@ -32,15 +32,29 @@ def answer_chooser():
     state["panel"] = {"title": panel.title, "in_combo_view": bool(Gui.Control.activeDialog())}
     state["choices"] = [schemes.item(i).text() for i in range(schemes.count())]
     state["first"] = schemes.currentItem().text()
+    preview = panel.preview
+    graph = Gui.ActiveDocument.ActiveView.getSceneGraph()
+    state["preview"] = {"first": len(preview.shown), "problem": preview.problem}
     schemes.setCurrentRow(state["choices"].index("Scheme file..."))
+    state["preview"]["no_file"] = len(preview.shown)
     state["file_without_path"] = {"accepted": panel.accept(), "still_open": bool(Gui.Control.activeDialog()),
                                   "says": about.text()}
     schemes.setCurrentRow(state["choices"].index("B"))
     state["about_b"] = about.text()
+    node = preview.node
+    box = next(o for o in FreeCAD.ActiveDocument.Objects if o.Name.startswith("TorsoSurface"))
+    from MTMWorkbench.cad.body_container import to_world, world_box
+
+    world = world_box(box)
+    world.enlarge(1.0)
+    drawn = [to_world(preview.landmarks_obj, FreeCAD.Vector(*p)) for line in preview.shown for p in line]
+    state["preview"].update(b=len(preview.shown), in_view=graph.findChild(node) >= 0,
+                            on_torso=all(world.isInside(p) for p in drawn))
     state["picture"] = any(label.pixmap() is not None and not label.pixmap().isNull()
                            for label in form.findChildren(QtGui.QLabel))
     panel.accept()
     state["closed"] = not Gui.Control.activeDialog()
+    state["preview"]["gone"] = preview.node is None and graph.findChild(node) < 0
 
 
 def run():

@@ -23,6 +23,14 @@ def test_apply_scheme_b_in_the_gui(tmp_path):
     assert state["first"] == "A"  # the preferences' "all" is no single scheme: the first
     assert "princess lines" in state["about_b"] and "front-centre" in state["about_b"]  # what B is, and its pieces
     assert state["picture"]
+    # the chosen scheme's outlines show on the torso (one line a stretch) until the panel closes
+    from MTMWorkbench.core.schemes import as_scheme
+
+    stretches = {name: sum(len(p.stretches) for p in as_scheme(name).pieces) for name in "AB"}
+    preview = state["preview"]
+    assert preview["problem"] is None and preview["first"] == stretches["A"] and preview["no_file"] == 0
+    assert preview["b"] == stretches["B"] and preview["in_view"] and preview["on_torso"]
+    assert preview["gone"]
     assert sorted(state["pieces"]) == ["back-centre", "back-side", "front-centre", "front-side"]
     assert all(area > 10000.0 for area in state["pieces"].values())
     assert len(state["colours"]) == 4  # one colour per piece

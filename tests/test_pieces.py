@@ -276,3 +276,25 @@ def test_apply_cutting_scheme_names_why_the_pieces_could_not_be_cut(monkeypatch)
         assert apply_scheme_in_active_document("A") is None
         assert "piece front: its boundary does not enclose a valid face" in common.last_error, common.last_error
         assert [o.Name for o in doc.Objects] == before  # undone
+
+
+@pytest.mark.parametrize("scheme_name", ["A", "B", "C"])
+def test_a_schemes_outlines_run_where_its_pieces_are_cut(scheme_name):
+    from MTMWorkbench.cad.pieces import build_pieces, scheme_outlines
+    from MTMWorkbench.core.schemes import as_scheme
+
+    model = model_of(SAMPLE)
+    outlines = scheme_outlines(model, scheme_name)
+    pieces = build_pieces(model, scheme_name)
+    assert set(outlines) == set(pieces)
+    for piece in as_scheme(scheme_name).pieces:
+        polylines = outlines[piece.name]
+        assert len(polylines) == len(piece.stretches)
+        for stretch, polyline, following in zip(piece.stretches, polylines, polylines[1:] + polylines[:1]):
+            # each runs from its stretch's first landmark to its last, and the next goes on from there
+            assert np.allclose(polyline[0], model.landmarks[stretch.start])
+            assert np.allclose(polyline[-1], model.landmarks[stretch.end])
+            assert np.allclose(polyline[-1], following[0])
+        # round the piece as long as the cut face's outline (its edges fitted through the same lines)
+        length = sum(np.linalg.norm(np.diff(p, axis=0), axis=1).sum() for p in polylines)
+        assert length == pytest.approx(pieces[piece.name]["face"].OuterWire.Length, abs=0.5)

@@ -189,6 +189,35 @@ def build_pieces(model, scheme):
             for piece in scheme.pieces}
 
 
+def scheme_outlines(model, scheme):
+    """Where a scheme's pieces would be cut, without cutting them: piece name -> one polyline
+    (k, 3) per stretch round the piece, in order, each along its feature line between its
+    two landmarks (body-frame mm). No curve is fitted and no face split, so it is cheap
+    beside :func:`build_pieces`: the scheme chooser's preview.
+
+    Raises
+    ------
+    GeometryError
+        A stretch whose landmark is unknown or that no feature line runs along, naming
+        the scheme and the piece (as :func:`build_pieces` would).
+    """
+    scheme = as_scheme(scheme)
+    builder = PieceBuilder(model)
+    outlines = {}
+    for piece in scheme.pieces:
+        what = f"scheme {scheme.name}, piece {piece.name}"
+        polylines = []
+        for stretch in piece.stretches:
+            for name in (stretch.start, stretch.end):
+                if name not in model.landmarks:
+                    raise GeometryError(what, f"unknown landmark {name}")
+            line = builder.line_through(stretch.start, stretch.end, what, stretch.line)
+            polylines.append(_stretch(builder.samples[line], model.landmarks[stretch.start],
+                                      model.landmarks[stretch.end]))
+        outlines[piece.name] = polylines
+    return outlines
+
+
 def region_area(model, deflection=0.2):
     """Area of the pattern region: inside the centre lines, the waistline and the neckline,
     outside the armhole, mm^2 (what a scheme's pieces must add up to; ``deflection`` as in

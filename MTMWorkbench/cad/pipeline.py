@@ -309,9 +309,12 @@ def _run_schemes(jobs, stages, parallel, draw=None):
                 started = time.perf_counter()
                 try:
                     later.put(draw())
-                except BaseException as exc:  # the workers must not wait for it
+                except Exception as exc:  # the workers must not wait for it
                     later.failed(str(exc))
                     drawing_error = exc
+                except BaseException:  # an interrupt: leaving the pool stops the workers
+                    later.failed("interrupted")
+                    raise
                 stages.seconds["diagnosis"] = time.perf_counter() - started
             outcomes = pending.get()
     finally:

@@ -161,6 +161,37 @@ def test_a_turn_onto_the_grain_that_cannot_be_flattened_leaves_the_pieces_as_the
     assert "could not be flattened (could not unfold 3 triangles" in result.off_grain
 
 
+def test_a_turn_that_crosses_the_outline_is_given_up_not_flattened_without_its_darts(monkeypatch):
+    """Where the turned outline crosses itself the turn is given up at once: sewing the
+    darts shut would leave nothing to take up the turn. As the piece lies, the darts are
+    sewn shut and the piece flattened again."""
+    from types import SimpleNamespace
+
+    import MTMWorkbench.cad.flat_scheme as flat_scheme
+    from MTMWorkbench.core.schemes import load_scheme
+    from MTMWorkbench.errors import GeometryError
+
+    scheme = load_scheme("A")
+    darts = [d for d in scheme.darts if d.piece == "front"]
+    rounds = []
+
+    def flatten_once(mesh, piece, cut, open_darts, *args):
+        rounds.append([d.name for d in open_darts])
+        return SimpleNamespace(darts={d.name: (30.0, 50.0) for d in open_darts}, dropped={})
+
+    monkeypatch.setattr(flat_scheme, "_flatten_once", flatten_once)
+    monkeypatch.setattr(flat_scheme, "_simple_outline", lambda result: False)
+    front = {"spec": scheme.piece("front"), "name": "front"}
+    args = (None, front, darts, {}, None, (), frozenset(), 1.0, {})
+    with pytest.raises(GeometryError, match=flat_scheme.TURN_CROSSES):
+        flat_scheme._flatten_opening(*args, on_grain=True)
+    assert rounds == [[d.name for d in darts]]
+    rounds.clear()
+    lying = flat_scheme._flatten_opening(*args, on_grain=False)
+    assert rounds == [[d.name for d in darts], []] and set(lying.dropped) == {d.name for d in darts}
+    assert all("cross itself" in why for why in lying.dropped.values())
+
+
 def _areas(vertices, triangles):
     v = vertices[triangles]
     return 0.5 * np.linalg.norm(np.cross(v[:, 1] - v[:, 0], v[:, 2] - v[:, 0]), axis=1)

@@ -359,8 +359,9 @@ def flatten_piece(mesh, piece, darts, landmarks, garment=None, levels=(), crossi
     shut (:func:`~MTMWorkbench.core.meshing.slits.close_slit`) and the piece flattened
     again. A piece with ``on_grain`` stretches, a fold and darts is flattened once more with
     its side seam turned onto the grain, every dart cut again to take up the turn; that is
-    kept where a dart opens and the RMS strain stays within :data:`ON_GRAIN_STRAIN_FACTOR`
-    times the piece's as it lay, else the piece stays as it lay and says why in ``off_grain``.
+    kept where a dart opens, the outline does not cross itself (:data:`TURN_CROSSES`) and
+    the RMS strain stays within :data:`ON_GRAIN_STRAIN_FACTOR` times the piece's as it lay,
+    else the piece stays as it lay and says why in ``off_grain``.
 
     Parameters
     ----------
@@ -475,12 +476,20 @@ def _flatten_opening(mesh, piece, darts, landmarks, garment, levels, crossing, s
                 if result.darts[d.name][0] < MIN_DART_OPENING_DEG}
         # a dart that will not open may be what crosses the outline: judge the rest without it
         if result.darts and not shut and not _simple_outline(result):
+            if on_grain:  # sewing the darts shut leaves nothing to take up the turn
+                raise GeometryError(f"piece {piece.get('name', 'piece')}", TURN_CROSSES)
             shut = {d.name: "the piece's outline would cross itself with it" for d in open_darts}
         if not shut:
             result.dropped.update(dropped)
             return result
         dropped.update(shut)
         open_darts = [d for d in open_darts if d.name not in shut]
+
+
+#: Why a piece's turn onto the grain is given up where its outline would cross itself (a
+#: heavy woman's short side seam under a large bust: the bust dart already opens 76 degrees
+#: as the piece lies, and the turn folds the side seam over the dart's mouth).
+TURN_CROSSES = "its outline would cross itself"
 
 
 def _slit(dart, landmarks):

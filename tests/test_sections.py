@@ -53,6 +53,52 @@ def test_a_hole_in_one_flank_is_filled_from_the_other_when_symmetrised():
     assert hull_perimeter(limited) < full - 6.0
 
 
+def rounded_rectangle(half_x, half_y, corner, n=4000, noise=0.5, seed=2):
+    """Noisy points on a rounded rectangle about the origin (a section with a flat back)."""
+    rng = np.random.default_rng(seed)
+    t = np.linspace(0.0, 1.0, n, endpoint=False)
+    straight_x, straight_y = half_x - corner, half_y - corner
+    arc = 0.5 * np.pi * corner
+    lengths = np.array([2 * straight_x, arc, 2 * straight_y, arc] * 2)
+    s = t * lengths.sum()
+    points = []
+    for d in s:
+        for k, length in enumerate(lengths):
+            if d <= length or k == 7:
+                break
+            d -= length
+        quarter = k // 2  # 0: back, 1: right, 2: front, 3: left, each followed by its corner
+        rotation = np.array([[np.cos(quarter * np.pi / 2), -np.sin(quarter * np.pi / 2)],
+                             [np.sin(quarter * np.pi / 2), np.cos(quarter * np.pi / 2)]])
+        extent = (straight_x, straight_y)[quarter % 2]
+        across = (half_y, half_x)[quarter % 2]
+        if k % 2 == 0:  # a straight side, on y = -across before the rotation
+            local = np.array([-extent + d, -across])
+        else:  # its corner
+            angle = -0.5 * np.pi + d / corner
+            local = np.array([extent, -(across - corner)]) + corner * np.array([np.cos(angle), np.sin(angle)])
+        points.append(rotation @ local)
+    points = np.array(points)
+    return points + rng.normal(0.0, noise, points.shape)
+
+
+def test_a_hole_across_a_flat_back_is_bridged_flat_and_one_across_a_round_flank_round():
+    """A scanner's hole over a flat or hollow stretch (a slim woman's buttocks) is bridged
+    along the outline, not by radii interpolated about the centre, which bulge out by the
+    sagitta of an arc about it (here 12 mm: the back's prominence, which sets the hip level,
+    would move by that). Across a round flank the bridge still follows the round."""
+    points = rounded_rectangle(150.0, 100.0, 60.0)
+    holed = points[~((np.abs(points[:, 0]) < 50.0) & (points[:, 1] < 0.0))]
+    for mirror in (None, (1000.0, 1000.0)):
+        _, _, curve = process_section(holed, m=128, convex_hull=False, mirror_within=mirror)
+        assert curve[:, 1].min() == pytest.approx(-100.0, abs=1.5)
+        assert hull_perimeter(curve) == pytest.approx(hull_perimeter(process_section(points, m=128)[2]), abs=2.0)
+    circle = noisy_ring(lambda t: np.full_like(t, 120.0), noise=0.3)
+    angle = np.degrees(np.arctan2(circle[:, 1], circle[:, 0]))
+    _, _, curve = process_section(circle[np.abs(angle + 90.0) > 25.0], m=128, convex_hull=False)
+    assert np.linalg.norm(curve, axis=1) == pytest.approx(120.0, abs=1.5)
+
+
 def test_samples_start_at_the_back_centre_at_uniform_angles():
     points = noisy_ring(ellipse_radius(150.0, 100.0), centre=(0.0, -5.0))
     samples, centre, _ = process_section(points, m=64)

@@ -230,10 +230,67 @@ def _widest_unseen_degrees(ordered_xy, centre):
     return float(np.diff(np.append(angles, angles[0] + 360.0)).max())
 
 
+#: The outline's slope at each end of an unseen stretch is read over this many degrees of
+#: the seen outline beside it (several bins, so the scan's noise does not tilt it).
+BRIDGE_SLOPE_DEGREES = 12.0
+
+
+def _bridge_radii(angle, radius, fill):
+    """Radii at the unseen angles ``fill`` of an outline seen at sorted ``angle`` with
+    ``radius`` (about a centre at the origin; periodic): across each unseen stretch a
+    cubic in the angle that meets the seen outline's radius and slope at both ends, held
+    between the straight chord joining the ends (what a tape spans) and the radius
+    interpolated linearly (an arc about the centre). Radii linear in the angle alone
+    bulge out across a flat or hollow stretch: across the hole a scanner left over a slim
+    woman's buttocks, 80 mm wide and 100 mm from the centre, by 8 mm, which moved her hip
+    level (the back's prominence) 18 mm."""
+    two_pi = 2.0 * np.pi
+    after = np.searchsorted(angle, fill) % len(angle)  # the first seen angle past each fill
+    before = (after - 1) % len(angle)
+    a0, a1 = angle[before], angle[after]
+    a1 = np.where(a1 <= a0, a1 + two_pi, a1)
+    t = np.mod(fill - a0, two_pi)
+    span = a1 - a0
+    r0, r1 = radius[before], radius[after]
+    linear = r0 + (r1 - r0) * t / span
+    p0 = np.stack([r0 * np.cos(a0), r0 * np.sin(a0)], axis=1)
+    p1 = np.stack([r1 * np.cos(a1), r1 * np.sin(a1)], axis=1)
+    ray = np.stack([np.cos(fill), np.sin(fill)], axis=1)
+    edge = p1 - p0
+    denom = ray[:, 0] * edge[:, 1] - ray[:, 1] * edge[:, 0]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        chord = np.where(np.abs(denom) > 1e-12, (p0[:, 0] * edge[:, 1] - p0[:, 1] * edge[:, 0]) / denom, linear)
+    window = np.radians(BRIDGE_SLOPE_DEGREES)
+
+    def slope(end, side):
+        # least-squares slope dr/d(angle) of the seen outline over the window beside ``end``
+        offset = np.mod(side * (angle - angle[end]) + np.pi, two_pi) - np.pi  # >= 0 on the side
+        near = (offset >= -1e-12) & (offset <= window)
+        if near.sum() < 3:
+            return np.nan
+        x = side * offset[near]
+        x = x - x.mean()
+        return float(x @ (radius[near] - radius[near].mean()) / (x @ x))
+
+    ends = {}
+    for b, a in zip(before, after):
+        if (b, a) not in ends:
+            ends[(b, a)] = (slope(b, -1.0), slope(a, 1.0))
+    d0 = np.array([ends[(b, a)][0] for b, a in zip(before, after)])
+    d1 = np.array([ends[(b, a)][1] for b, a in zip(before, after)])
+    chord_slope = (r1 - r0) / span
+    d0, d1 = np.where(np.isfinite(d0), d0, chord_slope), np.where(np.isfinite(d1), d1, chord_slope)
+    u = t / span  # cubic Hermite on [0, 1]
+    h00, h10, h01, h11 = 2 * u**3 - 3 * u**2 + 1, u**3 - 2 * u**2 + u, -2 * u**3 + 3 * u**2, u**3 - u**2
+    cubic = h00 * r0 + h10 * span * d0 + h01 * r1 + h11 * span * d1
+    return np.clip(cubic, np.minimum(chord, linear), np.maximum(chord, linear))
+
+
 def _bridge_unseen(ordered_xy, centre, bins=SORT_BINS, mirror=None):
     """Ordered outline points with every unseen stretch bridged: points at each empty
-    bin's angle, their radius interpolated linearly between the stretch's ends, so that
-    the fitted spline cannot swing out across a hole. With ``mirror`` (|x| limits on the
+    bin's angle, their radius following the outline across the stretch
+    (:func:`_bridge_radii`), so that the fitted spline cannot swing out across a hole.
+    With ``mirror`` (|x| limits on the
     right and the left, for a section to be symmetrised about the sagittal plane x = 0),
     an empty bin whose mirror image was seen within the limit of its side takes the
     mirror's outline instead: a hole in one flank (the arm's shadow) is data missing on
@@ -252,7 +309,8 @@ def _bridge_unseen(ordered_xy, centre, bins=SORT_BINS, mirror=None):
     if seen.all():
         return ordered_xy
     fill = wanted[~seen]
-    r = np.interp(fill, angle, radius, period=2.0 * np.pi)
+    order = np.argsort(angle, kind="stable")
+    r = _bridge_radii(angle[order], radius[order], fill)
     if mirror is not None:
         image = ordered_xy * [-1.0, 1.0]
         image = image[np.abs(image[:, 0]) < np.where(image[:, 0] > 0.0, mirror[0], mirror[1])] - centre

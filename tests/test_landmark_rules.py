@@ -78,6 +78,24 @@ def test_a_hole_behind_one_side_of_the_neck_leaves_the_side_neck_point_where_it_
         assert np.linalg.norm(snp - whole[side]) < 5.0, side
 
 
+@pytest.mark.parametrize("band", [(-26.0, -18.0, -8.0), (-24.0, -14.0, -4.0), (-28.0, -20.0, -10.0)])
+def test_holes_narrowing_both_shoulders_below_the_neck_leave_the_side_neck_point_where_it_was(sample_body, band):
+    """Holes on both shoulders at once (a slim woman's scanner mesh) narrow the outline
+    early over 8-10 mm below the neck: a short steep stretch there is no neck's side."""
+    from MTMWorkbench.core.torso import BodySlicer, _outline_extent, find_shoulder_and_neck
+
+    levels, slicer = sample_body.levels, sample_body.slicer
+    whole = find_shoulder_and_neck(slicer, "right", levels.armpit["right"], levels.stature)[1]
+    low, high, clamp = (whole[2] + d for d in band)
+    width = _outline_extent(slicer, np.array([clamp]))[0]  # the outline's width higher up
+    points = slicer.points
+    hole = (points[:, 2] > low) & (points[:, 2] < high) & (np.abs(points[:, 0]) > width)
+    assert hole.sum() > 300
+    snp = find_shoulder_and_neck(BodySlicer(points[~hole], slicer.sampling), "right", levels.armpit["right"],
+                                 levels.stature)[1]
+    assert np.linalg.norm(snp - whole) < 5.0  # 20-39 mm low and out, taking the first steep level
+
+
 def test_the_outlines_percentile_is_numpys_to_the_bit():
     from MTMWorkbench.core.torso import percentile_99
 

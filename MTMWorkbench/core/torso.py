@@ -301,9 +301,8 @@ def _shoulder_and_neck_on_grid(slicer, side, armpit, stature, step, phase):
     sp_index = flattest
     while sp_index > 0 and not (angle[max(0, sp_index - steep_run) : sp_index] >= corner_low).all():
         sp_index -= 1
-    snp_index = flattest
-    while snp_index < neck_index and angle[snp_index] < corner_high:
-        snp_index += 1
+    neck_run = max(steep_run, int(round(NECK_SIDE_RUN_MM / step)))
+    snp_index = _first_lasting(angle, flattest, neck_index, corner_high, neck_run)
 
     def outline_point(index):
         h = heights[index]
@@ -332,11 +331,24 @@ def _shoulder_and_neck_on_grid(slicer, side, armpit, stature, step, phase):
         front_neck_angle = float(np.median(front_angle[max(front_flattest, front_neck - int(10.0 / step)):
                                                        front_neck + 1]))
         corner_front = (float(front_angle[front_flattest]) + front_neck_angle) / 2.0 - FRONT_CORNER_OFFSET_DEG
-        index = front_flattest
-        while index < front_neck and front_angle[index] < corner_front:
-            index += 1
+        index = _first_lasting(front_angle, front_flattest, front_neck, corner_front, neck_run)
         snp = np.array([sign * front[index], snp[1], heights[index]])
     return outline_point(sp_index), snp, float(heights[neck_index])
+
+
+#: The neck's side stays steep for at least this long above the side neck point, mm.
+NECK_SIDE_RUN_MM = 10.0
+
+
+def _first_lasting(angle, start, stop, corner, run):
+    """The first index from ``start`` (at most ``stop``) where the outline's slope angle
+    reaches ``corner`` and stays there for ``run`` levels (or up to ``stop``): the neck's
+    side, not a few steep levels where holes on both sides of a shoulder at once (a slim
+    woman's scanner mesh) narrowed the outline early, 20 mm below her neck."""
+    index = start
+    while index < stop and not (angle[index : min(index + run, stop + 1)] >= corner).all():
+        index += 1
+    return index
 
 
 def percentile_99(values):

@@ -86,10 +86,13 @@ def robust_top(z, count=20):
 
 
 #: The crown is fitted over the points this far below the highest ones, mm: a cap of the
-#: head (a wider band takes in the forehead and the back of the head, which a sphere through
-#: the crown does not fit: over 61 scans the apex came out 3.6 mm high on average with 60 mm,
-#: 1.1 with 20).
-CROWN_BAND_MM = 20.0
+#: head. A wider band takes in the forehead and the back of the head, which a sphere through
+#: the crown does not fit (over 61 scans the apex came out 3.6 mm high on average with 60
+#: mm); a narrower one is too small a part of the sphere to fix its radius where a mesh's
+#: faces flatten the cap. Over 90 scans (the population and 60 generated people) the
+#: stature's |error| is 1.4 mm at the median and 6.6 at most with 30 mm (+0.7 on average),
+#: 1.6 and 11.0 with 20 (a man's mesh, his crown fitted with an 84 mm radius).
+CROWN_BAND_MM = 30.0
 
 #: Radii a fitted crown may have, mm (a head's, child to large adult).
 CROWN_RADIUS_MM = (50.0, 150.0)

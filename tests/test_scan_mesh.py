@@ -228,6 +228,20 @@ def test_a_mesh_closed_flat_at_the_bottom_stands_on_it():
     assert floor_below_mesh(points, np.empty((0, 3), dtype=np.int64)) == 0.0
 
 
+def test_points_with_a_stray_face_stand_on_their_lowest_point():
+    """One face among a point file's points (790 mm tall here) is no scanner's bottom row:
+    half its height would have lowered the floor by 395 mm."""
+    from MTMWorkbench.core.surface_sampling import floor_below_mesh
+
+    rng = np.random.default_rng(5)
+    points = np.column_stack([rng.uniform(-150.0, 150.0, (2000, 2)), rng.uniform(0.0, 1700.0, 2000)])
+    lowest, highest = int(np.argmin(points[:, 2])), int(np.argmin(np.abs(points[:, 2] - 790.0)))
+    faces = np.array([[lowest, highest, (lowest + 1) % 2000]])
+    assert floor_below_mesh(points, faces) == 0.0
+    ring, ring_faces = row_cylinder(9.0)  # a real mesh's rows: still read
+    assert floor_below_mesh(ring, ring_faces) == pytest.approx(4.5, abs=1e-9)
+
+
 @pytest.mark.skipif(not F01_MESH.exists(), reason=f"{F01_MESH} not found")
 def test_a_scanner_meshes_floor_is_lowered_to_the_true_floor():
     """The meta's floor is exact: the mesh's lowest vertex lies 2-11 mm above it on the shared

@@ -153,6 +153,11 @@ def _interior_samples(corners, n):
 #: The mesh's bottom: its lowest vertices, this fraction of them.
 BOTTOM_VERTEX_FRACTION = 0.01
 
+#: Fewest faces at an open bottom that read as a scanner's rows there: round two soles a
+#: mesh has dozens; a point file with a stray face or two (which can be as tall as the
+#: body) stands on its lowest point.
+MIN_BOTTOM_FACES = 10
+
 
 def floor_below_mesh(vertices, faces):
     """How far below a scanner mesh's lowest vertex the floor lies, in the vertices' unit.
@@ -163,7 +168,8 @@ def floor_below_mesh(vertices, faces):
     average. A row's height there is read off the mesh itself, as the median height
     (vertical extent) of the faces at its open bottom: those with a corner on the mesh's
     boundary among the lowest :data:`BOTTOM_VERTEX_FRACTION` of its vertices. Half of that
-    is returned. A mesh closed at the bottom (a filled sole) stands on its lowest vertex.
+    is returned. A mesh closed at the bottom (a filled sole), or with fewer than
+    :data:`MIN_BOTTOM_FACES` faces there, stands on its lowest vertex.
 
     Parameters
     ----------
@@ -192,7 +198,7 @@ def floor_below_mesh(vertices, faces):
     rim[edges[uses == 1].ravel()] = True
     rim &= z <= limit
     bottom = rim[faces].any(axis=1)
-    if not bottom.any():
+    if bottom.sum() < MIN_BOTTOM_FACES:
         return 0.0
     corner_z = z[faces[bottom]]
     return float(0.5 * np.median(corner_z.max(axis=1) - corner_z.min(axis=1)))

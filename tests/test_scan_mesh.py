@@ -167,6 +167,20 @@ def test_prepare_body_samples_a_mesh_and_says_so():
     np.testing.assert_array_equal(no_faces, points)
 
 
+def test_a_point_file_with_a_few_stray_faces_is_read_as_points():
+    """Faces joining a handful of a file's points are strays, not its surface: sampled, a
+    face across the body would scatter points through the air."""
+    points, faces = uv_sphere(radius=400.0, rings=40, segments=60)
+    stray = np.array([[0, len(points) // 2, len(points) - 1], [1, 2, len(points) // 3]])
+    notes = []
+    read = surface_points(RawScan(points=points, faces=stray, source="cloud.ply", format="ply"), notes)
+    np.testing.assert_array_equal(read, points)
+    assert notes == [f"ignored the 2 face(s): they join only 6 of the {len(points)} points (a point file "
+                     "with stray faces, not a mesh)"]
+    half = faces[: len(faces) // 2]  # a mesh with half its vertices joined: still a mesh
+    assert len(surface_points(RawScan(points=points, faces=half, source="half.ply", format="ply"))) > 5 * len(points)
+
+
 @pytest.mark.skipif(not F01_MESH.exists(), reason=f"{F01_MESH} not found")
 def test_shared_scan_mesh_is_a_body_in_mm_with_its_stature():
     result = run_cli("info", F01_MESH, "--json")

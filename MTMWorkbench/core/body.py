@@ -123,6 +123,20 @@ def estimate_stature(points):
     return max(top, apex)
 
 
+#: A file's faces make it a mesh when they join at least this fraction of its points; the
+#: rest of a mesh's vertices are strays. Fewer joined, the file is points with a few stray
+#: faces, which sampled would scatter points across the body (a face between two feet and
+#: a shoulder).
+MESH_VERTEX_FRACTION = 0.5
+
+
+def _is_mesh(scan: RawScan):
+    """Does the scan's surface come from its faces (see :data:`MESH_VERTEX_FRACTION`)?"""
+    if scan.faces is None or not len(scan.faces):
+        return False
+    return len(np.unique(scan.faces)) >= MESH_VERTEX_FRACTION * len(scan.points)
+
+
 def surface_points(scan: RawScan, notes=None):
     """The scan's points, and for a mesh points sampled on its faces too.
 
@@ -144,7 +158,10 @@ def surface_points(scan: RawScan, notes=None):
         ``scan.points`` followed by the ``k`` sampled points (file units and axes).
     """
     points = np.asarray(scan.points, dtype=float)
-    if scan.faces is None or not len(scan.faces):
+    if not _is_mesh(scan):
+        if scan.faces is not None and len(scan.faces) and notes is not None:
+            notes.append(f"ignored the {scan.n_faces} face(s): they join only {len(np.unique(scan.faces))} of the "
+                         f"{len(points)} points (a point file with stray faces, not a mesh)")
         return points
     low, high = np.percentile(points[np.unique(scan.faces)], [0.2, 99.8], axis=0)
     spacing = float(np.sqrt(((high - low) ** 2).sum())) / MESH_SAMPLING_DIVISOR
@@ -193,7 +210,7 @@ def clean_and_orient(scan: RawScan, unit=None, up=None, front=None, notes=None):
     if len(body) < MIN_BODY_POINTS:
         raise ScanError(scan.source, "no body found: the points are scattered, not a surface")
     frame = detect_frame(body, source=scan.source, unit=unit, up=up, front=front)
-    if scan.faces is not None and len(scan.faces):
+    if _is_mesh(scan):
         frame = _floor_under_mesh(scan, frame, keep[: len(scan.points)])
     body = frame.points_to_body(body)
     # Stray points near the surface (flying pixels, small clusters) at the scan's own

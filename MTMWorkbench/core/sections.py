@@ -290,12 +290,12 @@ def _bridge_unseen(ordered_xy, centre, bins=SORT_BINS, mirror=None):
     """Ordered outline points with every unseen stretch bridged: points at each empty
     bin's angle, their radius following the outline across the stretch
     (:func:`_bridge_radii`), so that the fitted spline cannot swing out across a hole.
-    With ``mirror`` (|x| limits on the
-    right and the left, for a section to be symmetrised about the sagittal plane x = 0),
-    an empty bin whose mirror image was seen within the limit of its side takes the
-    mirror's outline instead: a hole in one flank (the arm's shadow) is data missing on
-    that side only, and the chord across it would narrow both sides once the two are
-    averaged (a heavy man's waist girth 8 mm short over 30 mm of height)."""
+    With ``mirror`` (|x| limits on the right and the left, for a section to be
+    symmetrised about the sagittal plane x = 0), an empty bin whose mirror image was seen
+    within the limit of its side takes the mirror's outline instead: a hole in one flank
+    (the arm's shadow) is data missing on that side only, and a bridge across it would
+    narrow both sides once the two are averaged (a heavy man's waist girth 8 mm short over
+    30 mm of height)."""
     offset = ordered_xy - centre
     angle = np.arctan2(offset[:, 1], offset[:, 0])
     radius = np.hypot(offset[:, 0], offset[:, 1])

@@ -65,3 +65,22 @@ def test_a_girth_rising_again_just_under_the_armpit_is_left_out_of_the_bust_sear
         return 900.0 - 0.01 * (z - 1200.0) ** 2 + max(0.0, z - 1228.0) * 0.4 * ARMPIT_RISE_MM
 
     assert _below_armpit_rise(a_ripple, 1100.0, 1230.0, reach=14.0) == 1230.0
+
+
+def test_a_hole_over_the_centre_back_leaves_the_hip_level_where_it_was():
+    """The hip is the back's prominence the scan saw: across a hole the section's fit
+    carries the buttocks' curve on and stands proud of the body (the level moved 8 mm)."""
+    import numpy as np
+
+    from MTMWorkbench.core.body import body_from_points
+
+    from conftest import SAMPLE
+
+    body = prepared_body(SAMPLE)
+    whole = measure(body)
+    p = body.points
+    hole = (np.abs(p[:, 0]) < 60.0) & (p[:, 1] < -60.0) & (np.abs(p[:, 2] - whole.hip_height) < 40.0)
+    assert hole.sum() > 1000
+    holed = measure(body_from_points(p[~hole], body.frame, "holed"))
+    assert holed.hip_height == pytest.approx(whole.hip_height, abs=3.0)
+    assert holed.hip_girth == pytest.approx(whole.hip_girth, abs=2.0)

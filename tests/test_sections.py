@@ -53,6 +53,35 @@ def test_a_hole_in_one_flank_is_filled_from_the_other_when_symmetrised():
     assert hull_perimeter(limited) < full - 6.0
 
 
+def test_a_hole_wider_than_a_bridge_on_one_side_closes_from_the_mirror():
+    # A hole 60 mm across one side of a man's neck: 130 degrees of its outline unseen,
+    # past what a bridge may span, but seen on the other side.
+    from MTMWorkbench.core.sections import MAX_UNSEEN_DEGREES
+
+    points = noisy_ring(ellipse_radius(60.0, 55.0), noise=0.5, seed=4)
+    angle = np.degrees(np.arctan2(points[:, 1], points[:, 0]))
+    holed = points[np.abs(angle - 20.0) > 65.0]  # unseen from -45 to 85 degrees (the right front)
+    assert MAX_UNSEEN_DEGREES < 130.0
+    _, _, curve = process_section(holed, m=64, mirror_within=(1000.0, 1000.0))
+    assert hull_perimeter(curve) == pytest.approx(ellipse_perimeter(60.0, 55.0), abs=1.5)
+    with pytest.raises(GeometryError, match="too few points"):
+        process_section(holed, m=64)  # no mirror: too wide to bridge
+    with pytest.raises(GeometryError, match="too few points"):
+        process_section(holed, m=64, symmetrise=False, mirror_within=(1000.0, 1000.0))
+
+
+def test_mirror_limits_follow_the_arm_cut_below_the_armpits_and_the_armscye_plane_above():
+    from MTMWorkbench.core.sections import mirror_limits
+
+    slicer = type("Slicer", (), {"sampling": type("Sampling", (), {"gap": 5.0})()})()
+    levels = _Levels()
+    levels.armpit = {"right": np.array([160.0, 0.0, 1200.0]), "left": np.array([-150.0, 0.0, 1200.0])}
+    assert mirror_limits(slicer, levels, 1000.0) == pytest.approx((1e9 - 5.0, 1e9 - 5.0))
+    # the plane through armpit (160 | 150, 1200) and shoulder point (200, 1350) on each side
+    assert mirror_limits(slicer, levels, 1275.0) == pytest.approx((180.0 - 5.0, 175.0 - 5.0))
+    assert mirror_limits(slicer, levels, 1500.0) == pytest.approx((240.0 - 5.0, 250.0 - 5.0))
+
+
 def rounded_rectangle(half_x, half_y, corner, n=4000, noise=0.5, seed=2):
     """Noisy points on a rounded rectangle about the origin (a section with a flat back)."""
     rng = np.random.default_rng(seed)

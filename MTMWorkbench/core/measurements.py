@@ -21,7 +21,8 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from MTMWorkbench.core.sections import hull_perimeter, mirror_limits, process_section, torso_slab
+from MTMWorkbench.core.sections import (_bin_by_angle, _bounding_centre, hull_perimeter, mirror_limits,
+                                        process_section, torso_slab)
 from MTMWorkbench.errors import GeometryError
 
 
@@ -71,8 +72,19 @@ class SectionProbe:
         return np.nan if curve is None else hull_perimeter(curve)
 
     def back(self, height):
-        curve = self.curve(height)
-        return np.nan if curve is None else float(curve[:, 1].min())
+        """The most posterior point the scan saw at ``height`` (least y), mm.
+
+        Read from the slab's own outline (one median radius per angular bin), not from the
+        fitted curve: across a hole the fit can only guess, and a guess that carries the
+        buttocks' curvature on across an unseen back (114 mm of a woman's mesh) stands 9 mm
+        proud of the body, where the hip level then lands (20 mm off)."""
+        if self.curve(height) is None:
+            return np.nan
+        key = ("back", round(float(height), 3))
+        if key not in self._cache:
+            slab = torso_slab(self.body.slicer, self.body.levels, height)[:, :2]
+            self._cache[key] = float(_bin_by_angle(slab, _bounding_centre(slab))[:, 1].min())
+        return self._cache[key]
 
 
 #: A girth that falls by more than this (mm) going down from just under the armpit, within

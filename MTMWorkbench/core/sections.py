@@ -48,14 +48,29 @@ def _angles(m):
 
 def mirror_limits(slicer, levels, height):
     """|x| within which a torso section at ``height`` may fill a hole in one flank from the
-    other's mirror image (right, left), mm; None above the armpits. Below them, a gap
+    other's mirror image (right, left), mm. Below the armpits, a gap
     (:attr:`ScanSampling.gap`) inside each side's arm cut: what the other side's flank
     holds nearer its cut may be left of its arm (a young man's mesh, 4 mm under the
-    armpit: his left flank taken from the right's gained 13 mm of girth)."""
-    if height >= levels.armpit_z:
-        return None
+    armpit: his left flank taken from the right's gained 13 mm of girth). Above them, the
+    same gap inside each side's armscye plane, which cuts the arm off there; on the neck
+    (a hole 60 mm across one side of a man's neck left 160 degrees of it unseen) the
+    planes lie far outside."""
     margin = slicer.sampling.gap
+    if height >= levels.armpit_z:
+        return tuple(_armscye_x(levels, side, height) - margin for side in ("right", "left"))
     return tuple(levels.arm_cut_x(side, height) - margin for side in ("right", "left"))
+
+
+def _armscye_x(levels, side, height):
+    """|x| of the armscye plane (through the armpit and the shoulder point, containing +Y)
+    at ``height`` on ``side``, mm; the vertical through the armpit where the two points
+    stand one above the other."""
+    sign = SIDES[side]
+    ax, az = levels.armpit[side][0] * sign, levels.armpit[side][2]
+    sx, sz = levels.shoulder[side][0] * sign, levels.shoulder[side][2]
+    if not sz > az:
+        return float(ax)
+    return float(ax + (height - az) * (sx - ax) / (sz - az))
 
 
 def torso_slab(slicer, levels, height, half=None):
@@ -188,7 +203,7 @@ def _torso_points(slicer, levels, height, half):
             if arm.any():
                 # Close the section along the cut, as the plane does: a straight wall at
                 # the plane's x between the front and back ends of the torso contour.
-                cut_x = ax - (height - az) * normal[1] / normal[0]
+                cut_x = _armscye_x(levels, side, height)
                 rim = slab[keep & ~arm & (lateral > cut_x - 12.0)]
                 if len(rim) >= 2:
                     wall_y = np.arange(rim[:, 1].min(), rim[:, 1].max(), 2.0)
@@ -286,6 +301,15 @@ def _bridge_radii(angle, radius, fill):
     return np.clip(cubic, np.minimum(chord, linear), np.maximum(chord, linear))
 
 
+def _mirror_image(points_xy, mirror):
+    """The points' mirror images about x = 0 that land within ``mirror`` (|x| limits on
+    the right and the left, see :func:`mirror_limits`), shape (k, 2); none without."""
+    if mirror is None:
+        return np.zeros((0, 2))
+    image = points_xy * [-1.0, 1.0]
+    return image[np.abs(image[:, 0]) < np.where(image[:, 0] > 0.0, mirror[0], mirror[1])]
+
+
 def _bridge_unseen(ordered_xy, centre, bins=SORT_BINS, mirror=None):
     """Ordered outline points with every unseen stretch bridged: points at each empty
     bin's angle, their radius following the outline across the stretch
@@ -312,8 +336,7 @@ def _bridge_unseen(ordered_xy, centre, bins=SORT_BINS, mirror=None):
     order = np.argsort(angle, kind="stable")
     r = _bridge_radii(angle[order], radius[order], fill)
     if mirror is not None:
-        image = ordered_xy * [-1.0, 1.0]
-        image = image[np.abs(image[:, 0]) < np.where(image[:, 0] > 0.0, mirror[0], mirror[1])] - centre
+        image = _mirror_image(ordered_xy, mirror) - centre
         image_angle = np.arctan2(image[:, 1], image[:, 0])
         order = np.argsort(image_angle)
         image_angle, image_radius = image_angle[order], np.hypot(image[order, 0], image[order, 1])
@@ -423,12 +446,12 @@ def process_section(points_xy, m=128, symmetrise=True, convex_hull=True, smoothi
         raise GeometryError("sections", f"samples per section must be even and at least 8, not {m}")
     rough_centre = _bounding_centre(points_xy)
     ordered = _bin_by_angle(points_xy, rough_centre) if len(points_xy) else np.zeros((0, 2))
-    unseen = _widest_unseen_degrees(ordered, rough_centre)
+    mirror = mirror_within if symmetrise else None
+    unseen = _widest_unseen_degrees(np.vstack([ordered, _mirror_image(ordered, mirror)]), rough_centre)
     if unseen > MAX_UNSEEN_DEGREES:
         raise GeometryError("sections", f"too few points to close a section ({unseen:.0f} degrees of its outline "
                                         f"unseen, at most {MAX_UNSEEN_DEGREES:.0f})")
-    curve = _fit_closed_curve(_bridge_unseen(ordered, rough_centre, mirror=mirror_within if symmetrise else None),
-                              smoothing_mm)
+    curve = _fit_closed_curve(_bridge_unseen(ordered, rough_centre, mirror=mirror), smoothing_mm)
     centre = _bounding_centre(curve)
     if symmetrise:
         centre = np.array([0.0, centre[1]])  # rays from the sagittal plane pair up k and M-k

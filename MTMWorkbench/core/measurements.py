@@ -54,37 +54,41 @@ class SectionProbe:
         self.body = body
         self._cache = {}
 
-    def curve(self, height):
+    def _section(self, height):
         key = round(float(height), 3)
         if key not in self._cache:
-            slab = torso_slab(self.body.slicer, self.body.levels, height)
+            levels = self.body.levels
+            slab = torso_slab(self.body.slicer, levels, height)[:, :2]
             try:
                 # The symmetrised curve: the same one the section stack is built from.
-                _, _, curve = process_section(slab[:, :2], m=64, convex_hull=False, mirror_within=mirror_limits(
-                    self.body.slicer, self.body.levels, height))
+                _, _, curve = process_section(slab, m=64, convex_hull=False,
+                                              mirror_within=mirror_limits(self.body.slicer, levels, height))
             except GeometryError:
-                curve = None
-            self._cache[key] = curve
+                self._cache[key] = (None, np.nan)
+            else:
+                self._cache[key] = (curve, float(_bin_by_angle(slab, _bounding_centre(slab))[:, 1].min()))
         return self._cache[key]
+
+    def curve(self, height):
+        return self._section(height)[0]
 
     def girth(self, height):
         curve = self.curve(height)
         return np.nan if curve is None else hull_perimeter(curve)
 
     def back(self, height):
-        """The most posterior point the scan saw at ``height`` (least y), mm.
+        """The most posterior point of the section (least y), mm, never prouder than the
+        slab's own outline (one median radius per angular bin).
 
-        Read from the slab's own outline (one median radius per angular bin), not from the
-        fitted curve: across a hole the fit can only guess, and a guess that carries the
-        buttocks' curvature on across an unseen back (114 mm of a woman's mesh) stands 9 mm
-        proud of the body, where the hip level then lands (20 mm off)."""
-        if self.curve(height) is None:
+        Across a hole the fit can only guess, and a guess that carried the buttocks'
+        curvature on across an unseen back (114 mm of a woman's mesh) stood 9 mm proud of
+        the body, where the hip level then landed (20 mm off). The fit stays the measure
+        where the scan saw the back: the least of the slab's noisy bins lies prouder than
+        the surface by about the noise."""
+        curve, outline_back = self._section(height)
+        if curve is None:
             return np.nan
-        key = ("back", round(float(height), 3))
-        if key not in self._cache:
-            slab = torso_slab(self.body.slicer, self.body.levels, height)[:, :2]
-            self._cache[key] = float(_bin_by_angle(slab, _bounding_centre(slab))[:, 1].min())
-        return self._cache[key]
+        return max(float(curve[:, 1].min()), outline_back)
 
 
 #: A girth that falls by more than this (mm) going down from just under the armpit, within

@@ -192,34 +192,6 @@ def test_a_turn_that_crosses_the_outline_is_given_up_not_flattened_without_its_d
     assert all("cross itself" in why for why in lying.dropped.values())
 
 
-def test_a_turn_that_shuts_a_dart_open_as_the_piece_lies_is_given_up(monkeypatch):
-    """A heavy woman's front: turned onto the grain, its bust dart shut and the waist dart
-    opened 92 degrees (edges strained 73 %); the turn fights the body's shape there."""
-    from types import SimpleNamespace
-
-    import MTMWorkbench.cad.flat_scheme as flat_scheme
-    from MTMWorkbench.core.schemes import load_scheme
-
-    scheme = load_scheme("A")
-    flat = SimpleNamespace(rms_strain_pct=3.0)
-    lying = SimpleNamespace(off_grain="", dropped={}, darts={"bust": (72.7, 160.0), "front-waist": (14.4, 30.0)},
-                            flat=flat)
-    turns = {"shut": SimpleNamespace(off_grain="", dropped={"bust": "it would not open"},
-                                     darts={"front-waist": (91.5, 200.0)}, flat=flat),
-             "open": SimpleNamespace(off_grain="", dropped={}, flat=flat,
-                                     darts={"bust": (20.3, 45.0), "front-waist": (23.1, 53.0)})}
-    front = {"spec": scheme.piece("front"), "name": "front"}
-    darts = [d for d in scheme.darts if d.piece == "front"]
-    for name, turned in turns.items():
-        monkeypatch.setattr(flat_scheme, "_flatten_opening", lambda *args, on_grain: turned if on_grain else lying)
-        lying.off_grain = ""
-        result = flat_scheme.flatten_piece(SimpleNamespace(vertices=np.zeros((3, 3))), front, darts, {})
-        if name == "shut":
-            assert result is lying and result.off_grain == "turning it onto the grain would close its dart bust"
-        else:
-            assert result is turned
-
-
 def _areas(vertices, triangles):
     v = vertices[triangles]
     return 0.5 * np.linalg.norm(np.cross(v[:, 1] - v[:, 0], v[:, 2] - v[:, 0]), axis=1)

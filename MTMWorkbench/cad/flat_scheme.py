@@ -409,16 +409,10 @@ def flatten_piece(mesh, piece, darts, landmarks, garment=None, levels=(), crossi
 
 def _off_grain(natural, turned):
     """Why a piece's turned flattening is not kept ("" where it is): its darts must take up
-    the turn, every dart that opens as the piece lies still open, with the piece's RMS edge
-    strain within :data:`ON_GRAIN_STRAIN_FACTOR` times its RMS strain as it lies."""
+    the turn, with the piece's RMS edge strain within :data:`ON_GRAIN_STRAIN_FACTOR` times
+    its RMS strain as it lies."""
     if not turned.darts:
         return "no dart would open to take up the turn onto the grain"
-    closed = sorted(set(natural.darts) - set(turned.darts))
-    if closed:
-        # The turn shut a dart that opens as the piece lies: the turn fights the body's
-        # shape there, and the darts left must take up both (a heavy woman's front: its
-        # bust dart shut, the waist dart opened 92 degrees and edges strained 73 %).
-        return f"turning it onto the grain would close its dart{'s' if len(closed) > 1 else ''} {', '.join(closed)}"
     natural_rms, turned_rms = natural.flat.rms_strain_pct, turned.flat.rms_strain_pct
     if turned_rms > ON_GRAIN_STRAIN_FACTOR * natural_rms:
         return (f"turning it onto the grain would strain the piece {turned_rms:.1f} % RMS "

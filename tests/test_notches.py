@@ -62,3 +62,11 @@ def test_the_bust_point_inside_a_piece_is_drilled_and_on_its_seam_notched():
     assert inside.notches == []
     on_seam = rectangle_piece(notch_points=[("BP", np.array([40.0, 0.0, 0.0]))])
     assert len(on_seam.drill_holes) == 0 and [n.name for n in on_seam.notches] == ["BP"]
+
+
+def test_a_dart_ending_on_the_bust_point_shares_its_drill_hole():
+    from MTMWorkbench.pattern.piece import DRILL_MERGE_MM, _distinct
+
+    holes = _distinct([np.array([40.0, 20.0]), np.array([40.0 + 0.5 * DRILL_MERGE_MM, 20.0]), np.array([45.0, 20.0])])
+    np.testing.assert_allclose(holes, [(40.0, 20.0), (45.0, 20.0)])
+    assert _distinct([]).shape == (0, 2)

@@ -188,6 +188,19 @@ def _grain_line(net_polygon, direction):
 DRILLED_LANDMARKS = ("BP",)
 
 
+#: Drill holes closer than this are one (a dart drafted to BP ends on BP's own hole), mm.
+DRILL_MERGE_MM = 0.5
+
+
+def _distinct(points):
+    """The points, each within :data:`DRILL_MERGE_MM` of an earlier one left out, shape (k, 2)."""
+    kept = []
+    for point in points:
+        if all(np.hypot(*(np.asarray(point) - other)) > DRILL_MERGE_MM for other in kept):
+            kept.append(np.asarray(point, dtype=float))
+    return np.array(kept).reshape(-1, 2)
+
+
 def outward_normal(net, point, tolerance):
     """Outward unit normal (2,) of the counter-clockwise net line (n, 2) at a point on it.
 
@@ -577,5 +590,5 @@ def pattern_piece(name, uv, triangles, boundary_paths, corners, vertices_3d=None
         seam_allowance=float(seam_allowance), stretches=stretches, internal_lines=lines,
         landmarks=landmarks, grain=_grain_line(net_polygon, direction), notches=notches,
         fold=fold, cut_count=int(cut_count), label=list(label),
-        drill_holes=np.array([landmarks[apex] for _, apex, _ in darts] + drilled).reshape(-1, 2),
+        drill_holes=_distinct([landmarks[apex] for _, apex, _ in darts] + drilled),
         double_notches=bool(double_notches))

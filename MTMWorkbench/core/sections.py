@@ -254,9 +254,8 @@ def _bridge_radii(angle, radius, fill):
     """Radii at the unseen angles ``fill`` of an outline seen at sorted ``angle`` with
     ``radius`` (about a centre at the origin; periodic): across each unseen stretch a
     cubic in the angle that meets the seen outline's radius and slope at both ends, held
-    between the straight chord joining the ends (what a tape spans) and the farther of the
-    radius interpolated linearly (an arc about the centre) and the ends' tangent lines
-    (where the outline turns outwards between them). Radii linear in the angle alone
+    between the straight chord joining the ends (what a tape spans) and the radius
+    interpolated linearly (an arc about the centre). Radii linear in the angle alone
     bulge out across a flat or hollow stretch: across the hole a scanner left over a slim
     woman's buttocks, 80 mm wide and 100 mm from the centre, by 8 mm, which moved her hip
     level (the back's prominence) 18 mm."""

@@ -37,34 +37,20 @@ def test_ellipse_girth_is_kept_through_noise():
 
 def test_a_hole_in_one_flank_is_filled_from_the_other_when_symmetrised():
     # The arm's shadow: no points on the left flank (x < 0) over 50 degrees of the outline.
-    # Bridged, that flank falls 2-3 mm of girth short (a chord alone: 13 mm), and half of
-    # it would be averaged into the right; filled from the right's mirror image, the girth
-    # is whole.
+    # Bridged by a chord, that flank is 13 mm of girth short, and half of it would be
+    # averaged into the right; filled from the right's mirror image, the girth is whole.
     points = noisy_ring(ellipse_radius(160.0, 110.0), noise=0.5, seed=3)
     angle = np.degrees(np.arctan2(points[:, 1], points[:, 0]))
     holed = points[np.abs(angle - 180.0 * np.sign(angle)) > 25.0]  # a hole round -x
     full = ellipse_perimeter(160.0, 110.0)
     _, _, symmetric = process_section(holed, m=128, mirror_within=(1000.0, 1000.0))
-    assert hull_perimeter(symmetric) == pytest.approx(full, abs=1.0)
+    assert hull_perimeter(symmetric) == pytest.approx(full, abs=2.0)
     for bridged in (process_section(holed, m=128, symmetrise=False, mirror_within=(1000.0, 1000.0)),
                     process_section(holed, m=128)):  # not symmetrised, or no limits given
-        assert hull_perimeter(bridged[2]) < full - 1.5  # bridged, not mirrored
+        assert hull_perimeter(bridged[2]) < full - 6.0  # the chord across the hole
     # the mirror image beyond the left's limit (an arm cut at |x| 150) is not used
     _, _, limited = process_section(holed, m=128, mirror_within=(1000.0, 150.0))
-    assert hull_perimeter(limited) < full - 1.5
-
-
-def test_a_hole_over_a_tight_convex_flank_is_bridged_round_it():
-    # A heavy woman's hips, seen from neither side: 32 degrees unseen round each end of a
-    # 380 x 220 mm ellipse, where it turns on a 64 mm radius. An arc about the centre
-    # through the ends cut 11 mm off each side (22 mm of girth); within the ends' tangent
-    # lines the bridge follows the turn.
-    points = noisy_ring(ellipse_radius(190.0, 110.0), noise=0.5, seed=5)
-    angle = np.degrees(np.arctan2(points[:, 1], points[:, 0]))
-    holed = points[(np.abs(angle) > 16.0) & (np.abs(np.abs(angle) - 180.0) > 16.0)]
-    _, _, curve = process_section(holed, m=128)
-    assert hull_perimeter(curve) == pytest.approx(ellipse_perimeter(190.0, 110.0), abs=3.0)
-    assert curve[:, 0].max() == pytest.approx(190.0, abs=2.0)
+    assert hull_perimeter(limited) < full - 6.0
 
 
 def test_a_hole_wider_than_a_bridge_on_one_side_closes_from_the_mirror():

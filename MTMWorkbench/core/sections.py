@@ -298,24 +298,7 @@ def _bridge_radii(angle, radius, fill):
     u = t / span  # cubic Hermite on [0, 1]
     h00, h10, h01, h11 = 2 * u**3 - 3 * u**2 + 1, u**3 - 2 * u**2 + u, -2 * u**3 + 3 * u**2, u**3 - u**2
     cubic = h00 * r0 + h10 * span * d0 + h01 * r1 + h11 * span * d1
-    # A convex stretch stays inside the two ends' tangent lines: on a tight curve (a heavy
-    # woman's hip seen from neither side) they reach past the arc, which alone held her
-    # hip girth 10 mm short.
-    tangent = np.minimum(_ray_to_tangent(ray, p0, a0, r0, d0), _ray_to_tangent(ray, p1, a1, r1, d1))
-    upper = np.maximum(np.maximum(chord, linear), np.where(np.isfinite(tangent), tangent, -np.inf))
-    return np.clip(cubic, np.minimum(chord, linear), upper)
-
-
-def _ray_to_tangent(ray, point, angle, radius, slope):
-    """Distance along each unit ``ray`` from the origin to the line through ``point``
-    tangent to an outline ``r(angle)`` of the given radius and slope dr/d(angle) there;
-    inf where the ray misses it (parallel, or behind the origin)."""
-    tangent = slope[:, None] * np.stack([np.cos(angle), np.sin(angle)], axis=1) \
-        + radius[:, None] * np.stack([-np.sin(angle), np.cos(angle)], axis=1)
-    denom = ray[:, 0] * tangent[:, 1] - ray[:, 1] * tangent[:, 0]
-    with np.errstate(divide="ignore", invalid="ignore"):
-        distance = (point[:, 0] * tangent[:, 1] - point[:, 1] * tangent[:, 0]) / denom
-    return np.where((np.abs(denom) > 1e-12) & (distance > 0.0), distance, np.inf)
+    return np.clip(cubic, np.minimum(chord, linear), np.maximum(chord, linear))
 
 
 def _mirror_image(points_xy, mirror):

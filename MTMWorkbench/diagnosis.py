@@ -21,7 +21,6 @@ Drawn with :class:`matplotlib.figure.Figure` on an Agg canvas (no pyplot), as in
 are read with fallbacks, so a picture is drawn from whatever a stage found.
 """
 
-import io
 import os
 import shutil
 import tempfile
@@ -39,6 +38,7 @@ from matplotlib.lines import Line2D
 from matplotlib.patheffects import withStroke
 
 from MTMWorkbench.errors import MTMError
+from MTMWorkbench.pattern.strain_map import png_bytes
 
 STAGES = ("read", "clean", "levels", "measurements", "sections", "landmarks")
 
@@ -684,12 +684,6 @@ def _overlap(a, b):
 
 
 # --- files --------------------------------------------------------------------------------
-
-def png_bytes(fig):
-    buffer = io.BytesIO()
-    fig.savefig(buffer, format="png", dpi=fig.dpi)
-    return buffer.getvalue()
-
 
 def diagnosis_png(d):
     """The three views side by side as PNG bytes (``diagnosis.png``)."""

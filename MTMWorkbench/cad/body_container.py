@@ -12,6 +12,8 @@ A document saved before the container existed has none: its objects keep working
 :func:`to_body` / :func:`world_box` are the identity for them.
 """
 
+import numpy as np
+
 #: Turned half round the vertical (Z): the subject faces -Y in the document, the Front view.
 BODY_TURN_DEG = 180.0
 
@@ -67,8 +69,6 @@ def to_world(obj, point):
 def world_box(obj):
     """The bounding box of ``obj``'s geometry (its mesh, points or shape; for faces their tight
     box: a B-spline face's own holds its control points) in the document frame."""
-    import FreeCAD
-
     if obj.isDerivedFrom("Mesh::Feature"):
         box = obj.Mesh.BoundBox
     elif obj.isDerivedFrom("Points::Feature"):
@@ -77,6 +77,23 @@ def world_box(obj):
         box = obj.Shape.optimalBoundingBox(False)
     else:  # lines (a sketch): their own box is exact, the optimal one grows by a tolerance
         box = obj.Shape.BoundBox
+    return _in_world(obj, box)
+
+
+def world_box_of_points(obj, points):
+    """The bounding box of ``points`` (k, 3), given in ``obj``'s coordinates (a mesh of its
+    faces, say: no B-spline face's tight box to compute), in the document frame."""
+    import FreeCAD
+
+    points = np.asarray(points, dtype=float).reshape(-1, 3)
+    low, high = points.min(axis=0), points.max(axis=0)
+    return _in_world(obj, FreeCAD.BoundBox(*low, *high))
+
+
+def _in_world(obj, box):
+    """``box`` in ``obj``'s coordinates as a box in the document frame."""
+    import FreeCAD
+
     placement = _container_placement(obj)
     if placement.isIdentity():
         return box

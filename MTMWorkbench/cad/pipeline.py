@@ -300,6 +300,7 @@ def _run_schemes(jobs, stages, parallel, draw=None):
     stages.stop()
     # the schemes with most pieces take longest: start them first
     jobs = sorted(jobs, key=lambda job: -len(job.scheme.pieces))
+    _import_before_forking()
     _FORKED_JOBS[:] = [(job, stages.progress) for job in jobs]
     drawing_error = None
     try:
@@ -331,6 +332,22 @@ def _run_schemes(jobs, stages, parallel, draw=None):
         runs[payload.scheme] = payload
     return {job.scheme.name: runs[job.scheme.name]
             for job in sorted(jobs, key=lambda job: order.index(job.scheme.name))}
+
+
+#: What every scheme worker imports to write its files and model (matplotlib, ezdxf,
+#: FreeCAD's Import, Sketcher and Spreadsheet), and the diagnosis picture in the parent.
+WORKER_MODULES = ("MTMWorkbench.diagnosis", "MTMWorkbench.pattern.pdf", "MTMWorkbench.pattern.strain_map",
+                  "MTMWorkbench.pattern.svg", "MTMWorkbench.pattern.dxf", "MTMWorkbench.cad.pattern_sketch",
+                  "MTMWorkbench.cad.report_sheet", "Import", "Sketcher", "Spreadsheet")
+
+
+def _import_before_forking():
+    """Import :data:`WORKER_MODULES` once in the parent: each forked worker then finds them
+    loaded, where three workers importing them each spent about 0.5 s of the two cores."""
+    import importlib
+
+    for name in WORKER_MODULES:
+        importlib.import_module(name)
 
 
 def _forked_scheme(index):

@@ -11,6 +11,8 @@ view styles come back when the GUI opens it (each proxy's ``onDocumentRestored``
 
 import os
 
+import numpy as np
+
 from MTMWorkbench.cad.flat_piece import LAYOUT_GAP, FlatPiece
 from MTMWorkbench.cad.pattern_pieces import TorsoPiece
 from MTMWorkbench.cad.strain_legend import StrainLegend
@@ -67,6 +69,7 @@ def save_run_model(doc, folder, landmarks_obj, scheme, pieces, results, pattern,
     ``folder/model.FCStd``, take them out again; the file's path."""
     import FreeCAD
 
+    from MTMWorkbench.cad.body_container import world_box_of_points
     from MTMWorkbench.cad.flat_piece import make_flat_piece
     from MTMWorkbench.cad.pattern_pieces import make_pattern_pieces, set_ease
     from MTMWorkbench.cad.pattern_sketch import make_pattern_sketches
@@ -93,7 +96,8 @@ def save_run_model(doc, folder, landmarks_obj, scheme, pieces, results, pattern,
             flats[child.PieceName] = flat_obj
         # beside the body at the height of its lowest level: the Flat pieces in a row, their
         # strain scale after them, the sketches behind
-        body = _box(children)
+        # the meshes' nodes lie on the pieces' faces: their box, not the faces' tight one (0.14 s)
+        body = world_box_of_points(children[0], np.vstack([results[c.PieceName].mesh.vertices for c in children]))
         row = lay_out_flat_pieces(list(flats.values()), body.XMax + LAYOUT_GAP, body.YMin, body.ZMin)
         for flat in flats.values():
             flat.purgeTouched()  # moved, not changed

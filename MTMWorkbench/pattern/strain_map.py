@@ -189,15 +189,21 @@ def strain_figure(uv, triangles, edges, edge_strain, title=""):
     return _StrainPlot().show(uv, triangles, edges, edge_strain, title)
 
 
-def _png_bytes(figure):
+#: zlib level of the PNGs: 3 encodes the diagnosis picture in 0.29 s against 0.42 s at
+#: PIL's default 6, for a file a quarter larger (a strain map's an eighth; a layout's smaller).
+PNG_COMPRESS_LEVEL = 3
+
+
+def png_bytes(figure):
+    """The figure (on an Agg canvas) as PNG bytes at its own dpi."""
     buffer = io.BytesIO()
-    figure.savefig(buffer, format="png", dpi=figure.dpi)
+    figure.savefig(buffer, format="png", dpi=figure.dpi, pil_kwargs={"compress_level": PNG_COMPRESS_LEVEL})
     return buffer.getvalue()
 
 
 def write_strain_png(uv, triangles, edges, edge_strain, path, title=""):
     """Write :func:`strain_figure` as a PNG (800 x 600 px), atomically."""
-    write_bytes(path, _png_bytes(strain_figure(uv, triangles, edges, edge_strain, title)))
+    write_bytes(path, png_bytes(strain_figure(uv, triangles, edges, edge_strain, title)))
 
 
 def write_strain_pngs(maps):
@@ -211,7 +217,7 @@ def write_strain_pngs(maps):
     plot = None
     for uv, triangles, edges, edge_strain, path, title in maps:
         plot = plot or _StrainPlot()
-        write_bytes(path, _png_bytes(plot.show(uv, triangles, edges, edge_strain, title)))
+        write_bytes(path, png_bytes(plot.show(uv, triangles, edges, edge_strain, title)))
 
 
 def layout_size_px(pattern, dpi=100):
@@ -251,4 +257,4 @@ def layout_figure(pattern, dpi=100):
 
 def write_layout_png(pattern, path, dpi=100):
     """Write :func:`layout_figure` as a PNG of :func:`layout_size_px` pixels, atomically."""
-    write_bytes(path, _png_bytes(layout_figure(pattern, dpi)))
+    write_bytes(path, png_bytes(layout_figure(pattern, dpi)))

@@ -40,6 +40,15 @@ SEAM_ALLOWANCE_BY_CLASS_MM = {"neck": 6.0, "armhole": 6.0, "shoulder": 12.0, "si
 #: against the mesh's other edges when flattening a scheme: they keep their 3D lengths.
 STRUCTURE_STIFFNESS = 1e4
 
+#: EA of the struts that hold each structure line's turn at every node (core/flattening/
+#: bends.py), against the lines' own. Without them a held line buckles into teeth where the
+#: piece has to give: turns past the body's own of 95 degrees on a heavy woman's dart leg,
+#: 63 on f02's side seam, 30 on the sample's (a tooth's one node). At 0.01 the worst was 11
+#: degrees on her, at 0.1 7 (f02's 12, the sample's 5), her front's largest edge strain
+#: 37 -> 21 %; below the lines' own, so a line's turns can still change where the piece is
+#: not developable, spread along it.
+BEND_STIFFNESS = 0.1
+
 #: Relative stiffness of the body levels held across a piece (the bust line, just below the
 #: armpit, the waist; each line's whole length, see core/flattening/held_lines.py): they
 #: keep their lengths to about 0.1 %.

@@ -161,10 +161,13 @@ def test_structure_line_stiffness_keeps_its_edges_nearer_their_length():
     length_3d = edge_lengths(vertices, edges[on_line]).sum()
     assert abs(flat_lengths(stiff)[on_line].sum() - length_3d) < 0.5 * abs(
         flat_lengths(uniform)[on_line].sum() - length_3d)
-    # The same line given as an edge list.
+    # The same line given as an edge list: the same edges held, but no node between two of
+    # them whose turn a bend strut holds (core/flattening/bends.py).
     as_edges = flatten(vertices, triangles, structure_edges=pairs.tolist(),
                        structure_stiffness=50.0)
-    assert np.array_equal(as_edges.uv, stiff.uv)
+    hinged = flatten(vertices, triangles, structure_edges=[meridian], structure_stiffness=50.0,
+                     bend_stiffness=0.0)
+    assert np.array_equal(as_edges.uv, hinged.uv) and not np.array_equal(as_edges.uv, stiff.uv)
 
 
 def test_structure_line_must_follow_mesh_edges():

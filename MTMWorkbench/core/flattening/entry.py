@@ -5,6 +5,7 @@ import time
 import numpy as np
 
 from MTMWorkbench.errors import GeometryError
+from MTMWorkbench.core.flattening.bends import bend_struts
 from MTMWorkbench.core.flattening.common import STAGE
 from MTMWorkbench.core.flattening.corners import corner_struts
 from MTMWorkbench.core.flattening.energy import (LaplacianSolver, Springs, count_folded,
@@ -20,7 +21,7 @@ from MTMWorkbench.core.flattening.solver import AreaBand, Objective, solve_globa
 from MTMWorkbench.core.flattening.straight import (StraightLines, check_parallel_chords, check_straight_paths,
                                                    chord_directions, turned_towards)
 from MTMWorkbench.core.flattening.topology import topology, validate
-from MTMWorkbench.defaults import AREA_TOLERANCE, HELD_LINE_STIFFNESS, STRUCTURE_STIFFNESS
+from MTMWorkbench.defaults import AREA_TOLERANCE, BEND_STIFFNESS, HELD_LINE_STIFFNESS, STRUCTURE_STIFFNESS
 
 METHODS = ("newton", "relax")
 
@@ -38,7 +39,7 @@ def flatten(vertices, triangles, *, edge_stiffness=None, grain=None, warp_weft=(
             method="newton", move_bound=None, area_tolerance=DEFAULT_AREA_TOLERANCE,
             max_iterations=None, tol=DEFAULT_TOL, initial="rotation", straight_paths=None,
             held_corners=None, parallel_chords=(), parallel_within_deg=0.0, held_lines=(),
-            held_line_stiffness=HELD_LINE_STIFFNESS):
+            held_line_stiffness=HELD_LINE_STIFFNESS, bend_stiffness=BEND_STIFFNESS):
     """Flatten a triangle mesh piece into the plane by the energy model.
 
     Every edge is a strut of stiffness EA with energy ``1/2 EA (l2d - l3d)^2 / l3d``
@@ -73,6 +74,12 @@ def flatten(vertices, triangles, *, edge_stiffness=None, grain=None, warp_weft=(
     structure_stiffness : float
         Stiffness multiplier of the structure-line edges (default
         :data:`MTMWorkbench.defaults.STRUCTURE_STIFFNESS`, what a scheme's flattening uses).
+    bend_stiffness : float
+        EA, against the structure lines' own, of a strut across every inside node of every
+        path of ``structure_edges`` holding the line's turn there (see :mod:`.bends`): a line
+        keeps its shape, not only its length, and does not buckle into teeth (a path's two
+        edges at a node; an edge list has none). 0 leaves the nodes free hinges. Default
+        :data:`MTMWorkbench.defaults.BEND_STIFFNESS`.
     seed_triangle : int, optional
         Triangle the flattening grows from (default: the one nearest the piece's
         area-weighted centroid; among equally near ones the first).
@@ -175,7 +182,10 @@ def flatten(vertices, triangles, *, edge_stiffness=None, grain=None, warp_weft=(
     springs = Springs(edges, rest, stiffness, n)
     laplacian = springs.laplacian()
     solve_laplacian = LaplacianSolver(laplacian)
-    held = _corner_springs(held_corners, structure_edges, vertices, springs, structure_stiffness)
+    if not bend_stiffness >= 0:
+        raise ValueError("bend_stiffness must be 0 or more")
+    held = _relaxation_springs(held_corners, structure_edges, vertices, topo.triangles, springs, structure_stiffness,
+                               bend_stiffness * float(structure_stiffness) * fabric_ea)
     warnings = []
     uv = None
     if initial == "bfs":
@@ -192,7 +202,7 @@ def flatten(vertices, triangles, *, edge_stiffness=None, grain=None, warp_weft=(
         max_iterations = DEFAULT_MAX_ITERATIONS[method]
     strain_springs = springs
     if held is not None:
-        # The start is the mesh's own; the corner struts join the relaxation only.
+        # The start is the mesh's own; the corner and bend struts join the relaxation only.
         springs, laplacian = held, held.laplacian()
         solve_laplacian = LaplacianSolver(laplacian)
     if len(held_lines):
@@ -312,17 +322,27 @@ def _softened(springs, precondition, uv):
     return soft, LaplacianSolver(soft.laplacian())
 
 
-def _corner_springs(held_corners, structure_edges, vertices, springs, structure_stiffness):
-    """The mesh's springs with a strut across each held corner (None: no corner held)."""
-    if held_corners is None or not len(held_corners):
-        return None
-    if structure_edges is None or not len(structure_edges):
+def _relaxation_springs(held_corners, structure_edges, vertices, triangles, springs, structure_stiffness, bend_ea):
+    """The mesh's springs with a strut across each held corner and across each inside node of
+    the structure lines, of EA ``bend_ea`` (None: neither)."""
+    has_lines = structure_edges is not None and len(structure_edges)
+    if held_corners is not None and len(held_corners) and not has_lines:
         raise ValueError("held_corners need the structure_edges that meet there")
-    pairs, rest, _ = corner_struts(held_corners, structure_edges, vertices)
-    if not len(pairs):
+    # Per unit of EA: the mean EA of the mesh's edges.
+    mean_ea = float(np.mean(springs.k))
+    pairs, rest, k = [], [], []
+    if held_corners is not None and len(held_corners):
+        corner_pairs, corner_rest, _ = corner_struts(held_corners, structure_edges, vertices)
+        pairs.append(corner_pairs)
+        rest.append(corner_rest)
+        k.append(np.full(len(corner_pairs), float(structure_stiffness) * mean_ea))  # as stiff as the lines
+    if has_lines and bend_ea > 0:
+        bend_pairs, bend_rest = bend_struts(structure_edges, vertices, triangles)
+        pairs.append(bend_pairs)
+        rest.append(bend_rest)
+        k.append(np.full(len(bend_pairs), float(bend_ea)))
+    if not sum(len(p) for p in pairs):
         return None
-    # As stiff as the structure lines, per unit of EA: the mean EA of the mesh's edges.
-    k = np.full(len(pairs), float(structure_stiffness) * float(np.mean(springs.k)))
     edges = np.stack([springs.i, springs.j], axis=1)
-    return Springs(np.concatenate([edges, pairs]), np.concatenate([springs.rest, rest]),
-                   np.concatenate([springs.k, k]), springs.n)
+    return Springs(np.concatenate([edges, *pairs]), np.concatenate([springs.rest, *rest]),
+                   np.concatenate([springs.k, *k]), springs.n)

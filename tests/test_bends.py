@@ -5,7 +5,7 @@ import pytest
 
 from meshes import cylinder_patch, plane_patch
 from MTMWorkbench.core.flattening import flatten
-from MTMWorkbench.core.flattening.bends import bend_struts
+from MTMWorkbench.core.flattening.bends import bend_struts, excess_turns
 from MTMWorkbench.core.triangles import boundary_loops
 
 
@@ -48,19 +48,6 @@ def test_short_paths_have_no_struts():
     assert pairs.shape == (0, 2) and rest.shape == (0,)
 
 
-def _excess_turns(vertices, triangles, uv, loop):
-    """Each rim node's turn on the pattern beyond its geodesic turn on the surface, degrees."""
-    path = np.r_[loop, loop[:2]]
-    d = np.diff(uv[path], axis=0)
-    heading = np.degrees(np.arctan2(d[:, 1], d[:, 0]))
-    turn = np.abs((np.diff(heading) + 180.0) % 360.0 - 180.0)
-    _, rest = bend_struts([path], vertices, triangles)
-    edges = _edge_lengths(vertices, path)
-    a, b = edges[:-1], edges[1:]
-    geodesic = np.degrees(np.arccos(np.clip((rest ** 2 - a ** 2 - b ** 2) / (2 * a * b), -1.0, 1.0)))
-    return turn - geodesic
-
-
 def test_a_held_rim_on_a_saddle_keeps_its_shape():
     # A saddle's rim is too long for the flat piece inside it: held at its length, a rim of
     # free hinges buckles into teeth (46 degrees past its own turn at one node); with the
@@ -72,8 +59,8 @@ def test_a_held_rim_on_a_saddle_keeps_its_shape():
     rim = np.r_[loop, loop[0]]
     free = flatten(vertices, triangles, structure_edges=[rim], bend_stiffness=0.0)
     held = flatten(vertices, triangles, structure_edges=[rim])
-    assert np.abs(_excess_turns(vertices, triangles, free.uv, loop)).max() > 30.0
-    assert np.abs(_excess_turns(vertices, triangles, held.uv, loop)).max() < 15.0
+    assert np.abs(excess_turns(np.r_[loop, loop[:2]], vertices, triangles, free.uv)).max() > 30.0
+    assert np.abs(excess_turns(np.r_[loop, loop[:2]], vertices, triangles, held.uv)).max() < 15.0
     assert np.abs(held.edge_strain).max() < np.abs(free.edge_strain).max()
     for result in (free, held):  # the rim keeps its length either way
         np.testing.assert_allclose(_edge_lengths(result.uv, rim), _edge_lengths(vertices, rim), rtol=1e-3)
@@ -84,3 +71,18 @@ def test_a_negative_bend_stiffness_is_refused():
     vertices, triangles = plane_patch(100.0, 100.0, 6, 0.0, 0)
     with pytest.raises(ValueError, match="bend_stiffness"):
         flatten(vertices, triangles, bend_stiffness=-1.0)
+
+
+def test_a_line_laid_flat_as_on_the_surface_has_no_excess_turn():
+    # a ring round a cylinder laid out straight, and the same ring with one node pushed
+    # 2 mm sideways: a tooth of two edges 12 mm long turns 19 degrees there
+    vertices, triangles = cylinder_patch(150.0, np.pi, 300.0, 40, 30)
+    ring = 15 * 40 + np.arange(40)
+    edges = np.linalg.norm(np.diff(vertices[ring], axis=0), axis=1)
+    uv = np.zeros((len(vertices), 2))
+    uv[ring, 0] = np.r_[0.0, np.cumsum(edges)]
+    np.testing.assert_allclose(excess_turns(ring, vertices, triangles, uv), 0.0, atol=1e-4)
+    uv[ring[20], 1] = 2.0
+    turns = excess_turns(ring, vertices, triangles, uv)
+    assert np.argmax(turns) == 19 and turns.max() == pytest.approx(2 * np.degrees(np.arctan(2.0 / edges[19])), rel=1e-3)
+    assert excess_turns(ring[:2], vertices, triangles, uv).shape == (0,)

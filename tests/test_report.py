@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from MTMWorkbench.errors import MTMError
-from MTMWorkbench.pattern.report import (CSV_COLUMNS, comparison_markdown, make_report, read_report_json,
+from MTMWorkbench.pattern.report import (CSV_COLUMNS, comparison_markdown, fit_flags, make_report, read_report_json,
                                          report_markdown, verdict, write_comparison_md, write_report_csv,
                                          write_report_json, write_report_md)
 
@@ -143,8 +143,24 @@ def test_seam_sides_more_than_1_mm_apart_need_easing():
 
 def test_strain_summary_per_piece():
     strain = section(report_markdown(paper_report("A")), "Strain")
-    assert table_row(strain, "front") == ["front", "1500", "0.41", "-", "2.37"]  # no p99 given: a dash
-    assert table_row(strain, "back") == ["back", "1510", "1.41", "-", "3.37"]
+    assert table_row(strain, "front") == ["front", "1500", "0.41", "-", "2.37", "-", ""]  # no p99, no kink: dashes
+    assert table_row(strain, "back") == ["back", "1510", "1.41", "-", "3.37", "-", ""]
+
+
+def test_a_kink_in_a_pieces_outline_is_flagged(tmp_path):
+    pieces = paper_pieces("A")
+    pieces[0].update(kink_deg=3.24, kink_line="FWP-SWP")
+    pieces[1].update(kink_deg=14.6, kink_line="BAP-SXP")  # a tooth: flagged past 10 degrees
+    report = make_report("f01", "A", pieces, paper_curves("A"), [], bounds=BOUNDS["A"])
+    strain = section(report_markdown(report), "Strain")
+    assert table_row(strain, "front")[5:] == ["3.2 (FWP-SWP)", "ok"]
+    assert table_row(strain, "back")[5:] == ["14.6 (BAP-SXP)", "**check**"]
+    assert fit_flags(report) == [("kinks", "back", "BAP-SXP turns 15 deg past the body's own at one node")]
+    path = tmp_path / "report.csv"
+    write_report_csv(report, str(path))
+    with open(path, newline="") as handle:
+        kinks = {row["name"]: row["kink_deg"] for row in csv.DictReader(handle) if row["table"] == "piece"}
+    assert kinks == {"front": "3.24", "back": "14.6"}
 
 
 @pytest.mark.parametrize("scheme, worst_area, worst_line", [

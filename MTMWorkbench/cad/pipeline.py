@@ -522,6 +522,20 @@ def _landmark_names():
 
 # --- the report ------------------------------------------------------------------------------
 
+def _kink(result):
+    """``kink_deg``: the most a line round the flattened piece turns at one node past its own
+    turn on the garment's surface (a tooth; :func:`~MTMWorkbench.core.flattening.bends.
+    excess_turns`), and ``kink_line``, which line."""
+    from MTMWorkbench.core.flattening.bends import excess_turns
+
+    worst, where = 0.0, ""
+    for line, nodes in result.mesh.boundary_nodes.items():
+        turns = excess_turns(nodes, result.garment_vertices, result.flat.triangles, result.flat.uv)
+        if len(turns) and turns.max() > worst:
+            worst, where = float(turns.max()), line
+    return {"kink_deg": worst, "kink_line": where}
+
+
 def scheme_report(scan, scheme, pieces, results, pattern_pieces=(), levels=None, ease=None, truings=()):
     """The ``report.json`` dict of one scheme (anything :func:`as_scheme` takes) from
     :func:`flatten_scheme`'s results; with the pattern pieces and the body's levels
@@ -547,7 +561,8 @@ def scheme_report(scan, scheme, pieces, results, pattern_pieces=(), levels=None,
                            "area_body_mm2": float(mesh.stats["face_area"]),
                            **({"area_net_mm2": float(Polygon(nets[name]).area)} if name in nets else {}),
                            "triangles": int(len(flat.triangles)), "strain_rms_pct": float(flat.rms_strain_pct),
-                           "strain_max_pct": float(flat.max_strain_pct), "strain_p99_pct": float(flat.p99_strain_pct)})
+                           "strain_max_pct": float(flat.max_strain_pct), "strain_p99_pct": float(flat.p99_strain_pct),
+                           **_kink(r)})
         totals = {}
         for stretch, line in zip(scheme.piece(name).stretch_names, pieces[name]["lines"]):
             length_3d, length_2d = r.lines[stretch]

@@ -59,6 +59,9 @@ LEVEL_LIMIT_PCT = 1.0
 JUNCTION_LIMIT_DEG = 5.0
 #: A side seam more than this off the grain sews like a bias edge: flagged, degrees.
 SIDE_GRAIN_LIMIT_DEG = 10.0
+#: A line round a piece that turns this much more at one node than the body's line does
+#: there has a kink the body has not: flagged, degrees.
+KINK_LIMIT_DEG = 10.0
 
 PIECE_NUMBERS = ("area_surface_mm2", "area_mesh_mm2", "area_pattern_mm2", "strain_rms_pct", "strain_max_pct")
 CURVE_NUMBERS = ("length_3d_mm", "length_2d_mm")
@@ -69,7 +72,7 @@ REFERENCE_KEYS = ("area_surface_mm2", "length_3d_mm")
 CSV_COLUMNS = ("scan", "scheme", "table", "name", "piece", "a", "b",
                "area_surface_mm2", "area_mesh_mm2", "area_pattern_mm2",
                "mesh_error_mm2", "mesh_error_pct", "pattern_error_mm2", "pattern_error_pct",
-               "within_area_bound", "triangles", "strain_rms_pct", "strain_max_pct", "strain_p99_pct",
+               "within_area_bound", "triangles", "strain_rms_pct", "strain_max_pct", "strain_p99_pct", "kink_deg",
                "length_3d_mm", "length_2d_mm", "length_error_mm", "length_error_pct", "within_line_bound",
                "length_a_mm", "length_b_mm", "difference_mm", "needs_easing",
                "z_mm", "ease_mm", "ease_target_mm", "level_error_pct", "angle_deg", "flagged",
@@ -449,11 +452,14 @@ def report_markdown(report):
     lines += ["", "## Strain of the flattening", "",
               "Edge strain (2D - 3D) / 3D of the mesh edges: length-weighted RMS, the strain 99 % of the edge length "
               "stays within, and the largest absolute value (one edge's: at a dart's point it grows as the mesh is "
-              "refined).", ""]
+              "refined). Kink: the most a line round the piece turns at one node past the body's own turn there "
+              f"(flagged past {KINK_LIMIT_DEG:g} deg).", ""]
     rows = [[p["name"], str(p["triangles"]), f"{p['strain_rms_pct']:.2f}",
-             f"{p['strain_p99_pct']:.2f}" if "strain_p99_pct" in p else "-", f"{p['strain_max_pct']:.2f}"]
+             f"{p['strain_p99_pct']:.2f}" if "strain_p99_pct" in p else "-", f"{p['strain_max_pct']:.2f}",
+             f"{p['kink_deg']:.1f} ({p.get('kink_line', '')})" if "kink_deg" in p else "-",
+             ("**check**" if p.get("kink_deg", 0.0) > KINK_LIMIT_DEG else "ok") if "kink_deg" in p else ""]
             for p in report["pieces"]]
-    lines += _table(["Piece", "Triangles", "RMS strain, %", "P99 strain, %", "Max strain, %"], rows)
+    lines += _table(["Piece", "Triangles", "RMS strain, %", "P99 strain, %", "Max strain, %", "Kink, deg", ""], rows)
     return "\n".join(lines) + "\n"
 
 
@@ -472,6 +478,10 @@ def fit_flags(report):
     for row in report.get("grain", []):
         if row.get("class") == "side" and row["angle_deg"] > SIDE_GRAIN_LIMIT_DEG:
             flags.append(("grain", f"{row['piece']} {row['seam']}", f"{row['angle_deg']:.1f} deg off the grain"))
+    for row in report.get("pieces", []):
+        if row.get("kink_deg", 0.0) > KINK_LIMIT_DEG:
+            flags.append(("kinks", row["name"], f"{row.get('kink_line', 'a line')} turns {row['kink_deg']:.0f} deg "
+                                                "past the body's own at one node"))
     return flags
 
 

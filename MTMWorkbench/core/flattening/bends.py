@@ -75,3 +75,30 @@ def bend_struts(paths, vertices, triangles):
     if not pairs:
         return np.zeros((0, 2), dtype=np.int64), np.zeros(0)
     return np.concatenate(pairs), np.concatenate(rest)
+
+
+def excess_turns(path, vertices, triangles, uv):
+    """How far a line turns on the pattern past its own turn on the surface, at each inside
+    node: a tooth's one node stands out (degrees, shape (len(path) - 2,); 0 for a shorter
+    path).
+
+    Parameters
+    ----------
+    path : array_like of int
+        The line's vertex indices.
+    vertices : ndarray, shape (n, 3)
+        The surface mesh (mm); ``triangles`` (m, 3), consistently oriented.
+    uv : ndarray, shape (n, 2)
+        Its flattening (mm).
+    """
+    path = np.asarray(path, dtype=np.int64)
+    if len(path) < 3:
+        return np.zeros(0)
+    _, rest = bend_struts([path], vertices, triangles)
+    edges = np.linalg.norm(np.diff(vertices[path], axis=0), axis=1)
+    a, b = edges[:-1], edges[1:]
+    own = np.degrees(np.arccos(np.clip((rest ** 2 - a ** 2 - b ** 2) / np.maximum(2.0 * a * b, 1e-300), -1.0, 1.0)))
+    heading = np.diff(uv[path], axis=0)
+    angle = np.degrees(np.arctan2(heading[:, 1], heading[:, 0]))
+    turn = np.abs((np.diff(angle) + 180.0) % 360.0 - 180.0)
+    return turn - own

@@ -160,7 +160,12 @@ def test_structure_lines_of_the_source_keep_their_length(doc):
     assert soft > 0.01 and length_error(piece) < 0.1 * soft
     piece.StructureLines = []  # no structure lines: the stiffness has no effect
     doc.recompute()
-    assert length_error(piece) == pytest.approx(soft, rel=1e-9)
+    free = length_error(piece)
+    piece.StructureStiffness = 1.0
+    doc.recompute()
+    assert length_error(piece) == free
+    # as stiff as the fabric, the line is nearly free (its bend struts hold its turns a little)
+    assert free == pytest.approx(soft, rel=0.1)
     piece.StructureLines = ["neck"]
     doc.recompute()
     assert "Invalid" in piece.State

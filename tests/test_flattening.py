@@ -460,6 +460,25 @@ def test_straight_paths_already_straight_keep_a_developable_piece_exact():
             assert distance_to_chord(piece.uv, path) < 1e-9 * np.ptp(piece.uv, axis=0).max()
 
 
+def test_a_given_start_relaxes_to_the_same_piece_in_few_steps_in_any_placement():
+    # A 60 degree cap strains a few per cent: the relaxed piece given back as the start
+    # (turned, shifted or mirrored) is already at the minimum.
+    vertices, triangles = sphere_cap(radius=100.0, half_angle_deg=60.0, n_rings=14)
+    lines = [np.arange(5)]
+    first = flatten(vertices, triangles, structure_edges=lines)
+    c, s = np.cos(0.7), np.sin(0.7)
+    placed = first.uv @ np.array([[c, s], [-s, c]]) + (300.0, -40.0)
+    for start in (first.uv, placed, placed * (-1.0, 1.0)):
+        again = flatten(vertices, triangles, structure_edges=lines, initial=start)
+        assert again.energy == pytest.approx(first.energy, rel=1e-3)
+        assert again.iterations < first.iterations / 3
+        assert again.flips == 0 and np.all(flat_areas(again) > 0)
+    with pytest.raises(ValueError, match="finite"):
+        flatten(vertices, triangles, initial=first.uv[:-1])
+    with pytest.raises(ValueError, match="finite"):
+        flatten(vertices, triangles, initial=np.where(first.uv > 10, np.nan, first.uv))
+
+
 def chord_angle_deg(uv, chord, path):
     a = uv[chord[1]] - uv[chord[0]]
     b = uv[path[-1]] - uv[path[0]]

@@ -98,11 +98,14 @@ def flatten(vertices, triangles, *, edge_stiffness=None, grain=None, warp_weft=(
     tol : float
         Stop when the last 10 steps (or sweeps) lowered the energy by less than ``tol``
         times its value.
-    initial : {"rotation", "bfs"}
+    initial : {"rotation", "bfs"} or array_like, shape (n, 2)
         ``"bfs"``: the method's literal initial flattening (:func:`bfs_flattening`);
         where it folds triangles the default ``"rotation"`` is used instead, with a
         warning. ``"rotation"``: triangles flattened one by one and assembled by least
         squares with a smoothed rotation field (:func:`rotation_field_flattening`).
+        An array: a flattening of this piece to relax from (mm, any placement, mirrored
+        or not), such as
+        the piece's own earlier result when it is flattened again with more constraints.
     straight_paths : list of paths, optional
         Paths that must come out straight, such as the edge of a piece cut on the fold:
         each a sequence of vertex indices (p,) joined by mesh edges, usually along the
@@ -153,14 +156,20 @@ def flatten(vertices, triangles, *, edge_stiffness=None, grain=None, warp_weft=(
     started = time.perf_counter()
     if method not in METHODS:
         raise ValueError(f"method must be one of {METHODS}, got {method!r}")
-    if initial not in ("rotation", "bfs"):
-        raise ValueError(f"initial must be 'rotation' or 'bfs', got {initial!r}")
+    start = None
+    if isinstance(initial, str):
+        if initial not in ("rotation", "bfs"):
+            raise ValueError(f"initial must be 'rotation', 'bfs' or an (n, 2) array, got {initial!r}")
+    else:
+        start = np.array(initial, dtype=np.float64)
     if not area_tolerance > 0:
         raise ValueError("area_tolerance must be positive")
     vertices, triangles, triangle_areas = validate(vertices, triangles)
     topo, level_order, level_start = topology(vertices, triangles, triangle_areas,
                                               seed_triangle)
     n = len(vertices)
+    if start is not None and (start.shape != (n, 2) or not np.isfinite(start).all()):
+        raise ValueError(f"an initial flattening must be {n} finite (u, v) rows, got shape {start.shape}")
     edges = topo.edges
     rest = np.linalg.norm(vertices[edges[:, 1]] - vertices[edges[:, 0]], axis=1)
     stiffness = base_stiffness(edge_stiffness, edges, vertices)
@@ -187,8 +196,11 @@ def flatten(vertices, triangles, *, edge_stiffness=None, grain=None, warp_weft=(
     held = _relaxation_springs(held_corners, structure_edges, vertices, topo.triangles, springs, structure_stiffness,
                                bend_stiffness * float(structure_stiffness) * fabric_ea)
     warnings = []
-    uv = None
-    if initial == "bfs":
+    uv = start
+    if start is not None:
+        if np.sum(signed_double_areas(start, topo.triangles) < 0) > len(topo.triangles) / 2:
+            uv = start * (-1.0, 1.0)  # a mirrored placement: the result is counter-clockwise
+    elif initial == "bfs":
         uv = bfs_flattening(vertices, topo, level_order, level_start)
         folded = count_folded(uv, topo.triangles, triangle_areas)
         if folded:
@@ -221,8 +233,9 @@ def flatten(vertices, triangles, *, edge_stiffness=None, grain=None, warp_weft=(
         uv = lines.project(uv)
         precondition = lines
     uv = _unfold(uv, springs, topo, triangle_areas, precondition, band, warnings)
+    # A given start is already relaxed as a rule (the piece's earlier result): no soft stage
     uv, iterations, converged = _solve(method, uv, springs, topo, triangle_areas, precondition, band,
-                                       max_iterations, tol, move_bound, rest, lines)
+                                       max_iterations, tol, move_bound, rest, lines, soften=start is None)
     if parallel:
         # Turning a chord onto a path's direction in one go folds the piece where the turn
         # is taken up: from the relaxed piece, a few degrees at a time.
@@ -287,11 +300,12 @@ SOFT_STAGE_STIFFNESS = 100.0
 
 
 def _solve(method, uv, springs, topo, triangle_areas, precondition, band, max_iterations, tol, move_bound, rest,
-           lines):
-    """Relax ``uv`` by ``method``: (uv, iterations, converged)."""
+           lines, soften=True):
+    """Relax ``uv`` by ``method``: (uv, iterations, converged); ``soften``: the Newton method
+    first relaxes the stiff struts at :data:`SOFT_STAGE_STIFFNESS`."""
     if method == "newton":
         iterations = 0
-        soft = _softened(springs, precondition, uv)
+        soft = _softened(springs, precondition, uv) if soften else None
         if soft is not None:
             uv, iterations, _ = _solve_newton(uv, *soft, topo, triangle_areas, band, max_iterations, tol, move_bound)
         uv, more, converged = _solve_newton(uv, springs, precondition, topo, triangle_areas, band, max_iterations,

@@ -1,8 +1,10 @@
 """Measurements of every shared body against its ground truth (ISO 20685-1 bounds)."""
 
+import numpy as np
 import pytest
 
 from MTMWorkbench.core.measurements import measure
+from MTMWorkbench.errors import GeometryError
 
 from conftest import BODY_IDS, body_meta, body_scan_path, prepared_body
 
@@ -65,6 +67,34 @@ def test_a_girth_rising_again_just_under_the_armpit_is_left_out_of_the_bust_sear
         return 900.0 - 0.01 * (z - 1200.0) ** 2 + max(0.0, z - 1228.0) * 0.4 * ARMPIT_RISE_MM
 
     assert _below_armpit_rise(a_ripple, 1100.0, 1230.0, reach=14.0) == 1230.0
+
+
+def test_the_waist_is_the_middle_of_its_valley_not_a_narrow_dip_or_the_noisiest_sample():
+    from MTMWorkbench.core.measurements import VALLEY_FILTER_HALF_MM, _valley
+
+    def valley(z):  # least girth at 1040 mm
+        return 740.0 + 0.004 * (z - 1040.0) ** 2
+
+    assert _valley(valley, 950.0, 1150.0) == pytest.approx(1040.0, abs=1.0)
+
+    def valley_and_a_hole(z):  # the fit cuts 5 mm in over 8 mm of height, 30 mm below the waist
+        return valley(z) - (5.0 if abs(z - 1010.0) < 0.5 * VALLEY_FILTER_HALF_MM else 0.0)
+
+    assert valley_and_a_hole(1010.0) < valley(1040.0)  # the sample minimum is the hole's
+    assert _valley(valley_and_a_hole, 950.0, 1150.0) == pytest.approx(1040.0, abs=1.0)
+
+    def flat_floor(z):  # 40 mm of height within 0.3 mm: the noise picks any sample; the middle it is
+        return 740.0 + 0.3 * np.sin(z) ** 2 + max(0.0, abs(z - 1040.0) - 20.0) ** 2 * 0.01
+
+    assert _valley(flat_floor, 950.0, 1150.0) == pytest.approx(1040.0, abs=2.0)
+
+    def elbows_join(z):  # falling up to 1060 mm, where an elbow joins the section: 40 mm more
+        return 740.0 + 0.8 * (1060.0 - z) if z < 1060.0 else 780.0 + 0.5 * (z - 1060.0)
+
+    # the median keeps the step where it is: the floor ends within the filter's reach below it
+    assert 1060.0 - VALLEY_FILTER_HALF_MM <= _valley(elbows_join, 950.0, 1150.0) < 1060.0
+    with pytest.raises(GeometryError, match="no torso section"):
+        _valley(lambda z: np.nan, 950.0, 1150.0)
 
 
 def test_a_hole_over_the_centre_back_leaves_the_hip_level_where_it_was():

@@ -20,6 +20,7 @@ Definitions (the same as the shared bodies' ground truth, so that they can be ch
 from dataclasses import asdict, dataclass
 
 import numpy as np
+from scipy.ndimage import median_filter
 
 from MTMWorkbench.core.sections import (_bin_by_angle, _bounding_centre, hull_perimeter, mirror_limits,
                                         process_section, torso_slab)
@@ -149,6 +150,44 @@ def _extremum(function, low, high, largest, coarse=4.0, fine=1.0, flat=False):
     return found
 
 
+#: The girth curve's sampling step over the waist's window (mm of height).
+VALLEY_STEP_MM = 2.0
+#: Half the height over which the waist's girth curve is median-filtered (mm): a dip narrower
+#: than this (a hole the fit cut into) is ignored, while a waist's valley spans centimetres.
+VALLEY_FILTER_HALF_MM = 8.0
+#: Filtered girths within this of the least (mm) are one floor; the level is its middle.
+VALLEY_FLOOR_MM = 0.5
+
+
+def _valley(girth, low, high):
+    """Level in [low, high] of least girth, read from the median-filtered girth curve.
+
+    A single section's girth can dip where a hole lets the fitted curve cut in (5 mm less
+    over 8 mm of a slim man's scan, 25 mm from the true waist on a nearly flat curve), and a
+    waist's valley is often flat over centimetres, where the sample minimum wanders with the
+    noise. A running median drops dips narrower than VALLEY_FILTER_HALF_MM and keeps the
+    steps of the curve (an elbow joining the section) where a mean would smear them; the
+    middle of the filtered floor does not depend on which of equal samples is least."""
+    if high <= low:
+        raise GeometryError("measurements", f"empty search window [{low:.0f}, {high:.0f}] mm")
+    levels = np.append(np.arange(low, high, VALLEY_STEP_MM), high)
+    values = np.array([girth(h) for h in levels])
+    usable = np.isfinite(values)
+    if not usable.any():
+        raise GeometryError("measurements", f"no torso section between {low:.0f} and {high:.0f} mm")
+    levels, values = levels[usable], values[usable]
+    half = int(round(VALLEY_FILTER_HALF_MM / VALLEY_STEP_MM))
+    filtered = median_filter(values, size=2 * half + 1, mode="nearest")
+    least = int(np.argmin(filtered))
+    floor = filtered <= filtered[least] + VALLEY_FLOOR_MM
+    first, last = least, least
+    while first > 0 and floor[first - 1]:
+        first -= 1
+    while last < len(floor) - 1 and floor[last + 1]:
+        last += 1
+    return float(0.5 * (levels[first] + levels[last]))
+
+
 def measure(body):
     """Measurements of a prepared body.
 
@@ -169,7 +208,7 @@ def measure(body):
     low = armpit - 0.3 * (armpit - crotch)
     top = _below_armpit_rise(probe.girth, low, armpit - 3.0, ARMPIT_RISE_REACH * (armpit - crotch))
     bust = _extremum(probe.girth, low, top, largest=True)
-    waist = _extremum(probe.girth, crotch + 0.3 * (bust - crotch), bust - 0.1 * (bust - crotch), largest=False)
+    waist = _valley(probe.girth, crotch + 0.3 * (bust - crotch), bust - 0.1 * (bust - crotch))
     hip = _extremum(probe.back, crotch + 15.0, waist - 30.0, largest=False, flat=True)
     neck = float(np.mean([p[2] for p in levels.side_neck.values()]))
     shoulder = float(np.linalg.norm(levels.shoulder["right"] - levels.shoulder["left"]))

@@ -91,8 +91,12 @@ def test_the_waist_is_the_middle_of_its_valley_not_a_narrow_dip_or_the_noisiest_
     def elbows_join(z):  # falling up to 1060 mm, where an elbow joins the section: 40 mm more
         return 740.0 + 0.8 * (1060.0 - z) if z < 1060.0 else 780.0 + 0.5 * (z - 1060.0)
 
-    # the median keeps the step where it is: the floor ends within the filter's reach below it
-    assert 1060.0 - VALLEY_FILTER_HALF_MM <= _valley(elbows_join, 950.0, 1150.0) < 1060.0
+    assert _valley(elbows_join, 950.0, 1150.0) == pytest.approx(1059.0, abs=1.5)  # the median stops at the step
+
+    def a_deep_hole(z):  # 30 mm less over 6 mm: too short a stretch between its steps to be a valley
+        return valley(z) - (30.0 if 1000.0 <= z <= 1006.0 else 0.0)
+
+    assert _valley(a_deep_hole, 950.0, 1150.0) == pytest.approx(1040.0, abs=1.0)
     with pytest.raises(GeometryError, match="no torso section"):
         _valley(lambda z: np.nan, 950.0, 1150.0)
 

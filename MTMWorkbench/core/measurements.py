@@ -157,6 +157,10 @@ VALLEY_STEP_MM = 2.0
 VALLEY_FILTER_HALF_MM = 8.0
 #: Filtered girths within this of the least (mm) are one floor; the level is its middle.
 VALLEY_FLOOR_MM = 0.5
+#: A girth that changes by more than this between neighbouring samples (mm; 10 mm of girth per
+#: mm of height, several times a torso's steepest slope) is a step: an elbow or an arm joined
+#: the section there. The median does not reach across a step.
+VALLEY_STEP_JUMP_MM = 20.0
 
 
 def _valley(girth, low, high):
@@ -165,9 +169,11 @@ def _valley(girth, low, high):
     A single section's girth can dip where a hole lets the fitted curve cut in (5 mm less
     over 8 mm of a slim man's scan, 25 mm from the true waist on a nearly flat curve), and a
     waist's valley is often flat over centimetres, where the sample minimum wanders with the
-    noise. A running median drops dips narrower than VALLEY_FILTER_HALF_MM and keeps the
-    steps of the curve (an elbow joining the section) where a mean would smear them; the
-    middle of the filtered floor does not depend on which of equal samples is least."""
+    noise. A running median drops dips narrower than VALLEY_FILTER_HALF_MM; it runs between
+    the curve's steps (see VALLEY_STEP_JUMP_MM), since reaching across one would move a floor
+    that ends at the step by half its width. Stretches between steps too short to filter are
+    no valley (unless nothing else is left). The level is the middle of the filtered floor:
+    it does not depend on which of equal samples is least."""
     if high <= low:
         raise GeometryError("measurements", f"empty search window [{low:.0f}, {high:.0f}] mm")
     levels = np.append(np.arange(low, high, VALLEY_STEP_MM), high)
@@ -176,10 +182,18 @@ def _valley(girth, low, high):
     if not usable.any():
         raise GeometryError("measurements", f"no torso section between {low:.0f} and {high:.0f} mm")
     levels, values = levels[usable], values[usable]
-    half = int(round(VALLEY_FILTER_HALF_MM / VALLEY_STEP_MM))
-    filtered = median_filter(values, size=2 * half + 1, mode="nearest")
+    width = 2 * int(round(VALLEY_FILTER_HALF_MM / VALLEY_STEP_MM)) + 1
+    cuts = np.flatnonzero(np.abs(np.diff(values)) > VALLEY_STEP_JUMP_MM) + 1
+    runs = list(zip(np.concatenate([[0], cuts]), np.concatenate([cuts, [len(values)]])))
+    if any(b - a >= width for a, b in runs):
+        runs = [(a, b) for a, b in runs if b - a >= width]
+    filtered = np.full(len(values), np.inf)
+    run_of = np.full(len(values), -1)
+    for k, (a, b) in enumerate(runs):
+        filtered[a:b] = median_filter(values[a:b], size=width, mode="nearest")
+        run_of[a:b] = k
     least = int(np.argmin(filtered))
-    floor = filtered <= filtered[least] + VALLEY_FLOOR_MM
+    floor = (filtered <= filtered[least] + VALLEY_FLOOR_MM) & (run_of == run_of[least])
     first, last = least, least
     while first > 0 and floor[first - 1]:
         first -= 1

@@ -146,12 +146,10 @@ def test_a_turn_onto_the_grain_that_cannot_be_flattened_leaves_the_pieces_as_the
     from MTMWorkbench.errors import GeometryError
 
     scheme = load_scheme("A")
-    lying = SimpleNamespace(off_grain="", dropped={}, darts={}, renumber=None, flat=SimpleNamespace(uv=np.ones((3, 2))))
-    starts = []
+    lying = SimpleNamespace(off_grain="", dropped={}, darts={})
 
-    def flatten_opening(*args, on_grain, start=None):
+    def flatten_opening(*args, on_grain):
         if on_grain:
-            starts.append(start)
             raise GeometryError("flatten", "could not unfold 3 triangles of the initial flattening")
         return lying
 
@@ -161,11 +159,6 @@ def test_a_turn_onto_the_grain_that_cannot_be_flattened_leaves_the_pieces_as_the
     result = flat_scheme.flatten_piece(SimpleNamespace(vertices=np.zeros((3, 3))), front, darts, {})
     assert result is lying
     assert "could not be flattened (could not unfold 3 triangles" in result.off_grain
-    # the turn started from the piece as it lay (the same mesh: no dart sewn shut)
-    assert starts == [lying.flat.uv]
-    lying.renumber = np.arange(3)
-    flat_scheme.flatten_piece(SimpleNamespace(vertices=np.zeros((3, 3))), front, darts, {})
-    assert starts[-1] is None
 
 
 def test_a_turn_that_crosses_the_outline_is_given_up_not_flattened_without_its_darts(monkeypatch):
@@ -180,11 +173,10 @@ def test_a_turn_that_crosses_the_outline_is_given_up_not_flattened_without_its_d
 
     scheme = load_scheme("A")
     darts = [d for d in scheme.darts if d.piece == "front"]
-    rounds, starts = [], []
+    rounds = []
 
-    def flatten_once(mesh, piece, cut, open_darts, landmarks, garment, levels, crossing, stiffness, options, on_grain):
+    def flatten_once(mesh, piece, cut, open_darts, *args):
         rounds.append([d.name for d in open_darts])
-        starts.append(options.get("initial"))
         return SimpleNamespace(darts={d.name: (30.0, 50.0) for d in open_darts}, dropped={})
 
     monkeypatch.setattr(flat_scheme, "_flatten_once", flatten_once)
@@ -198,12 +190,6 @@ def test_a_turn_that_crosses_the_outline_is_given_up_not_flattened_without_its_d
     lying = flat_scheme._flatten_opening(*args, on_grain=False)
     assert rounds == [[d.name for d in darts], []] and set(lying.dropped) == {d.name for d in darts}
     assert all("cross itself" in why for why in lying.dropped.values())
-    # a start is for the first round only: once a dart is sewn shut the mesh is another
-    starts.clear()
-    rounds.clear()
-    start = np.zeros((3, 2))
-    flat_scheme._flatten_opening(*args, on_grain=False, start=start)
-    assert rounds == [[d.name for d in darts], []] and starts == [start, None]
 
 
 def _areas(vertices, triangles):

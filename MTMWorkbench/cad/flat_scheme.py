@@ -395,11 +395,11 @@ def flatten_piece(mesh, piece, darts, landmarks, garment=None, levels=(), crossi
     args = (mesh, piece, list(darts), landmarks, garment, levels, crossing, structure_stiffness, options)
     result = _flatten_opening(*args, on_grain=False)
     if spec.on_grain and spec.fold and darts:
-        # The turn starts from the piece as it lies where that is the same mesh (no dart
-        # sewn shut): the relaxation before the turn would only repeat it.
-        start = result.flat.uv if result.renumber is None else None
+        # The turn relaxes from scratch, not from the piece as it lies (1.8 s less on the
+        # sample, the same pieces there): from that start f02's front kept one 92-degree
+        # waist dart for the turn, p99 strain 11 -> 23 %, where from scratch it is refused.
         try:
-            turned = _flatten_opening(*args, on_grain=True, start=start)
+            turned = _flatten_opening(*args, on_grain=True)
             why = _off_grain(result, turned)
         except GeometryError as exc:  # the piece as it lies stands: the turn is an extra
             why = f"the turn onto the grain could not be flattened ({exc.problem})"
@@ -468,15 +468,13 @@ def flatten_scheme_piece(scheme, piece_name, vertices, triangles, boundary_nodes
 
 
 def _flatten_opening(mesh, piece, darts, landmarks, garment, levels, crossing, structure_stiffness, options,
-                     on_grain, start=None):
+                     on_grain):
     """Flatten a piece with ``darts`` (all cut into ``mesh``), sewing shut those that would
-    not open or would make the outline cross itself, until every dart left opens; the first
-    round relaxes from ``start`` (uv of ``mesh``'s nodes) where one is given."""
+    not open or would make the outline cross itself, until every dart left opens."""
     dropped, open_darts = {}, list(darts)
     while True:  # each round that does not return leaves out at least one dart, so this ends
-        first = start is not None and len(open_darts) == len(darts)
         result = _flatten_once(mesh, piece, darts, open_darts, landmarks, garment, levels, crossing,
-                               structure_stiffness, dict(options, initial=start) if first else options, on_grain)
+                               structure_stiffness, options, on_grain)
         shut = {d.name: "it would not open: the surface has no excess there" for d in open_darts
                 if result.darts[d.name][0] < MIN_DART_OPENING_DEG}
         # a dart that will not open may be what crosses the outline: judge the rest without it

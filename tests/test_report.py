@@ -438,5 +438,26 @@ def test_a_dart_left_out_reads_as_a_dash_not_a_measured_zero(tmp_path):
                          levels=report["levels"], junctions=report["junctions"], grain=report["grain"], darts=darts)
     write_report_md(report, tmp_path / "report.md")
     text = (tmp_path / "report.md").read_text()
-    assert "| front | bust | BP | 80.0 | 30.0 | 120.0 | 120.1 |  |" in text
-    assert "| back | back-shoulder | SBP | - | - | - | - | it would not open: the surface has no excess there |" in text
+    assert "| front | bust | BP | 80.0 | 30.0 | 120.0 | 120.1 | ok |  |" in text
+    left_out = "| back | back-shoulder | SBP | - | - | - | - |  | it would not open: the surface has no excess there |"
+    assert left_out in text
+
+
+def test_a_dart_too_wide_for_one_dart_is_flagged(tmp_path):
+    report = fit_report()
+    wide = {"piece": "front", "name": "bust", "apex": "BP", "opening_deg": 77.0, "intake_mm": 218.0,
+            "leg_a_mm": 170.0, "leg_b_mm": 170.2}
+    usual = {"piece": "front", "name": "front-waist", "apex": "BP", "opening_deg": 24.0, "intake_mm": 56.0,
+             "leg_a_mm": 130.0, "leg_b_mm": 130.1}
+    report = make_report("f02", "A", report["pieces"], report["curves"], [], bounds=BOUNDS["A"],
+                         levels=report["levels"], junctions=report["junctions"], grain=report["grain"],
+                         darts=[wide, usual])
+    darts = [flag for flag in fit_flags(report) if flag[0] == "darts"]
+    assert darts == [("darts", "front bust", "opens 77 deg, 218 mm at its mouth: more than one dart should take")]
+    write_report_md(report, tmp_path / "report.md")
+    text = (tmp_path / "report.md").read_text()
+    assert "| front | bust | BP | 218.0 | 77.0 | 170.0 | 170.2 | **check** |  |" in text
+    assert "| front | front-waist | BP | 56.0 | 24.0 | 130.0 | 130.1 | ok |  |" in text
+    write_report_csv(report, tmp_path / "report.csv")
+    rows = [r for r in csv.DictReader(open(tmp_path / "report.csv", encoding="utf-8")) if r["table"] == "dart"]
+    assert [(r["name"], r["flagged"]) for r in rows] == [("bust", "yes"), ("front-waist", "no")]

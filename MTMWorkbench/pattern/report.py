@@ -62,6 +62,10 @@ SIDE_GRAIN_LIMIT_DEG = 10.0
 #: A line round a piece that turns this much more at one node than the body's line does
 #: there has a kink the body has not: flagged, degrees.
 KINK_LIMIT_DEG = 10.0
+#: A dart opening wider than this is flagged, degrees: its mouth takes in more than 0.8 of
+#: its length (2 tan 22.5 deg = 0.83), an intake a drafting room splits into two darts or
+#: a panel seam (a block's bust and waist darts open 10-30 degrees).
+DART_OPENING_LIMIT_DEG = 45.0
 
 PIECE_NUMBERS = ("area_surface_mm2", "area_mesh_mm2", "area_pattern_mm2", "strain_rms_pct", "strain_max_pct")
 CURVE_NUMBERS = ("length_3d_mm", "length_2d_mm")
@@ -478,6 +482,11 @@ def fit_flags(report):
     for row in report.get("grain", []):
         if row.get("class") == "side" and row["angle_deg"] > SIDE_GRAIN_LIMIT_DEG:
             flags.append(("grain", f"{row['piece']} {row['seam']}", f"{row['angle_deg']:.1f} deg off the grain"))
+    for row in report.get("darts", []):
+        if not row.get("dropped") and row["opening_deg"] > DART_OPENING_LIMIT_DEG:
+            flags.append(("darts", f"{row['piece']} {row['name']}",
+                          f"opens {row['opening_deg']:.0f} deg, {row['intake_mm']:.0f} mm at its mouth: more than one "
+                          "dart should take"))
     for row in report.get("pieces", []):
         if row.get("kink_deg", 0.0) > KINK_LIMIT_DEG:
             flags.append(("kinks", row["name"], f"{row.get('kink_line', 'a line')} turns {row['kink_deg']:.0f} deg "
@@ -524,12 +533,14 @@ def _fit_markdown(report):
     sizes = ("intake_mm", "opening_deg", "leg_a_mm", "leg_b_mm")
     rows = [[row["piece"], row["name"], row["apex"]]
             + (["-"] * len(sizes) if row.get("dropped") else [f"{row[k]:.1f}" for k in sizes])
-            + [row.get("dropped", "")]
+            + ["" if row.get("dropped") else
+               "**check**" if ("darts", f"{row['piece']} {row['name']}") in flagged else "ok", row.get("dropped", "")]
             for row in report.get("darts", [])]
     if rows:
         lines += ["Darts: the intake is what the flattening opened at the mouth; both legs are sewn together. A dart "
-                  "left out says why (most often the body has no excess there).", ""]
-        lines += _table(["Piece", "Dart", "Towards", "Intake, mm", "Opening, deg", "Leg a, mm", "Leg b, mm",
+                  "left out says why (most often the body has no excess there). Flagged: a dart opening more than "
+                  f"{DART_OPENING_LIMIT_DEG:g} deg, more intake than one dart should take.", ""]
+        lines += _table(["Piece", "Dart", "Towards", "Intake, mm", "Opening, deg", "Leg a, mm", "Leg b, mm", "",
                          "Left out"], rows, 3) + [""]
     rows = [[row["piece"], row["at"], row["line"], _signed(row["turned_deg"], 1), _signed(row["length_change_mm"], 1)]
             for row in report.get("truing", [])]
@@ -646,7 +657,7 @@ def report_csv_rows(report):
         rows.append({**base, "table": "grain", "name": row["seam"], "piece": row["piece"],
                      "angle_deg": row["angle_deg"], "flagged": ("grain", f"{row['piece']} {row['seam']}") in flagged})
     for row in report.get("darts", []):
-        rows.append({**row, **base, "table": "dart"})
+        rows.append({**row, **base, "table": "dart", "flagged": ("darts", f"{row['piece']} {row['name']}") in flagged})
     return [{key: _csv_value(row.get(key)) for key in CSV_COLUMNS} for row in rows]
 
 
